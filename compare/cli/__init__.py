@@ -1,0 +1,42 @@
+"""The ``buffet`` command line. Each sub-command lives in its own module exposing ``register(subparsers)``."""
+import argparse
+import importlib
+import sys
+
+# Modules that contribute sub-commands; each defines register(subparsers) -> None.
+COMMAND_MODULES = ("cases", "fd", "td", "run")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="buffet",
+        description="Wind buffeting and flutter of long-span bridges: frequency-domain and time-domain solvers "
+        "on one set of definitions, compared with each other and with published benchmarks. SI units throughout.",
+    )
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMAND_MODULES:
+        try:
+            module = importlib.import_module(f"compare.cli.{name}")
+        except ModuleNotFoundError as error:
+            if error.name != f"compare.cli.{name}":
+                raise
+            continue
+        module.register(subparsers)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    try:
+        return int(args.handler(args) or 0)
+    except (ValueError, FileNotFoundError, RuntimeError) as error:
+        print(f"buffet {args.command}: error: {error}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
