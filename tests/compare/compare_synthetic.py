@@ -1,0 +1,54 @@
+"""Synthetic result objects for the compare tests: made here, independent of the solvers."""
+import numpy as np
+import pytest
+
+from compare.results import CaseRecord, FDSpeedResult, RunSettings, StabilityResult, TDSeedResult
+
+OUTPUTS = ("section.z", "section.theta")
+
+
+def make_case(content_hash="a" * 64, published_text=None, name="synthetic"):
+    return CaseRecord(
+        name=name,
+        source_text='name = "synthetic"\n# a TOML text with unicode: θ\n',
+        content_hash=content_hash,
+        outputs=OUTPUTS,
+        deck_width_m=31.0,
+        torsion_as_equivalent=True,
+        published_text=published_text,
+        package_version="0.1.0",
+    )
+
+
+def make_settings(**changes):
+    values = dict(frequency_min_Hz=0.001, frequency_max_Hz=1.0, n_frequencies=64, td_duration_s=600.0,
+                  td_dt_s=0.1, td_cutoff_Hz=2.0, self_excited=True, linearisation="dynamic")
+    values.update(changes)
+    return RunSettings(**values)
+
+
+def make_fd(speed, rng):
+    f = np.linspace(0.001, 1.0, 64)
+    psd = rng.random((64, 2))
+    return FDSpeedResult(speed_m_s=speed, frequency_Hz=f, psd=psd, rms=np.sqrt(np.trapezoid(psd, f, axis=0)),
+                         mode_frequency_Hz=np.array([0.1, 0.27]), mode_damping_ratio=np.array([0.04, 0.01]))
+
+
+def make_td(speed, seed, rng):
+    f = np.linspace(0.0, 2.0, 33)
+    return TDSeedResult(speed_m_s=speed, seed=seed, frequency_Hz=f, psd=rng.random((33, 2)), rms=rng.random(2),
+                        mean=rng.standard_normal(2), duration_s=600.0, n_segments=15)
+
+
+def make_stability():
+    speeds = np.linspace(0.0, 80.0, 9)
+    return StabilityResult(speed_m_s=speeds, frequency_Hz=np.column_stack([0.1 + 0 * speeds, 0.278 - speeds / 1000]),
+                           damping_ratio=np.column_stack([0.003 + speeds / 200, 0.003 + speeds / 2000]),
+                           flutter_speed_m_s=77.45, flutter_frequency_Hz=0.2)
+
+
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(20240501)

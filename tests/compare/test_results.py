@@ -1,0 +1,116 @@
+"""HDF5 results file: round trips of every result object, units and dims on every dataset, refusal of foreign
+and corrupt files (given a file, when it is reopened, then it is identical or refused with a clear error)."""
+import dataclasses
+
+import h5py
+import numpy as np
+import pytest
+
+from compare.results import (
+    ATTR_DIMS, ATTR_UNITS, CaseMismatchError, ResultsFile, ResultsFileError, read_results,
+)
+from compare_synthetic import make_case, make_fd, make_settings, make_stability, make_td, rng  # noqa: F401 (fixture)
+
+
+def assert_same(a, b):
+    """Field-by-field identity of two frozen result dataclasses (arrays bit-identical)."""
+    assert type(a) is type(b)
+    for item in dataclasses.fields(a):
+        x, y = getattr(a, item.name), getattr(b, item.name)
+        if isinstance(x, np.ndarray):
+            assert x.dtype == y.dtype and x.shape == y.shape
+            np.testing.assert_array_equal(x, y)
+        else:
+            assert x == y, item.name
+
+
+def test_round_trip_of_every_result_object(tmp_path, rng):
+    path = tmp_path / "r.h5"
+    case, settings = make_case(published_text='{"flutter_speed_m_s": 77.45}'), make_settings()
+    store = ResultsFile.open(path, case, settings)
+    fd = [make_fd(15.0, rng), make_fd(30.5, rng)]
+    td = [make_td(15.0, 0, rng), make_td(15.0, 1, rng), make_td(30.5, 0, rng)]
+    stability = make_stability()
+    for result in fd:
+        store.write_fd(result)
+    for result in td:
+        store.write_td(result)
+    store.write_stability(stability)
+
+    back = read_results(path)
+    assert_same(back.case, case)
+    assert_same(back.settings, settings)
+    assert_same(back.stability, stability)
+    assert back.speeds == (15.0, 30.5)
+    assert back.seeds(15.0) == (0, 1)
+    for result in fd:
+        assert_same(back.fd[result.speed_m_s], result)
+    for result in td:
+        assert_same(back.td[(result.speed_m_s, result.seed)], result)
+
+
+def test_every_dataset_has_units_and_dims(tmp_path, rng):
+    path = tmp_path / "r.h5"
+    store = ResultsFile.open(path, make_case(published_text="{}"), make_settings())
+    store.write_fd(make_fd(15.0, rng))
+    store.write_td(make_td(15.0, 3, rng))
+    store.write_stability(make_stability())
+    seen = []
+
+    def check(name, item):
+        if isinstance(item, h5py.Dataset):
+            seen.append(name)
+            assert ATTR_UNITS in item.attrs, name
+            assert len(item.attrs[ATTR_DIMS]) == item.ndim, name
+
+    with h5py.File(path, "r") as handle:
+        handle.visititems(check)
+        assert handle["speeds/15/fd/psd/section.theta"].attrs[ATTR_UNITS] == "rad^2/Hz"
+        assert handle["speeds/15/td/seed_3/rms/section.z"].attrs[ATTR_UNITS] == "m"
+    assert len(seen) > 20
+
+
+def test_reopen_resumes_and_knows_what_is_done(tmp_path, rng):
+    path = tmp_path / "r.h5"
+    case, settings = make_case(), make_settings()
+    ResultsFile.open(path, case, settings).write_td(make_td(45.0, 2, rng))
+    store = ResultsFile.open(path, case, settings)
+    assert store.has_td(45.0, 2) and not store.has_td(45.0, 1) and not store.has_fd(45.0)
+
+
+def test_file_from_another_case_is_refused_and_untouched(tmp_path, rng):
+    path = tmp_path / "r.h5"
+    ResultsFile.open(path, make_case(), make_settings()).write_fd(make_fd(15.0, rng))
+    before = path.read_bytes()
+    with pytest.raises(CaseMismatchError, match="refusing to mix"):
+        ResultsFile.open(path, make_case(content_hash="b" * 64, name="other"), make_settings())
+    with pytest.raises(CaseMismatchError, match="td_duration_s"):
+        ResultsFile.open(path, make_case(), make_settings(td_duration_s=60.0))
+    assert path.read_bytes() == before
+
+
+@pytest.mark.parametrize("keep", [0.5, 0.1])
+def test_truncated_file_is_reported_and_not_appended_to(tmp_path, rng, keep):
+    path = tmp_path / "r.h5"
+    store = ResultsFile.open(path, make_case(), make_settings())
+    store.write_fd(make_fd(15.0, rng))
+    data = path.read_bytes()
+    path.write_bytes(data[: int(len(data) * keep)])
+    truncated = path.read_bytes()
+    with pytest.raises(ResultsFileError, match="corrupt or truncated"):
+        ResultsFile.open(path, make_case(), make_settings())
+    assert path.read_bytes() == truncated
+
+
+def test_hdf5_file_of_another_kind_is_refused(tmp_path):
+    path = tmp_path / "other.h5"
+    with h5py.File(path, "w") as handle:
+        handle["x"] = 1.0
+    with pytest.raises(ResultsFileError, match="not a buffet results file"):
+        read_results(path)
+
+
+def test_invalid_result_names_the_field(rng):
+    with pytest.raises(ValueError, match="psd shape"):
+        make_fd(15.0, rng).__class__(speed_m_s=15.0, frequency_Hz=np.ones(3), psd=np.ones((4, 2)),
+                                     rms=np.ones(2), mode_frequency_Hz=np.ones(2), mode_damping_ratio=np.ones(2))
