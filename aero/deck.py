@@ -1,0 +1,164 @@
+"""Deck aerodynamics and the one assembly of the section matrices K_aero, R_aero and A_m (thesis eqs. 1.31,
+1.39-1.40, 1.60) that both solvers use.
+
+Per unit length, rows and columns in ``structure.dofs.DOFS`` order (y, z, theta), for motion ``q`` and turbulence
+``(u, w)``: self-excited force ``F_se = -K_aero q - R_aero q'`` and buffeting force ``F_b = A_m (u, w)``. For
+harmonic motion ``q0 exp(i omega t)`` the self-excited force is ``-(K_aero + i omega R_aero) q0``.
+"""
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from aero.admittance import Admittance
+from aero.derivatives import FlutterDerivatives, check_alpha
+from aero.notation import POLIMI_NAMES
+from aero.quasi_steady import quasi_steady_buffeting_coefficients
+from aero.reduced import reduced_frequency, reduced_velocity
+from aero.static import StaticCoefficients
+from structure.dofs import DOFS
+
+_COLUMN = {name: i for i, name in enumerate(POLIMI_NAMES)}
+_INDEX = {name: i for i, name in enumerate(DOFS)}
+
+
+@dataclass(frozen=True)
+class DeckAerodynamics:
+    """Aerodynamic description of a deck section.
+
+    Parameters
+    ----------
+    B : float
+        [m] Deck width (reference length of every coefficient and derivative).
+    D : float
+        [m] Deck depth.
+    air_density : float
+        [kg/m^3]
+    static : StaticCoefficients
+        Referred to B (``static.B`` must equal ``B``).
+    derivatives : FlutterDerivatives
+        PoliMi flutter derivatives against V* (and the mean angle).
+    admittance : Admittance
+        Multipliers of the quasi-steady buffeting coefficients against f*.
+    """
+
+    B: float
+    D: float
+    air_density: float
+    static: StaticCoefficients
+    derivatives: FlutterDerivatives
+    admittance: Admittance
+
+    def __post_init__(self):
+        for name, unit in (("B", "m"), ("D", "m"), ("air_density", "kg/m^3")):
+            value = getattr(self, name)
+            if isinstance(value, bool) or np.ndim(value) != 0 or not np.isfinite(value) or value <= 0:
+                raise ValueError(f"DeckAerodynamics.{name} must be a finite number > 0 [{unit}], got {value!r}")
+            object.__setattr__(self, name, float(value))
+        if not isinstance(self.static, StaticCoefficients):
+            raise TypeError(f"DeckAerodynamics.static must be StaticCoefficients, got {type(self.static).__name__}")
+        if not np.isclose(self.static.B, self.B, rtol=1e-12, atol=0.0):
+            raise ValueError(
+                f"DeckAerodynamics.static is referred to B = {self.static.B!r} m but the deck has B = {self.B!r} m"
+            )
+        if not isinstance(self.derivatives, FlutterDerivatives):
+            raise TypeError(
+                "DeckAerodynamics.derivatives must have values(reduced_velocity, alpha) "
+                f"(FlutterDerivatives), got {type(self.derivatives).__name__}"
+            )
+        if not isinstance(self.admittance, Admittance):
+            raise TypeError(
+                f"DeckAerodynamics.admittance must have values(reduced_frequency) (Admittance), "
+                f"got {type(self.admittance).__name__}"
+            )
+
+
+class SectionMatrices(NamedTuple):
+    """Section matrices per unit length at each frequency; rows/columns in DOFS order (y, z, theta).
+
+    ``K_aero (n_f, 3, 3)`` [N/m per m; N/m per rad; N m/m per m; N m/m per rad], ``R_aero (n_f, 3, 3)`` [the same
+    per m/s or rad/s], ``A_m (n_f, 3, 2)`` [N/m per m/s; N m/m per m/s], columns (u, w).
+    """
+
+    K_aero: np.ndarray
+    R_aero: np.ndarray
+    A_m: np.ndarray
+
+
+def section_matrices(deck: DeckAerodynamics, U, f, alpha=0.0) -> SectionMatrices:
+    """Aerodynamic stiffness, damping and buffeting matrices per unit length (thesis eqs. 1.39-1.40, 1.60).
+
+    With ``q = rho U^2 / 2``, ``K = 2 pi / V*`` and the derivatives at ``V* = U / (f B)`` of each frequency::
+
+        K_aero = -q B [[p6 (pi/2) K^2 / B, p4 (pi/2) K^2 / B, p3    ],
+                       [h6 (pi/2) K^2 / B, h4 (pi/2) K^2 / B, h3    ],
+                       [a6 (pi/2) K^2,     a4 (pi/2) K^2,     a3 B  ]]
+        R_aero = q B / U [[p5,   p1,   p2 B  ],
+                          [h5,   h1,   h2 B  ],
+                          [a5 B, a1 B, a2 B^2]]
+        A_m    = 1/2 rho U B [[chi_yu, chi_yw], [chi_zu, chi_zw], [B chi_thu, B chi_thw]]
+
+    which reproduce eqs. 1.36-1.38 as ``F_se = -K_aero q - R_aero q'``. ``chi`` is the admittance at
+    ``f* = f B / U`` times the quasi-steady coefficients (2 CD, KD - CL; 2 CL, KL + CD; 2 CM, KM) at the mean angle
+    ``alpha`` (eqs. 1.57-1.58).
+
+    Parameters
+    ----------
+    deck : DeckAerodynamics
+    U : float
+        [m/s] Mean wind speed, > 0.
+    f : array_like
+        [Hz] Frequencies, shape ``(n_f,)`` (a scalar counts as one), each > 0.
+    alpha : float
+        [rad] Mean angle of attack (static rotation of the deck) at which derivatives and coefficients are read.
+
+    Returns
+    -------
+    SectionMatrices
+        ``K_aero (n_f, 3, 3)``, ``R_aero (n_f, 3, 3)``, ``A_m (n_f, 3, 2)``.
+    """
+    if not isinstance(deck, DeckAerodynamics):
+        raise TypeError(f"deck must be DeckAerodynamics, got {type(deck).__name__}")
+    if np.ndim(U) != 0 or not np.isfinite(U) or U <= 0:
+        raise ValueError(f"U must be a finite mean wind speed > 0 [m/s], got {U!r}")
+    f = np.atleast_1d(np.asarray(f, dtype=float))
+    if f.ndim != 1:
+        raise ValueError(f"f must be a scalar or 1-D array of frequencies [Hz], got shape {f.shape}")
+    good = np.isfinite(f) & (f > 0)
+    if not np.all(good):
+        i = int(np.argmin(good))
+        raise ValueError(f"f must be finite and > 0 [Hz], got {f[i]!r} at position {i}")
+    alpha = check_alpha(alpha)
+    U, B, rho = float(U), deck.B, deck.air_density
+
+    v_star = reduced_velocity(U, f, B)
+    d = np.asarray(deck.derivatives.values(v_star, alpha), dtype=float)
+    if d.shape != (f.size, len(POLIMI_NAMES)):
+        raise ValueError(f"deck.derivatives.values returned shape {d.shape}, expected {(f.size, len(POLIMI_NAMES))}")
+    # Entries by (force, motion) DOF name: (stiffness derivative and its scale, damping derivative and its scale).
+    stiffness = 0.5 * np.pi * (2.0 * np.pi / v_star) ** 2
+    entries = {
+        ("y", "y"): ("p6", stiffness / B, "p5", 1.0), ("y", "z"): ("p4", stiffness / B, "p1", 1.0),
+        ("y", "theta"): ("p3", 1.0, "p2", B),
+        ("z", "y"): ("h6", stiffness / B, "h5", 1.0), ("z", "z"): ("h4", stiffness / B, "h1", 1.0),
+        ("z", "theta"): ("h3", 1.0, "h2", B),
+        ("theta", "y"): ("a6", stiffness, "a5", B), ("theta", "z"): ("a4", stiffness, "a1", B),
+        ("theta", "theta"): ("a3", B, "a2", B**2),
+    }  # fmt: skip
+    q_B = 0.5 * rho * U**2 * B
+    K_aero = np.empty((f.size, 3, 3))
+    R_aero = np.empty((f.size, 3, 3))
+    for (force, motion), (k_name, k_scale, r_name, r_scale) in entries.items():
+        i, j = _INDEX[force], _INDEX[motion]
+        K_aero[:, i, j] = -q_B * d[:, _COLUMN[k_name]] * k_scale
+        R_aero[:, i, j] = (q_B / U) * d[:, _COLUMN[r_name]] * r_scale
+
+    admittance = np.asarray(deck.admittance.values(reduced_frequency(U, f, B)))
+    if admittance.shape != (f.size, 3, 2):
+        raise ValueError(f"deck.admittance.values returned shape {admittance.shape}, expected {(f.size, 3, 2)}")
+    quasi_steady = quasi_steady_buffeting_coefficients(deck.static.at(alpha))
+    row_length = np.where(np.array(DOFS) == "theta", B, 1.0)[:, None]
+    A_m = (0.5 * rho * U * B) * admittance * (quasi_steady * row_length)[None]
+    return SectionMatrices(K_aero, R_aero, A_m)
+

@@ -1,0 +1,148 @@
+"""Flutter derivatives as functions of the reduced velocity (and of the mean angle of attack), PoliMi notation.
+
+:class:`FlutterDerivatives` is the protocol every model follows (:class:`DerivativeTable` here,
+``aero.theodorsen.TheodorsenFlatPlate``, ``aero.quasi_steady.QuasiSteadyDerivatives``):
+``values(reduced_velocity, alpha=0.0) -> (n_v, 18)`` with columns ``aero.notation.POLIMI_NAMES``.
+"""
+
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Mapping, Protocol, runtime_checkable
+
+import numpy as np
+
+from aero.interpolation import check_axis, describe_outside, interpolate_held, warn_held
+from aero.notation import POLIMI_NAMES
+
+
+@runtime_checkable
+class FlutterDerivatives(Protocol):
+    """Flutter derivatives in PoliMi notation (thesis eqs. 1.36-1.38)."""
+
+    def values(self, reduced_velocity, alpha: float = 0.0) -> np.ndarray:
+        """[-] Derivatives at each reduced velocity ``V* = U/(f B)`` [-] and mean angle ``alpha`` [rad]:
+        shape ``(n_v, 18)``, columns ``POLIMI_NAMES``."""
+        ...
+
+
+def check_reduced_velocity(reduced_velocity):
+    """``reduced_velocity`` as a 1-D float array, all finite and > 0 (ValueError naming the first bad value)."""
+    v_star = np.atleast_1d(np.asarray(reduced_velocity, dtype=float))
+    if v_star.ndim != 1:
+        raise ValueError(f"reduced_velocity must be a scalar or 1-D array, got shape {v_star.shape}")
+    good = np.isfinite(v_star) & (v_star > 0)
+    if not np.all(good):
+        i = int(np.argmin(good))
+        raise ValueError(f"reduced_velocity must be finite and > 0, got {v_star[i]!r} at position {i}")
+    return v_star
+
+
+def check_alpha(alpha):
+    """``alpha`` [rad] as a finite float (the mean angle of attack is one number per call)."""
+    if np.ndim(alpha) != 0 or not np.isfinite(alpha):
+        raise ValueError(f"alpha must be a finite scalar angle [rad], got {alpha!r}")
+    return float(alpha)
+
+
+def _read_only(array):
+    array = np.array(array, dtype=float)
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True)
+class DerivativeTable:
+    """Tabulated flutter derivatives (PoliMi notation), each on its own reduced-velocity axis.
+
+    Linear interpolation in V*, and, when ``alpha`` is given, bilinear in V* and the mean angle of attack (thesis
+    section 1.3: the derivatives are read "with a bilinear interpolation on the reduced velocity and the deck
+    rotation"). Beyond a table the end values are held and one :class:`aero.interpolation.ExtrapolationWarning`
+    per call names the derivatives and the V* (or alpha) asked.
+
+    Parameters
+    ----------
+    reduced_velocity : Mapping[str, array_like]
+        [-] For each of the 18 names in ``POLIMI_NAMES``, its strictly increasing V* axis, shape ``(n_name,)``.
+    value : Mapping[str, array_like]
+        [-] For each name, the derivative on its axis: shape ``(n_name,)``, or ``(n_alpha, n_name)`` with ``alpha``.
+    alpha : array_like, optional
+        [rad] Strictly increasing mean angles of attack, shape ``(n_alpha,)``; None for a table in V* only.
+    """
+
+    reduced_velocity: Mapping[str, np.ndarray]
+    value: Mapping[str, np.ndarray]
+    alpha: np.ndarray | None = None
+
+    def __post_init__(self):
+        for field in ("reduced_velocity", "value"):
+            given = getattr(self, field)
+            if not isinstance(given, Mapping):
+                raise TypeError(f"DerivativeTable.{field} must be a mapping name -> array, got {type(given).__name__}")
+            unknown = sorted(set(given) - set(POLIMI_NAMES))
+            missing = [name for name in POLIMI_NAMES if name not in given]
+            if unknown:
+                raise ValueError(f"DerivativeTable.{field}: unknown derivative names {unknown}; expected {POLIMI_NAMES}")
+            if missing:
+                raise ValueError(f"DerivativeTable.{field}: missing derivatives {missing}")
+        alpha = None if self.alpha is None else _read_only(check_axis(self.alpha, "DerivativeTable.alpha"))
+        axes, values = {}, {}
+        for name in POLIMI_NAMES:
+            axis = check_axis(self.reduced_velocity[name], f"{name}: reduced_velocity")
+            if axis[0] <= 0:
+                raise ValueError(f"{name}: reduced_velocity must be > 0, got {axis[0]!r}")
+            table = np.asarray(self.value[name], dtype=float)
+            expected = (axis.size,) if alpha is None else (alpha.size, axis.size)
+            if table.shape != expected:
+                raise ValueError(
+                    f"{name}: value has shape {table.shape}, expected {expected} "
+                    f"({'n_v' if alpha is None else '(n_alpha, n_v)'} matching its reduced_velocity axis)"
+                )
+            if not np.all(np.isfinite(table)):
+                raise ValueError(f"{name}: value must be finite, got {table.tolist()}")
+            axes[name], values[name] = _read_only(axis), _read_only(table)
+        object.__setattr__(self, "reduced_velocity", MappingProxyType(axes))
+        object.__setattr__(self, "value", MappingProxyType(values))
+        object.__setattr__(self, "alpha", alpha)
+
+    @classmethod
+    def from_benchmark(cls, flutter_derivatives: Mapping) -> "DerivativeTable":
+        """Build from the ``aerodynamics.flutter_derivatives`` object of an IABSE TG3.1 benchmark JSON file.
+
+        Each of the 18 names maps to ``{"reduced_velocity": [...], "value": [...]}``; a ``"note"`` string is
+        allowed; any other key is an error.
+        """
+        axes, values = {}, {}
+        for key, entry in flutter_derivatives.items():
+            if key == "note":
+                continue
+            if key not in POLIMI_NAMES:
+                raise ValueError(f"flutter_derivatives: unknown key {key!r}; expected 'note' or one of {POLIMI_NAMES}")
+            if not isinstance(entry, Mapping) or set(entry) != {"reduced_velocity", "value"}:
+                got = sorted(entry) if isinstance(entry, Mapping) else type(entry).__name__
+                raise ValueError(f"flutter_derivatives.{key}: expected keys ['reduced_velocity', 'value'], got {got}")
+            axes[key], values[key] = entry["reduced_velocity"], entry["value"]
+        return cls(reduced_velocity=axes, value=values)
+
+    def values(self, reduced_velocity, alpha: float = 0.0) -> np.ndarray:
+        """[-] Derivatives at ``reduced_velocity`` [-] (shape ``(n_v,)``) and mean angle ``alpha`` [rad]:
+        shape ``(n_v, 18)``, columns ``POLIMI_NAMES``. ``alpha`` is ignored by a table without an alpha axis."""
+        v_star = check_reduced_velocity(reduced_velocity)
+        alpha = check_alpha(alpha)
+        faults = []
+        names_by_fault = {}
+        if self.alpha is not None:
+            # Interpolating in alpha first turns every table into a V* table; the result is bilinear.
+            rows, alpha_outside = interpolate_held(self.alpha, np.eye(self.alpha.size), np.array([alpha]))
+            if alpha_outside[0]:
+                faults.append("all derivatives at " + describe_outside([alpha], alpha_outside, self.alpha, "alpha"))
+        result = np.empty((v_star.size, len(POLIMI_NAMES)))
+        for column, name in enumerate(POLIMI_NAMES):
+            axis, table = self.reduced_velocity[name], self.value[name]
+            if self.alpha is not None:
+                table = rows[0] @ table
+            result[:, column], outside = interpolate_held(axis, table, v_star)
+            if np.any(outside):
+                names_by_fault.setdefault(describe_outside(v_star, outside, axis, "V*"), []).append(name)
+        faults += [", ".join(names) + " at " + fault for fault, names in names_by_fault.items()]
+        warn_held("flutter derivatives", faults)
+        return result
