@@ -1,0 +1,388 @@
+"""Agreement between the frequency-domain (FD) and time-domain (TD) results of a run, and with published values.
+
+Every check is a :class:`Check`: an estimate with an interval around it and a target that passes when it lies
+inside the interval, so a verdict never comes without its numbers. The statistics (METHODS.md "Verification
+theory"; Bendat & Piersol, Random Data, 4th ed. 2010, sections 8.2 and 8.5):
+
+- TD RMS from several seeds: Student t interval on the seed RMS values (n - 1 degrees of freedom).
+- TD RMS from one seed: the normalised random error of a mean-square estimate from a record of length T of a
+  Gaussian process is ``1 / sqrt(B_s T)`` with the statistical bandwidth ``B_s = (int G df)^2 / int G^2 df``
+  (B&P eq. 8.52 with 8.53); the RMS error is half of it. B_s is evaluated on the FD PSD, the spectrum under test.
+- PSD: band energies (integrals of the PSD over a band) rather than single bins, with the same two interval rules
+  applied to the TD/FD ratio of each seed.
+
+This module reads result objects only; it computes no physics.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats
+
+from compare.results import Results, output_units
+
+CONFIDENCE = 0.95
+
+# IABSE TG3.1 participants' scatter of the RMS values: "about 5-10 % (vertical) and 10-25 % (torsional)".
+# The upper ends are used as the band. The source quotes no scatter for the flutter speed; the lower end of the
+# quoted RMS scatter is used for it, since flutter of the flat plate is a deterministic eigenvalue problem.
+PUBLISHED_BAND_VERTICAL = 0.10
+PUBLISHED_BAND_TORSIONAL = 0.25
+PUBLISHED_BAND_FLUTTER = 0.05
+
+# Half-width of the PSD band around an in-wind frequency f_i: the largest of this fraction of f_i, three TD
+# frequency bins and the half-power bandwidth 2 zeta_i f_i; never more than half the gap to the neighbouring mode.
+MODE_BAND_FRACTION = 0.15
+MODE_BAND_MIN_BINS = 3
+
+
+@dataclass(frozen=True)
+class Interval:
+    """An estimate with its confidence interval [low, high] and how the interval was made."""
+
+    estimate: float
+    low: float
+    high: float
+    method: str
+
+    def contains(self, value: float) -> bool:
+        return bool(self.low <= value <= self.high)
+
+
+@dataclass(frozen=True)
+class Check:
+    """One row of the agreement table: passes when ``target`` lies inside ``interval``.
+
+    group: kind of check; item: output and speed; quantity: what is compared, with units; target: the value under
+    test (e.g. the FD RMS); target_label: what it is; passed: None when the item cannot be judged (see note).
+    """
+
+    group: str
+    item: str
+    quantity: str
+    interval: Interval
+    target: float
+    target_label: str
+    passed: bool | None
+    note: str = ""
+
+
+def statistical_bandwidth(frequency_Hz, psd) -> float:
+    """Statistical bandwidth ``B_s = (int G df)^2 / int G^2 df`` of a one-sided PSD [Hz] (B&P eq. 8.53).
+
+    frequency_Hz : (n_f,) [Hz]; psd : (n_f,) one-sided PSD [unit^2/Hz]. For a lightly damped single-DOF response
+    to white noise it tends to ``pi zeta f_n`` (METHODS.md "Verification theory").
+    """
+    frequency_Hz, psd = np.asarray(frequency_Hz, float), np.asarray(psd, float)
+    variance = np.trapezoid(psd, frequency_Hz)
+    square = np.trapezoid(psd**2, frequency_Hz)
+    if not square > 0:
+        raise ValueError("statistical_bandwidth: the PSD is zero everywhere; no bandwidth")
+    return float(variance**2 / square)
+
+
+def mean_square_error(frequency_Hz, psd, duration_s: float) -> float:
+    """Normalised random error of a mean-square estimate from one record, ``1 / sqrt(B_s T)`` [1] (B&P eq. 8.52).
+
+    duration_s : record length T [s].
+    """
+    if not duration_s > 0:
+        raise ValueError(f"mean_square_error: duration_s = {duration_s}; expected a positive record length [s]")
+    return float(1.0 / np.sqrt(statistical_bandwidth(frequency_Hz, psd) * duration_s))
+
+
+def seed_interval(values, single_record_error: float, confidence: float = CONFIDENCE) -> Interval:
+    """Interval for the mean of per-seed estimates of one quantity.
+
+    values : (n_seeds,) per-seed estimates. With two or more seeds: Student t on their scatter. With one seed:
+    ``value * (1 +- z single_record_error)``, z the normal quantile, the error taken from the record length.
+    """
+    values = np.asarray(values, float)
+    if values.ndim != 1 or values.size == 0:
+        raise ValueError(f"seed_interval: values must be a non-empty 1-D array, got shape {values.shape}")
+    mean = float(values.mean())
+    if values.size >= 2:
+        half = stats.t.ppf(0.5 + confidence / 2, values.size - 1) * values.std(ddof=1) / np.sqrt(values.size)
+        method = f"Student t on {values.size} seeds"
+    else:
+        half = stats.norm.ppf(0.5 + confidence / 2) * single_record_error * abs(mean)
+        method = f"one record: error 1/sqrt(B_s T) = {single_record_error:.3g}"
+    return Interval(mean, mean - half, mean + half, f"{confidence:.0%} CI, {method}")
+
+
+def band_energy(frequency_Hz, psd, f_low: float, f_high: float) -> np.ndarray:
+    """Integral of a PSD over [f_low, f_high] [unit^2], linear interpolation between bins.
+
+    psd : (n_f, ...) with frequency the leading axis.
+    """
+    frequency_Hz, psd = np.asarray(frequency_Hz, float), np.asarray(psd, float)
+    inside = (frequency_Hz > f_low) & (frequency_Hz < f_high)
+    grid = np.concatenate([[f_low], frequency_Hz[inside], [f_high]])
+    flat = psd.reshape(psd.shape[0], -1)
+    values = np.stack([np.interp(grid, frequency_Hz, column) for column in flat.T], axis=-1)
+    return np.trapezoid(values, grid, axis=0).reshape(psd.shape[1:])
+
+
+def display_scale(results: Results, output: str) -> tuple[float, str, str]:
+    """(factor, label, units) to show an output: torsion as B/2 theta [m] where the case says so."""
+    units = output_units(output)
+    if units == "rad" and results.case.torsion_as_equivalent:
+        return results.case.deck_width_m / 2, f"B/2 {output}", "m"
+    return 1.0, output, units
+
+
+def _item(output: str, speed: float) -> str:
+    return f"{output} at {speed:g} m/s"
+
+
+def rms_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
+    """TD RMS mean with its interval against the FD RMS, per output and speed."""
+    checks = []
+    for speed in results.speeds:
+        seeds = results.td_at(speed)
+        if speed not in results.fd or not seeds:
+            continue
+        fd = results.fd[speed]
+        duration = min(seed.duration_s for seed in seeds)
+        for column, output in enumerate(results.case.outputs):
+            scale, label, units = display_scale(results, output)
+            error = mean_square_error(fd.frequency_Hz, fd.psd[:, column], duration) / 2
+            interval = seed_interval([seed.rms[column] * scale for seed in seeds], error, confidence)
+            checks.append(Check(
+                group="RMS: FD inside TD interval",
+                item=_item(label, speed),
+                quantity=f"RMS [{units}]",
+                interval=interval,
+                target=float(fd.rms[column] * scale),
+                target_label="FD RMS",
+                passed=interval.contains(fd.rms[column] * scale),
+            ))
+    return checks
+
+
+@dataclass(frozen=True)
+class Band:
+    """A frequency band [Hz] of the PSD comparison; ``mode`` is the in-wind mode index or None for background."""
+
+    label: str
+    f_low: float
+    f_high: float
+    mode: int | None
+    segments: tuple[tuple[float, float], ...]
+
+
+def comparison_bands(results: Results, speed: float) -> list[Band]:
+    """Bands around each in-wind frequency and the background between them, inside the range both solvers cover."""
+    fd = results.fd[speed]
+    seeds = results.td_at(speed)
+    td_frequency = seeds[0].frequency_Hz
+    bin_width = float(td_frequency[1] - td_frequency[0])
+    f_min = max(float(fd.frequency_Hz[0]), float(td_frequency[1]))
+    f_max = min(float(fd.frequency_Hz[-1]), float(td_frequency[-1]), results.settings.td_cutoff_Hz)
+    order = np.argsort(fd.mode_frequency_Hz)
+    frequencies = fd.mode_frequency_Hz[order]
+    bands = []
+    for rank, mode in enumerate(order):
+        f_i, zeta = float(fd.mode_frequency_Hz[mode]), abs(float(fd.mode_damping_ratio[mode]))
+        half = max(MODE_BAND_FRACTION * f_i, MODE_BAND_MIN_BINS * bin_width, 2 * zeta * f_i)
+        gaps = [abs(f_i - float(other)) / 2 for k, other in enumerate(frequencies) if k != rank]
+        if gaps:
+            half = min(half, min(gaps))
+        low, high = f_i - half, f_i + half
+        if low < f_min or high > f_max or high - low < 2 * bin_width:
+            continue
+        bands.append(Band(f"mode {mode + 1} ({f_i:.3g} Hz)", low, high, int(mode), ((low, high),)))
+    edges = [f_min] + [edge for band in bands for edge in (band.f_low, band.f_high)] + [f_max]
+    background = tuple((a, b) for a, b in zip(edges[::2], edges[1::2]) if b - a > bin_width)
+    if background:
+        bands.append(Band("background", f_min, f_max, None, background))
+    return bands
+
+
+def _segments_energy(frequency, psd, segments) -> np.ndarray:
+    return sum(band_energy(frequency, psd, low, high) for low, high in segments)
+
+
+def psd_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
+    """Band-energy ratios TD/FD with their intervals, and peak frequencies, per output, speed and band."""
+    checks = []
+    for speed in results.speeds:
+        seeds = results.td_at(speed)
+        if speed not in results.fd or not seeds:
+            continue
+        fd = results.fd[speed]
+        duration = min(seed.duration_s for seed in seeds)
+        bin_width = float(seeds[0].frequency_Hz[1] - seeds[0].frequency_Hz[0])
+        td_mean_psd = np.mean([seed.psd for seed in seeds], axis=0)
+        for band in comparison_bands(results, speed):
+            fd_energy = _segments_energy(fd.frequency_Hz, fd.psd, band.segments)
+            td_energy = np.array([_segments_energy(seed.frequency_Hz, seed.psd, band.segments) for seed in seeds])
+            for column, output in enumerate(results.case.outputs):
+                _, label, _ = display_scale(results, output)
+                item = f"{_item(label, speed)}, {band.label}"
+                if not fd_energy[column] > 0:
+                    continue
+                band_psd = np.where(_in_segments(fd.frequency_Hz, band.segments), fd.psd[:, column], 0.0)
+                error = mean_square_error(fd.frequency_Hz, band_psd, duration)
+                interval = seed_interval(td_energy[:, column] / fd_energy[column], error, confidence)
+                checks.append(Check(
+                    group="PSD band energy TD/FD",
+                    item=item,
+                    quantity=f"TD/FD band energy, {band.f_low:.3g}-{band.f_high:.3g} Hz",
+                    interval=interval,
+                    target=1.0,
+                    target_label="equal energies",
+                    passed=interval.contains(1.0),
+                ))
+                if band.mode is not None:
+                    checks.append(_peak_check(results, fd, td_mean_psd, band, column, item, bin_width))
+    return checks
+
+
+def _in_segments(frequency, segments) -> np.ndarray:
+    return np.any([(frequency >= low) & (frequency <= high) for low, high in segments], axis=0)
+
+
+def _peak_check(results, fd, td_mean_psd, band: Band, column: int, item: str, bin_width: float) -> Check:
+    fd_in = (fd.frequency_Hz >= band.f_low) & (fd.frequency_Hz <= band.f_high)
+    td_frequency = results.td_at(fd.speed_m_s)[0].frequency_Hz
+    td_in = (td_frequency >= band.f_low) & (td_frequency <= band.f_high)
+    fd_index = np.flatnonzero(fd_in)[np.argmax(fd.psd[fd_in, column])]
+    td_index = np.flatnonzero(td_in)[np.argmax(td_mean_psd[td_in, column])]
+    fd_peak, td_peak = float(fd.frequency_Hz[fd_index]), float(td_frequency[td_index])
+    zeta = abs(float(fd.mode_damping_ratio[band.mode]))
+    f_i = float(fd.mode_frequency_Hz[band.mode])
+    tolerance = bin_width + zeta * f_i
+    interval = Interval(td_peak, td_peak - tolerance, td_peak + tolerance,
+                        "TD peak +- (one TD bin + half the half-power bandwidth zeta f)")
+    at_edge = fd_index in (np.flatnonzero(fd_in)[0], np.flatnonzero(fd_in)[-1])
+    return Check(
+        group="PSD peak frequency",
+        item=item,
+        quantity="peak frequency [Hz]",
+        interval=interval,
+        target=fd_peak,
+        target_label="FD peak",
+        passed=None if at_edge else interval.contains(fd_peak),
+        note="no FD peak inside the band (this output barely responds in this mode)" if at_edge else "",
+    )
+
+
+def published_checks(results: Results) -> list[Check]:
+    """FD RMS, TD mean RMS and flutter speed against published values (IABSE TG3.1 step 1.1a format).
+
+    The band is the source's own scatter (module constants), relative to the published value.
+    """
+    published = results.case.published
+    if not published:
+        return []
+    checks = []
+    rms_table = published.get("rms_m")
+    if rms_table:
+        columns = rms_table["columns"]
+        kinds = {"vertical": ("z", PUBLISHED_BAND_VERTICAL, "vertical 5-10 %"),
+                 "torsional_equivalent": ("theta", PUBLISHED_BAND_TORSIONAL, "torsional 10-25 %")}
+        for row in rms_table["rows"]:
+            values = dict(zip(columns, row))
+            speed = _matching_speed(results, float(values["U_m_s"]))
+            if speed is None:
+                continue
+            for kind, (dof, band, scatter) in kinds.items():
+                output = _first_output_with_dof(results, dof)
+                if output is None or kind not in values:
+                    continue
+                column = results.case.outputs.index(output)
+                scale, label, units = display_scale(results, output)
+                reference = float(values[kind])
+                interval = Interval(reference, reference * (1 - band), reference * (1 + band),
+                                    f"published +- {band:.0%} (upper end of the quoted scatter, {scatter})")
+                candidates = []
+                if speed in results.fd:
+                    candidates.append(("FD RMS", float(results.fd[speed].rms[column] * scale)))
+                seeds = results.td_at(speed)
+                if seeds:
+                    candidates.append((f"TD mean RMS ({len(seeds)} seeds)",
+                                       float(np.mean([seed.rms[column] for seed in seeds]) * scale)))
+                for target_label, target in candidates:
+                    checks.append(Check(
+                        group="published RMS (IABSE)",
+                        item=_item(label, speed),
+                        quantity=f"RMS [{units}]",
+                        interval=interval,
+                        target=target,
+                        target_label=target_label,
+                        passed=interval.contains(target),
+                    ))
+    flutter = published.get("flutter_speed_m_s")
+    if flutter is not None and results.stability is not None:
+        target = results.stability.flutter_speed_m_s
+        interval = Interval(float(flutter), flutter * (1 - PUBLISHED_BAND_FLUTTER),
+                            flutter * (1 + PUBLISHED_BAND_FLUTTER),
+                            f"published +- {PUBLISHED_BAND_FLUTTER:.0%} (no scatter quoted for the flutter speed)")
+        found = np.isfinite(target)
+        checks.append(Check(
+            group="published flutter speed (IABSE)",
+            item="flutter onset",
+            quantity="flutter speed [m/s]",
+            interval=interval,
+            target=float(target),
+            target_label="FD flutter speed",
+            passed=interval.contains(target) if found else False,
+            note="" if found else "no flutter found in the speed range searched",
+        ))
+    return checks
+
+
+def published_rms_series(results: Results, output: str) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """Published RMS of an output in display units: (speeds [m/s], values, relative band), or None."""
+    published = results.case.published or {}
+    table = published.get("rms_m")
+    dof = output.rpartition(".")[2]
+    kind = {"z": "vertical", "theta": "torsional_equivalent"}.get(dof)
+    if not table or kind not in table["columns"] or output != _first_output_with_dof(results, dof):
+        return None
+    columns = table["columns"]
+    rows = np.array(table["rows"], float)
+    band = PUBLISHED_BAND_VERTICAL if dof == "z" else PUBLISHED_BAND_TORSIONAL
+    return rows[:, columns.index("U_m_s")], rows[:, columns.index(kind)], band
+
+
+def published_modes(results: Results) -> dict[str, np.ndarray] | None:
+    """Published in-wind modes table as columns (e.g. U_m_s, f_z_Hz, zeta_z, ...), or None."""
+    table = (results.case.published or {}).get("in_wind_modes")
+    if not table:
+        return None
+    rows = np.array(table["rows"], float)
+    return {name: rows[:, k] for k, name in enumerate(table["columns"])}
+
+
+def _matching_speed(results: Results, speed: float) -> float | None:
+    for candidate in results.speeds:
+        if abs(candidate - speed) <= 1e-9 * max(1.0, abs(speed)):
+            return candidate
+    return None
+
+
+def _first_output_with_dof(results: Results, dof: str) -> str | None:
+    return next((output for output in results.case.outputs if output.rpartition(".")[2] == dof), None)
+
+
+def all_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
+    """Every check of a run: RMS, PSD bands and peaks, published values."""
+    return rms_checks(results, confidence) + psd_checks(results, confidence) + published_checks(results)
+
+
+def checks_as_json(checks: list[Check]) -> str:
+    """The agreement table as JSON (for ``--json``)."""
+    rows = [
+        {
+            "group": check.group, "item": check.item, "quantity": check.quantity,
+            "estimate": check.interval.estimate, "low": check.interval.low, "high": check.interval.high,
+            "interval": check.interval.method, "target": check.target, "target_label": check.target_label,
+            "passed": check.passed, "note": check.note,
+        }
+        for check in checks
+    ]
+    return json.dumps(rows, indent=1, allow_nan=True)

@@ -1,0 +1,131 @@
+"""Agreement metrics against closed forms (single-DOF statistical bandwidth, Bendat & Piersol's record-length
+error), Monte Carlo coverage with fixed seeds, and the published IABSE step 1.1a values."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from compare.agreement import (
+    PUBLISHED_BAND_TORSIONAL, band_energy, comparison_bands, mean_square_error, psd_checks, published_checks,
+    rms_checks, seed_interval, statistical_bandwidth,
+)
+from compare.results import FDSpeedResult, Results, TDSeedResult
+from compare_synthetic import make_case, make_settings, rng  # noqa: F401 (fixture)
+
+PUBLISHED_1_1A = Path(__file__).parents[2] / "reference" / "iabse-tg31" / "published-results-step-1.1a.json"
+
+
+def sdof_psd(f, f_n, zeta):
+    r = f / f_n
+    return 1.0 / ((1 - r**2) ** 2 + (2 * zeta * r) ** 2)
+
+
+def test_statistical_bandwidth_of_a_resonance_is_2_pi_zeta_fn():
+    # Closed form for a lightly damped resonance, |H|^2 ~ 1 / (4 ((1 - r)^2 + zeta^2)): int |H|^2 dr = pi / (4 zeta),
+    # int |H|^4 dr = pi / (32 zeta^3), so B_s = 2 pi zeta f_n. (METHODS.md's "about pi zeta f_n" is a factor 2 low;
+    # the simulation below decides.)
+    f_n, zeta = 0.26, 0.01
+    f = np.linspace(0, 5 * f_n, 400_001)
+    assert statistical_bandwidth(f, sdof_psd(f, f_n, zeta)) == pytest.approx(2 * np.pi * zeta * f_n, rel=0.02)
+
+
+def test_record_length_error_matches_simulated_single_dof_records():
+    # METHODS.md example: zeta = 3 %, f_n = 0.26 Hz, T = 600 s. 300 records of a single-DOF response to white noise
+    # (bilinear discretisation, independent of the code under test); the relative error of the estimated
+    # scatter of 300 RMS values is about 1/sqrt(2 * 299) = 4 %, tolerance four of those.
+    f_n, zeta, dt, duration = 0.26, 0.03, 0.25, 600.0
+    omega = 2 * np.pi * f_n
+    b, a = signal.bilinear([1.0], [1.0, 2 * zeta * omega, omega**2], 1 / dt)
+    burn_in, n = 4000, int(duration / dt)
+    history = signal.lfilter(b, a, np.random.default_rng(3).standard_normal((300, n + burn_in)), axis=1)[:, burn_in:]
+    rms = np.sqrt(np.mean(history**2, axis=1))
+    f = np.linspace(0, 1 / (2 * dt), 200_001)
+    predicted = mean_square_error(f, sdof_psd(f, f_n, zeta), duration) / 2
+    assert rms.std(ddof=1) / rms.mean() == pytest.approx(predicted, rel=4 * 0.04)
+
+
+def test_record_length_error_matches_monte_carlo():
+    # A periodic Gaussian process with independent complex amplitudes on lines k/T has var(mean square) =
+    # sum (G df)^2, so the relative error is exactly 1/sqrt(B_s T) on that grid. 400 records: the relative error
+    # of the estimated scatter is 1/sqrt(2 * 399) = 3.5 %; tolerance four of those.
+    rng = np.random.default_rng(7)
+    duration, n_lines, n_records = 200.0, 400, 400
+    f = np.arange(1, n_lines + 1) / duration
+    g = sdof_psd(f, 0.5, 0.05)
+    variance_per_line = g / duration
+    amplitudes = np.sqrt(variance_per_line / 2) * (rng.standard_normal((n_records, n_lines))
+                                                   + 1j * rng.standard_normal((n_records, n_lines)))
+    mean_square = np.sum(np.abs(amplitudes) ** 2, axis=1)  # exact variance of each periodic record
+    observed = mean_square.std(ddof=1) / mean_square.mean()
+    predicted = mean_square_error(f, g, duration)
+    assert observed == pytest.approx(predicted, rel=4 * 0.035)
+
+
+def test_student_t_interval_covers_the_mean_95_percent_of_the_time():
+    rng = np.random.default_rng(11)
+    trials = 2000
+    hits = sum(seed_interval(rng.normal(3.0, 0.5, 8), 0.1).contains(3.0) for _ in range(trials))
+    assert hits / trials == pytest.approx(0.95, abs=4 * np.sqrt(0.95 * 0.05 / trials))
+
+
+def test_single_record_interval_uses_the_record_error():
+    interval = seed_interval([2.0], 0.1)
+    assert (interval.low, interval.high) == pytest.approx((2.0 - 1.959964 * 0.2, 2.0 + 1.959964 * 0.2), rel=1e-6)
+
+
+def test_band_energy_is_exact_for_a_linear_psd_and_additive():
+    f = np.linspace(0, 2, 21)
+    psd = np.column_stack([3 * f, np.ones_like(f)])
+    np.testing.assert_allclose(band_energy(f, psd, 0.25, 1.33), [1.5 * (1.33**2 - 0.25**2), 1.08])
+    whole = band_energy(f, psd, 0.05, 1.95)
+    split = band_energy(f, psd, 0.05, 0.77) + band_energy(f, psd, 0.77, 1.95)
+    np.testing.assert_allclose(whole, split)
+
+
+def synthetic_results(rng, fd_scale=1.0, n_seeds=8, published_text=None, speed=45.0):
+    """FD: two resonances; TD: per seed the FD PSD times chi-square scatter, RMS scattered by the record error."""
+    case = make_case(published_text=published_text)
+    f = np.linspace(0.001, 1.0, 4000)
+    psd = np.column_stack([sdof_psd(f, 0.1, 0.05) * 1e-2, sdof_psd(f, 0.27, 0.02) * 1e-6])
+    rms = np.sqrt(np.trapezoid(psd, f, axis=0))
+    fd = FDSpeedResult(speed, f, psd * fd_scale**2, rms * fd_scale, np.array([0.1, 0.27]), np.array([0.05, 0.02]))
+    f_td = np.arange(0, 2.0, 1 / 102.4)
+    td_psd = np.column_stack([np.interp(f_td, f, psd[:, k]) for k in range(2)])
+    td = {}
+    for seed in range(n_seeds):
+        scatter = rng.chisquare(2 * 11, size=td_psd.shape) / (2 * 11)
+        td[(speed, seed)] = TDSeedResult(speed, seed, f_td, td_psd * scatter,
+                                         rms * (1 + 0.05 * rng.standard_normal(2)), np.zeros(2), 600.0, 11)
+    return Results(case=case, settings=make_settings(), fd={speed: fd}, td=td)
+
+
+def test_rms_check_passes_when_fd_matches_and_fails_when_off(rng):
+    assert all(check.passed for check in rms_checks(synthetic_results(rng)))
+    assert not any(check.passed for check in rms_checks(synthetic_results(rng, fd_scale=1.5)))
+
+
+def test_psd_checks_pass_on_matching_spectra_and_name_their_numbers(rng):
+    results = synthetic_results(rng)
+    bands = comparison_bands(results, 45.0)
+    assert [band.mode for band in bands] == [0, 1, None]
+    checks = psd_checks(results)
+    energies = [check for check in checks if check.group.startswith("PSD band")]
+    assert len(energies) == 3 * 2
+    assert sum(bool(check.passed) for check in energies) >= 5  # 95 % intervals: one chance miss allowed
+    peaks = [check for check in checks if check.group == "PSD peak frequency" and check.passed is not None]
+    assert peaks and all(check.passed for check in peaks)
+    assert not any(check.passed for check in psd_checks(synthetic_results(rng, fd_scale=1.5))
+                   if check.group.startswith("PSD band"))
+
+
+def test_published_rms_and_flutter_of_step_1_1a(rng):
+    text = PUBLISHED_1_1A.read_text()
+    results = synthetic_results(rng, published_text=text)
+    checks = published_checks(results)
+    rms = {(check.item, check.target_label): check for check in checks}
+    torsion = rms[("B/2 section.theta at 45 m/s", "FD RMS")]
+    assert torsion.interval.estimate == 0.4792
+    assert torsion.interval.high == pytest.approx(0.4792 * (1 + PUBLISHED_BAND_TORSIONAL))
+    assert torsion.target == pytest.approx(results.fd[45.0].rms[1] * 31.0 / 2)
+    assert len(checks) == 4  # two outputs x (FD, TD) at 45 m/s; no stability result, so no flutter row
