@@ -1,0 +1,647 @@
+"""Case files: one TOML file (parsed with tomllib) that names the structure, the deck aerodynamics, the wind and the
+analysis settings, turned in this one place into the shared objects both solvers take.
+
+Every key, its unit and its choices are documented in reference/cases/README.md. Loading validates everything: a
+missing key, an unknown key, a wrong type, a wrong shape or a non-physical value raises :class:`CaseError` naming the
+file, the dotted key (``structure.damping_ratio[1]``) and what was expected. Bulky data (derivative tables, mode
+shapes) stay in the files the case refers to; their paths are relative to the case file, and they are validated with
+the same messages (naming that file and the key inside it).
+
+Bundled cases (reference/cases/<name>.toml) are found by name: :data:`BUNDLED_CASES`; any other argument is a path.
+"""
+import hashlib
+import json
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from reference import REFERENCE_DIR
+from structure.dofs import DOFS
+from structure.grids import RULES, WindGrid, wind_grid
+from structure.modal import ModalModel
+from structure.modal_io import read_iabse_modal, read_modal_csv, read_modal_hdf5, CSV_MODES_FILE, \
+    CSV_NODES_FILE, CSV_OUTPUTS_FILE
+from structure.multisection import multisection_model
+from structure.section import SectionModel
+
+CASES_DIR = REFERENCE_DIR / "cases"
+BUNDLED_CASES = ("iabse-1.1a", "iabse-1.1c", "iabse-2a", "multisection")
+
+LINEARISATIONS = ("undeformed", "static_equilibrium")
+STRUCTURE_KINDS = ("section", "modal", "multisection")
+MODAL_FORMATS = ("iabse-tg31-json", "csv", "hdf5")
+GRID_KINDS = ("structural", "uniform")
+REFERENCE_LENGTHS = ("B", "D")
+DERIVATIVE_MODELS = ("theodorsen", "table", "quasi-steady")
+TABLE_FORMATS = ("iabse-tg31-json",)
+ADMITTANCE_MODELS = ("unit", "davenport", "sears", "liepmann")
+WIND_COMPONENTS = ("u", "v", "w")
+CROSS_SPECTRUM_UW = ("none", "point_cospectrum")
+MEAN_SPEED_PROFILES = ("uniform", "linear")
+
+
+class CaseError(ValueError):
+    """A case file (or a file it refers to) is invalid; the message names the file, the key and the expectation."""
+
+
+@dataclass(frozen=True)
+class AnalysisSettings:
+    """What to compute for a case.
+
+    Parameters
+    ----------
+    speeds_m_s : tuple of float [m/s]
+        Reference mean wind speeds U, positive and strictly increasing.
+    linearisation : str
+        ``"undeformed"``: aerodynamics about the undeformed deck with the coefficients as given (what the IABSE
+        steps specify); ``"static_equilibrium"``: about the static equilibrium under the mean wind.
+    frequency_min_Hz, frequency_max_Hz : float [Hz]
+        Range of the frequency-domain base grid, 0 < min < max.
+    n_frequencies : int
+        Number of points of the frequency-domain base grid (linear spacing), >= 2.
+    td_duration_s : float [s]
+        Length of each time-domain record, positive.
+    td_dt_s : float [s]
+        Time step, positive, at most 1 / (2 td_cutoff_Hz).
+    td_cutoff_Hz : float [Hz]
+        Highest turbulence frequency generated in the time domain, positive.
+    td_seeds : tuple of int
+        Seeds of the time-domain records (one record per seed), non-negative, distinct.
+    self_excited : bool
+        Whether the self-excited (motion-dependent) forces are included.
+    """
+
+    speeds_m_s: tuple[float, ...]
+    linearisation: str
+    frequency_min_Hz: float
+    frequency_max_Hz: float
+    n_frequencies: int
+    td_duration_s: float
+    td_dt_s: float
+    td_cutoff_Hz: float
+    td_seeds: tuple[int, ...]
+    self_excited: bool
+
+    def __post_init__(self):
+        speeds = tuple(float(u) for u in self.speeds_m_s)
+        if not speeds or any(not math.isfinite(u) or u <= 0 for u in speeds):
+            raise ValueError(f"speeds_m_s = {speeds}: expected positive finite speeds [m/s]")
+        if any(b <= a for a, b in zip(speeds, speeds[1:])):
+            raise ValueError(f"speeds_m_s = {speeds}: expected strictly increasing speeds")
+        object.__setattr__(self, "speeds_m_s", speeds)
+        if self.linearisation not in LINEARISATIONS:
+            raise ValueError(f"linearisation = {self.linearisation!r}: expected one of {LINEARISATIONS}")
+        if not 0 < self.frequency_min_Hz < self.frequency_max_Hz < math.inf:
+            raise ValueError(f"frequency range [{self.frequency_min_Hz}, {self.frequency_max_Hz}] Hz: expected "
+                             "0 < frequency_min_Hz < frequency_max_Hz")
+        if isinstance(self.n_frequencies, bool) or not isinstance(self.n_frequencies, int) or self.n_frequencies < 2:
+            raise ValueError(f"n_frequencies = {self.n_frequencies!r}: expected an integer >= 2")
+        for name in ("td_duration_s", "td_dt_s", "td_cutoff_Hz"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} = {value!r}: expected a positive finite number")
+        if self.td_dt_s > 0.5 / self.td_cutoff_Hz:
+            raise ValueError(f"td_dt_s = {self.td_dt_s} s: expected at most 1 / (2 td_cutoff_Hz) = "
+                             f"{0.5 / self.td_cutoff_Hz} s (no aliasing of the generated turbulence)")
+        if self.td_dt_s >= self.td_duration_s:
+            raise ValueError(f"td_dt_s = {self.td_dt_s} s: expected less than td_duration_s = {self.td_duration_s} s")
+        seeds = tuple(self.td_seeds)
+        if not seeds or any(isinstance(s, bool) or not isinstance(s, int) or s < 0 for s in seeds) \
+                or len(set(seeds)) != len(seeds):
+            raise ValueError(f"td_seeds = {seeds}: expected distinct non-negative integers, at least one")
+        object.__setattr__(self, "td_seeds", seeds)
+        if not isinstance(self.self_excited, bool):
+            raise ValueError(f"self_excited = {self.self_excited!r}: expected true or false")
+
+    @property
+    def frequencies_Hz(self) -> np.ndarray:
+        """The frequency-domain base grid [Hz], (n_frequencies,), linear from min to max."""
+        return np.linspace(self.frequency_min_Hz, self.frequency_max_Hz, self.n_frequencies)
+
+
+@dataclass(frozen=True)
+class Case:
+    """A loaded, validated case.
+
+    Parameters
+    ----------
+    name : str
+        Case name (``case.name``).
+    path : Path
+        The case file.
+    source_text : str
+        The TOML text as read.
+    content_hash : str
+        sha256 (hex) over the TOML text and every file it refers to, in order.
+    model : ModalModel
+        The structure (a section is a one-node modal model).
+    grid : WindGrid
+        Wind nodes, integration weights and mode shapes there.
+    deck : aero.deck.DeckAerodynamics
+    turbulence : wind.field.Turbulence
+    speed_factor : (n_w,) array [-]
+        Mean speed at each wind node divided by the reference speed U (ones for uniform wind; thesis 6.4).
+    analysis : AnalysisSettings
+    outputs : tuple of str
+        Response keys ``"<point>.<dof>"``: every output point of ``analysis`` (``output_points``) times every DOF
+        of the model, e.g. ``("section.z", "section.theta")`` or ``("midspan.y", "midspan.z", ...)``.
+    published : Path or None
+        Published results to compare with, if any.
+    description, source : str
+        One-line description and where the case comes from.
+    files : tuple of Path
+        Every file the case refers to (hashed into ``content_hash``).
+    """
+
+    name: str
+    path: Path
+    source_text: str
+    content_hash: str
+    model: ModalModel
+    grid: WindGrid
+    deck: object
+    turbulence: object
+    speed_factor: np.ndarray
+    analysis: AnalysisSettings
+    outputs: tuple[str, ...]
+    published: Path | None
+    description: str = ""
+    source: str = ""
+    files: tuple[Path, ...] = field(default=())
+
+    def wind_field(self, U: float):
+        """The wind field at reference mean speed ``U`` [m/s]: points = grid.points, mean speed = U * speed_factor."""
+        from wind.field import WindField
+
+        if not (math.isfinite(U) and U > 0):
+            raise ValueError(f"U = {U!r}: expected a positive mean wind speed [m/s]")
+        return WindField(points=self.grid.points, mean_speed=float(U) * self.speed_factor,
+                         turbulence=self.turbulence)
+
+
+def resolve_case_path(name_or_path) -> Path:
+    """The file of a bundled case name (:data:`BUNDLED_CASES`), or the argument as a path."""
+    text = str(name_or_path)
+    if text in BUNDLED_CASES:
+        return CASES_DIR / f"{text}.toml"
+    path = Path(text)
+    if not path.is_file():
+        raise FileNotFoundError(f"case {text!r}: no such file, and not a bundled case (expected one of "
+                                f"{', '.join(BUNDLED_CASES)} or the path of a .toml file)")
+    return path
+
+
+_MISSING = object()
+
+
+class _Table:
+    """Typed access to one table of a parsed file, so every error names the file and the dotted key; keys never
+    asked for are reported by :meth:`finish` as unknown."""
+
+    def __init__(self, data, path: str, file: Path):
+        self.data, self.path, self.file = data, path, file
+        self.known: list[str] = []
+
+    def key(self, name) -> str:
+        if isinstance(name, int):
+            return f"{self.path}[{name}]"
+        return f"{self.path}.{name}" if self.path else str(name)
+
+    def error(self, name, expected: str, got=_MISSING) -> CaseError:
+        text = f"{self.file}: {self.key(name)}: expected {expected}"
+        return CaseError(text if got is _MISSING else f"{text}, got {got!r}")
+
+    def has(self, name: str) -> bool:
+        if name not in self.known:
+            self.known.append(name)
+        return name in self.data
+
+    def raw(self, name: str, expected: str, required: bool = True):
+        if not self.has(name):
+            if required:
+                raise CaseError(f"{self.file}: {self.key(name)}: missing key; expected {expected}")
+            return _MISSING
+        return self.data[name]
+
+    def finish(self) -> None:
+        unknown = [k for k in self.data if k not in self.known]
+        if unknown:
+            raise CaseError(f"{self.file}: {self.key(unknown[0])}: unknown key; expected one of "
+                            f"{', '.join(self.known) or '(no keys)'}")
+
+    def string(self, name: str, choices=None, required: bool = True):
+        expected = f"one of {', '.join(map(repr, choices))}" if choices else "a string"
+        value = self.raw(name, expected, required)
+        if value is _MISSING:
+            return None
+        if not isinstance(value, str) or (choices and value not in choices):
+            raise self.error(name, expected, value)
+        return value
+
+    def boolean(self, name: str) -> bool:
+        value = self.raw(name, "true or false")
+        if not isinstance(value, bool):
+            raise self.error(name, "true or false", value)
+        return value
+
+    def _check_number(self, name, value, expected, check):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.error(name, expected, value)
+        if not math.isfinite(value):
+            raise self.error(name, f"a finite number ({expected})", value)
+        if check is not None and not check(value):
+            raise self.error(name, expected, value)
+        return float(value)
+
+    def number(self, name: str, expected: str = "a number", check=None, required: bool = True):
+        value = self.raw(name, expected, required)
+        if value is _MISSING:
+            return None
+        return self._check_number(name, value, expected, check)
+
+    def integer(self, name: str, expected: str, minimum: int):
+        value = self.raw(name, expected)
+        if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+            raise self.error(name, expected, value)
+        return value
+
+    def numbers(self, name: str, expected: str, check=None, length: int | None = None, increasing: bool = False,
+                required: bool = True):
+        shape = f" of length {length}" if length is not None else ""
+        described = f"a list{shape} of numbers, each {expected}"
+        value = self.raw(name, described, required)
+        if value is _MISSING:
+            return None
+        if not isinstance(value, list) or not value or (length is not None and len(value) != length):
+            got = f"a list of length {len(value)}" if isinstance(value, list) else value
+            raise self.error(name, described, got)
+        items = _Table(value, self.key(name), self.file)
+        numbers = [items._check_number(i, v, expected, check) for i, v in enumerate(value)]
+        if increasing:
+            for i in range(1, len(numbers)):
+                if numbers[i] <= numbers[i - 1]:
+                    raise items.error(i, f"strictly increasing values (after {numbers[i - 1]} at "
+                                         f"{items.key(i - 1)})", numbers[i])
+        return numbers
+
+    def strings(self, name: str, choices) -> list[str]:
+        expected = f"a non-empty list of distinct names from {', '.join(map(repr, choices))}, in that order"
+        value = self.raw(name, expected)
+        if not isinstance(value, list) or not value:
+            raise self.error(name, expected, value)
+        for i, item in enumerate(value):
+            if not isinstance(item, str) or item not in choices:
+                raise _Table(value, self.key(name), self.file).error(i, f"one of {', '.join(map(repr, choices))}",
+                                                                     item)
+        if value != sorted(set(value), key=list(choices).index):
+            raise self.error(name, expected, value)
+        return value
+
+    def table(self, name: str, expected: str = "a table", required: bool = True):
+        value = self.raw(name, expected, required)
+        if value is _MISSING:
+            return None
+        if not isinstance(value, dict):
+            raise self.error(name, expected, value)
+        return _Table(value, self.key(name), self.file)
+
+    def tables(self, name: str, expected: str) -> list["_Table"]:
+        value = self.raw(name, expected)
+        if not isinstance(value, list) or not value or not all(isinstance(v, dict) for v in value):
+            raise self.error(name, expected, value)
+        return [_Table(v, f"{self.key(name)}[{i}]", self.file) for i, v in enumerate(value)]
+
+    def keyed_numbers(self, name: str, keys, expected: str, check=None) -> dict[str, float]:
+        """A table with exactly the given keys, each a number."""
+        described = f"a table with exactly the keys {', '.join(keys)}"
+        sub = self.table(name, described)
+        result = {k: sub.number(k, expected, check) for k in keys}
+        sub.finish()
+        return result
+
+    def path_to(self, name: str, expected: str, directory: bool = False) -> Path:
+        """A path relative to the case file that must exist."""
+        text = self.string(name)
+        path = (self.file.parent / text).resolve()
+        if not (path.is_dir() if directory else path.is_file()):
+            raise self.error(name, f"{expected} (relative to the case file); {path} does not exist", text)
+        return path
+
+
+def _positive(value):
+    return value > 0
+
+
+def _nonnegative(value):
+    return value >= 0
+
+
+def _damping(value):
+    return 0 <= value < 1
+
+
+def _wrap(file: Path, key: str, error: Exception) -> CaseError:
+    text = str(error)
+    if str(file) in text:
+        return CaseError(text)
+    return CaseError(f"{file}: {key}: {text}")
+
+
+def _load_json(path: Path, key: str, file: Path):
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as error:
+        raise CaseError(f"{path}: not valid JSON ({error}); referred to by {file}: {key}") from None
+
+
+def _structure(case: _Table, name: str, files: list[Path]) -> ModalModel:
+    table = case.table("structure", f"a table with kind = one of {STRUCTURE_KINDS}")
+    kind = table.string("kind", STRUCTURE_KINDS)
+    if kind == "section":
+        dofs = table.strings("dofs", DOFS)
+        n = len(dofs)
+        mass = table.numbers("mass", "positive [kg/m for y and z, kg m^2/m for theta]", _positive, n)
+        frequency = table.numbers("frequency_Hz", "positive [Hz]", _positive, n, required=False)
+        stiffness = table.numbers("stiffness", "positive [N/m/m, N m/rad/m]", _positive, n, required=False)
+        if (frequency is None) == (stiffness is None):
+            raise table.error("frequency_Hz", "exactly one of frequency_Hz or stiffness")
+        damping = table.numbers("damping_ratio", "in [0, 1)", _damping, n)
+        table.finish()
+        section = SectionModel(tuple(dofs), mass, frequency, damping, stiffness=stiffness)
+        return section.as_modal(name)
+    if kind == "modal":
+        fmt = table.string("format", MODAL_FORMATS)
+        path = table.path_to("file", "an existing file or directory", directory=fmt == "csv")
+        table.finish()
+        try:
+            if fmt == "iabse-tg31-json":
+                files.append(path)
+                return read_iabse_modal(path, name)
+            if fmt == "csv":
+                files.extend(path / f for f in (CSV_MODES_FILE, CSV_NODES_FILE, CSV_OUTPUTS_FILE))
+                return read_modal_csv(path, name)
+            files.append(path)
+            return read_modal_hdf5(path, name)
+        except (ValueError, OSError) as error:
+            raise _wrap(case.file, table.key("file"), error) from None
+    span = table.number("span_m", "a positive length [m]", _positive)
+    n_sections = table.integer("n_sections", "an integer >= 1", 1)
+    elevation = table.number("elevation_m", "a height [m]")
+    mass_table = table.table("mass", f"a table DOF -> mass per unit length, DOFs from {DOFS}")
+    mass = {dof: mass_table.number(dof, "positive [kg/m for y and z, kg m^2/m for theta]", _positive,
+                                   required=False) for dof in DOFS}
+    mass_table.finish()
+    mass = {dof: value for dof, value in mass.items() if value is not None}
+    if not mass:
+        raise mass_table.error("z", "at least one DOF with a mass")
+    modes = []
+    for mode in table.tables("modes", "an array of tables [[structure.modes]] with dof, half_waves, frequency_Hz"):
+        dof = mode.string("dof", tuple(mass))
+        half_waves = mode.integer("half_waves", f"an integer in [1, n_sections = {n_sections}]", 1)
+        if half_waves > n_sections:
+            raise mode.error("half_waves", f"an integer in [1, n_sections = {n_sections}]", half_waves)
+        modes.append((dof, half_waves, mode.number("frequency_Hz", "positive [Hz]", _positive)))
+        mode.finish()
+    damping = table.numbers("damping_ratio", "in [0, 1)", _damping, len(modes))
+    outputs_table = table.table("outputs_m", "a table output point -> x along the span [m]")
+    outputs = {point: outputs_table.number(point, "a position along the span [m]") for point in
+               list(outputs_table.data)}
+    outputs_table.finish()
+    if not outputs:
+        raise table.error("outputs_m", "at least one output point", {})
+    table.finish()
+    try:
+        return multisection_model(span, n_sections, mass, modes, damping, outputs, elevation, name)
+    except ValueError as error:
+        raise _wrap(case.file, table.path, error) from None
+
+
+def _grid(case: _Table, model: ModalModel) -> WindGrid:
+    if model.nodes.shape[0] == 1:
+        if case.has("grid"):
+            raise case.error("grid", "no [grid] table for a section (its wind grid is its node, weight 1 m)")
+        return wind_grid(model)
+    table = case.table("grid", "a table with kind and rule")
+    kind = table.string("kind", GRID_KINDS)
+    x = None
+    if kind == "uniform":
+        n_points = table.integer("n_points", "an integer >= 2 (wind nodes from the first to the last deck node)", 2)
+        x = np.linspace(model.nodes[0, 0], model.nodes[-1, 0], n_points)
+    rule = table.string("rule", RULES)
+    table.finish()
+    return wind_grid(model, x, rule)
+
+
+def _static(deck: _Table, B: float, D: float):
+    from aero.static import StaticCoefficients
+
+    table = deck.table("static", "a table of static coefficients at alpha = 0 and their slopes per rad")
+    table.string("kind", ("linear",))
+    values = {ours: table.number(key, f"a number [{unit}]") for key, ours, unit in (
+        ("CD", "CD", "-"), ("dCD_dalpha", "KD", "1/rad"), ("CL", "CL", "-"), ("dCL_dalpha", "KL", "1/rad"),
+        ("CM", "CM", "-"), ("dCM_dalpha", "KM", "1/rad"))}
+    lengths = {"B": B, "D": D}
+    references = {f"{force}_reference": lengths[table.string(f"{force}_reference", REFERENCE_LENGTHS)]
+                  for force in ("drag", "lift", "moment")}
+    table.finish()
+    try:
+        return StaticCoefficients.linear(B=B, **values, **references)
+    except ValueError as error:
+        raise _wrap(deck.file, table.path, error) from None
+
+
+def _derivative_table(table: _Table, files: list[Path]):
+    from aero.derivatives import DerivativeTable
+    from aero.notation import POLIMI_NAMES
+
+    table.string("format", TABLE_FORMATS)
+    path = table.path_to("file", "an existing benchmark JSON file")
+    table.string("interpolation", ("linear",))
+    table.string("extrapolation", ("hold",))
+    files.append(path)
+    data = _load_json(path, table.key("file"), table.file)
+    root = _Table(data, "", path)
+    aerodynamics = root.table("aerodynamics", "a table with flutter_derivatives")
+    entries = aerodynamics.table("flutter_derivatives", "a table of the 18 PoliMi derivatives")
+    entries.has("note")
+    for name in POLIMI_NAMES:
+        entry = entries.table(name, "a table with reduced_velocity and value")
+        axis = entry.numbers("reduced_velocity", "positive [-], strictly increasing", _positive, increasing=True)
+        entry.numbers("value", "a number [-]", length=len(axis))
+        entry.finish()
+    entries.finish()
+    try:
+        return DerivativeTable.from_benchmark(entries.data)
+    except ValueError as error:
+        raise _wrap(path, entries.path, error) from None
+
+
+def _deck(case: _Table, files: list[Path]):
+    from aero import admittance as admittances
+    from aero.deck import DeckAerodynamics
+    from aero.quasi_steady import QuasiSteadyDerivatives
+    from aero.theodorsen import TheodorsenFlatPlate
+
+    deck = case.table("deck", "a table with B_m, D_m, air_density_kg_m3, static, derivatives, admittance")
+    B = deck.number("B_m", "a positive width [m]", _positive)
+    D = deck.number("D_m", "a positive depth [m]", _positive)
+    rho = deck.number("air_density_kg_m3", "a positive density [kg/m^3]", _positive)
+    static = _static(deck, B, D)
+    table = deck.table("derivatives", f"a table with model = one of {DERIVATIVE_MODELS}")
+    model = table.string("model", DERIVATIVE_MODELS)
+    if model == "theodorsen":
+        derivatives = TheodorsenFlatPlate()
+    elif model == "table":
+        derivatives = _derivative_table(table, files)
+    else:
+        lengths = table.keyed_numbers("B1_m", DOFS, "a length [m] (eq. 1.41; 0 for plain QST)")
+        derivatives = QuasiSteadyDerivatives(static, lengths["y"], lengths["z"], lengths["theta"])
+    table.finish()
+    table = deck.table("admittance", f"a table with model = one of {ADMITTANCE_MODELS}")
+    admittance = {
+        "unit": admittances.UnitAdmittance,
+        "davenport": admittances.DavenportAdmittance,
+        "sears": admittances.SearsAdmittance,
+        "liepmann": admittances.LiepmannAdmittance,
+    }[table.string("model", ADMITTANCE_MODELS)]()
+    table.finish()
+    deck.finish()
+    try:
+        return DeckAerodynamics(B=B, D=D, air_density=rho, static=static, derivatives=derivatives,
+                                admittance=admittance)
+    except (ValueError, TypeError) as error:
+        raise _wrap(case.file, "deck", error) from None
+
+
+def _decay_triples(table: _Table, name: str, components) -> dict[str, tuple[float, float, float]]:
+    described = f"a table with exactly the keys {', '.join(components)}, each [C_x, C_y, C_z]"
+    sub = table.table(name, described)
+    triples = {c: tuple(sub.numbers(c, "a non-negative decay coefficient [-]", _nonnegative, 3)) for c in components}
+    sub.finish()
+    return triples
+
+
+def _wind(case: _Table, grid: WindGrid):
+    """(turbulence, speed_factor) from the [wind] table."""
+    from wind.coherence import COHERENCE_MODELS
+    from wind.field import Turbulence
+    from wind.spectra import SPECTRUM_MODELS
+
+    wind = case.table("wind", "a table with components, spectrum, turbulence_intensity, length_scale_m, "
+                              "coherence, cross_spectrum_uw, mean_speed")
+    components = tuple(wind.strings("components", WIND_COMPONENTS))
+    spectrum_table = wind.table("spectrum", f"a table with exactly the keys {', '.join(components)}")
+    spectrum = {c: spectrum_table.string(c, SPECTRUM_MODELS) for c in components}
+    spectrum_table.finish()
+    intensity = wind.keyed_numbers("turbulence_intensity", components, "a non-negative intensity [-]", _nonnegative)
+    length_scale = wind.keyed_numbers("length_scale_m", components, "a positive length [m]", _positive)
+    coherence = wind.table("coherence", "a table with model and decay")
+    coherence_model = coherence.string("model", COHERENCE_MODELS)
+    decay = _decay_triples(coherence, "decay", components)
+    coherence.finish()
+    cross = wind.table("cross_spectrum_uw", f"a table with model = one of {CROSS_SPECTRUM_UW}")
+    uw_correlation = uw_decay = None
+    if cross.string("model", CROSS_SPECTRUM_UW) == "point_cospectrum":
+        if not ("u" in components and "w" in components):
+            raise cross.error("model", "'none' unless components include u and w", "point_cospectrum")
+        uw_correlation = cross.number("correlation", "a correlation in [0, 1)", lambda r: 0 <= r < 1)
+        uw_decay = tuple(cross.numbers("decay", "a non-negative decay coefficient [-]", _nonnegative, 3))
+    cross.finish()
+    mean_speed = wind.table("mean_speed", f"a table with profile = one of {MEAN_SPEED_PROFILES}")
+    profile = mean_speed.string("profile", MEAN_SPEED_PROFILES)
+    if profile == "uniform":
+        speed_factor = np.ones(grid.n_points)
+    else:
+        if grid.n_points < 2:
+            raise mean_speed.error("profile", "'uniform' for a section (one wind node)", profile)
+        start = mean_speed.number("factor_start", "a positive factor [-]", _positive)
+        end = mean_speed.number("factor_end", "a positive factor [-]", _positive)
+        speed_factor = start + (end - start) * (grid.x - grid.x[0]) / (grid.x[-1] - grid.x[0])
+    mean_speed.finish()
+    wind.finish()
+    speed_factor.setflags(write=False)
+    try:
+        turbulence = Turbulence(components=components, intensity=intensity, length_scale=length_scale,
+                                spectrum=spectrum, coherence=coherence_model, decay=decay,
+                                uw_correlation=uw_correlation, uw_decay=uw_decay)
+    except (ValueError, TypeError) as error:
+        raise _wrap(case.file, "wind", error) from None
+    return turbulence, speed_factor
+
+
+def _analysis(case: _Table, model: ModalModel) -> tuple[AnalysisSettings, tuple[str, ...]]:
+    table = case.table("analysis", "a table with speeds_m_s, linearisation, self_excited, frequency range, "
+                                   "output_points and time_domain")
+    speeds = table.numbers("speeds_m_s", "positive [m/s], strictly increasing", _positive, increasing=True)
+    linearisation = table.string("linearisation", LINEARISATIONS)
+    self_excited = table.boolean("self_excited")
+    f_min = table.number("frequency_min_Hz", "a positive frequency [Hz]", _positive)
+    f_max = table.number("frequency_max_Hz", f"a frequency above frequency_min_Hz = {f_min} [Hz]",
+                         lambda f: f > f_min)
+    n_frequencies = table.integer("n_frequencies", "an integer >= 2", 2)
+    points = table.strings("output_points", tuple(model.outputs))
+    td = table.table("time_domain", "a table with duration_s, dt_s, cutoff_Hz, seeds")
+    duration = td.number("duration_s", "a positive duration [s]", _positive)
+    cutoff = td.number("cutoff_Hz", "a positive frequency [Hz]", _positive)
+    dt = td.number("dt_s", f"a positive time step of at most 1 / (2 cutoff_Hz) = {0.5 / cutoff} s and below "
+                           f"duration_s", lambda v: 0 < v <= 0.5 / cutoff and v < duration)
+    seeds = td.raw("seeds", "a non-empty list of distinct non-negative integers")
+    if not isinstance(seeds, list) or not seeds or len(set(map(repr, seeds))) != len(seeds) or any(
+            isinstance(s, bool) or not isinstance(s, int) or s < 0 for s in seeds):
+        raise td.error("seeds", "a non-empty list of distinct non-negative integers", seeds)
+    td.finish()
+    table.finish()
+    settings = AnalysisSettings(tuple(speeds), linearisation, f_min, f_max, n_frequencies, duration, dt, cutoff,
+                                tuple(seeds), self_excited)
+    outputs = tuple(f"{point}.{dof}" for point in points for dof in model.dofs)
+    return settings, outputs
+
+
+def load_case(name_or_path) -> Case:
+    """Load and validate a case: a bundled name (:data:`BUNDLED_CASES`) or the path of a TOML case file.
+
+    Raises
+    ------
+    CaseError
+        Anything invalid in the case file or in a file it refers to; the message names the file, the key and
+        what was expected.
+    FileNotFoundError
+        Neither a bundled name nor an existing file.
+    """
+    path = resolve_case_path(name_or_path).resolve()
+    source_bytes = path.read_bytes()
+    try:
+        source_text = source_bytes.decode("utf-8")
+        data = tomllib.loads(source_text)
+    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as error:
+        raise CaseError(f"{path}: not a valid TOML file: {error}") from None
+    root = _Table(data, "", path)
+    info = root.table("case", "a table with name, description, source")
+    name = info.string("name")
+    description = info.string("description")
+    source = info.string("source")
+    published = info.path_to("published", "an existing results file") if info.has("published") else None
+    info.finish()
+    files: list[Path] = []
+    model = _structure(root, name, files)
+    try:
+        grid = _grid(root, model)
+    except ValueError as error:
+        raise _wrap(path, "grid", error) from None
+    deck = _deck(root, files)
+    turbulence, speed_factor = _wind(root, grid)
+    analysis, outputs = _analysis(root, model)
+    root.finish()
+    if published is not None:
+        files.append(published)
+    files = list(dict.fromkeys(files))
+    digest = hashlib.sha256(source_bytes)
+    for file in files:
+        digest.update(b"\0" + file.name.encode() + b"\0")
+        digest.update(file.read_bytes())
+    return Case(name=name, path=path, source_text=source_text, content_hash=digest.hexdigest(), model=model,
+                grid=grid, deck=deck, turbulence=turbulence, speed_factor=speed_factor, analysis=analysis,
+                outputs=outputs, published=published, description=description, source=source, files=tuple(files))
