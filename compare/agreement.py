@@ -349,6 +349,19 @@ def published_rms_series(results: Results, output: str) -> tuple[np.ndarray, np.
     return rows[:, columns.index("U_m_s")], rows[:, columns.index(kind)], band
 
 
+def published_psd(results: Results, output: str, speed: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """Published response PSD points of an output at a speed in display units: (f [Hz], PSD), or None."""
+    table = (results.case.published or {}).get("response_psd")
+    dof = output.rpartition(".")[2]
+    kind = {"z": "vertical_m2_per_Hz", "theta": "torsional_equivalent_m2_per_Hz"}.get(dof)
+    if not table or kind not in table or output != _first_output_with_dof(results, dof):
+        return None
+    values = table[kind].get(format(speed, "g"))
+    if values is None:
+        return None
+    return np.array(table["frequency_Hz"], float), np.array(values, float)
+
+
 def published_modes(results: Results) -> dict[str, np.ndarray] | None:
     """Published in-wind modes table as columns (e.g. U_m_s, f_z_Hz, zeta_z, ...), or None."""
     table = (results.case.published or {}).get("in_wind_modes")

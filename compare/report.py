@@ -1,0 +1,276 @@
+"""Report of a results file: PNG figures and a self-contained ``index.html`` (figures embedded as base64).
+
+It reads the HDF5 file only (through :mod:`compare.results`) and plots; it imports no solver and computes no
+physics. Figures follow the thesis (figs. 5.3-5.6 and D.1-D.10): log-log PSD overlays of FD and TD per output and
+speed, RMS against mean speed with the published values and their scatter, and in-wind frequency and damping
+against speed with the flutter speed marked. Torsion is shown as B/2 theta [m] where the case says so (IABSE).
+"""
+from __future__ import annotations
+
+import base64
+import html
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
+import numpy as np  # noqa: E402
+
+from compare import agreement  # noqa: E402
+from compare.results import Results, read_results  # noqa: E402
+
+INDEX = "index.html"
+FIGURE_DPI = 110
+
+
+@dataclass(frozen=True)
+class Figure:
+    """A figure written to the report folder: file name (PNG) and caption."""
+
+    file_name: str
+    caption: str
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9]+", "_", text).strip("_")
+
+
+def _save(figure, directory: Path, file_name: str) -> None:
+    figure.tight_layout()
+    figure.savefig(directory / file_name, dpi=FIGURE_DPI)
+    plt.close(figure)
+
+
+def psd_figure(results: Results, output: str, speed: float, directory: Path) -> Figure:
+    """FD and TD PSD of one output at one speed, log-log, with the in-wind frequencies and published points."""
+    column = results.case.outputs.index(output)
+    scale, label, units = agreement.display_scale(results, output)
+    figure, axes = plt.subplots(figsize=(7.0, 4.6))
+    seeds = results.td_at(speed)
+    for k, seed in enumerate(seeds):
+        positive = seed.frequency_Hz > 0
+        axes.loglog(seed.frequency_Hz[positive], seed.psd[positive, column] * scale**2, color="tab:orange",
+                    alpha=0.25, lw=0.6, label="TD, each seed" if k == 0 else None)
+    if seeds:
+        frequency = seeds[0].frequency_Hz
+        positive = frequency > 0
+        mean_psd = np.mean([seed.psd[:, column] for seed in seeds], axis=0) * scale**2
+        axes.loglog(frequency[positive], mean_psd[positive], color="tab:red", lw=1.4,
+                    label=f"TD, mean of {len(seeds)} seed(s) (Welch, {seeds[0].n_segments} segments)")
+    if speed in results.fd:
+        fd = results.fd[speed]
+        positive = fd.frequency_Hz > 0
+        axes.loglog(fd.frequency_Hz[positive], fd.psd[positive, column] * scale**2, color="black", lw=1.4,
+                    label="FD")
+        for k, f_mode in enumerate(fd.mode_frequency_Hz):
+            axes.axvline(f_mode, color="grey", ls=":", lw=0.8, label="in-wind frequencies" if k == 0 else None)
+    published = agreement.published_psd(results, output, speed)
+    if published is not None:
+        axes.loglog(*published, "s", mfc="none", color="tab:blue", label="IABSE TG3.1 published")
+    axes.set_xlabel("f [Hz]")
+    axes.set_ylabel(f"PSD of {label} [{units}$^2$/Hz]")
+    axes.set_title(f"{results.case.name}: {label}, U = {speed:g} m/s")
+    axes.grid(True, which="both", alpha=0.3)
+    _limit_to_data(axes)
+    axes.legend(fontsize=8, loc="lower left")
+    file_name = f"psd_{_slug(output)}_U{_slug(format(speed, 'g'))}.png"
+    _save(figure, directory, file_name)
+    return Figure(file_name, f"PSD of {label} at U = {speed:g} m/s: FD (black) and TD (red: mean over seeds; "
+                             "orange: each seed).")
+
+
+def _limit_to_data(axes) -> None:
+    """Keep the y range to twelve decades below the largest value, so numerical floors do not squash the plot."""
+    top = max((np.nanmax(line.get_ydata()) for line in axes.get_lines() if len(line.get_ydata()) > 1
+               and np.ndim(line.get_ydata()) == 1 and np.nanmax(line.get_ydata()) > 0), default=None)
+    if top is not None:
+        axes.set_ylim(top * 1e-8, top * 3)
+
+
+def rms_figure(results: Results, output: str, directory: Path) -> Figure:
+    """RMS against mean speed: FD curve, TD means with their intervals, published values with their scatter."""
+    column = results.case.outputs.index(output)
+    scale, label, units = agreement.display_scale(results, output)
+    checks = {check.item: check for check in agreement.rms_checks(results)}
+    figure, axes = plt.subplots(figsize=(6.4, 4.4))
+    fd_speeds = sorted(results.fd)
+    if fd_speeds:
+        axes.plot(fd_speeds, [results.fd[speed].rms[column] * scale for speed in fd_speeds], "-o", color="black",
+                  ms=4, label="FD")
+    td_speeds, means, lows, highs = [], [], [], []
+    for speed in results.speeds:
+        check = checks.get(f"{label} at {speed:g} m/s")
+        if check is None:
+            continue
+        td_speeds.append(speed)
+        means.append(check.interval.estimate)
+        lows.append(check.interval.estimate - check.interval.low)
+        highs.append(check.interval.high - check.interval.estimate)
+    if td_speeds:
+        axes.errorbar(td_speeds, means, yerr=[lows, highs], fmt="s", color="tab:red", capsize=4, ms=5,
+                      label="TD mean, 95 % CI")
+    published = agreement.published_rms_series(results, output)
+    if published is not None:
+        speeds, values, band = published
+        axes.errorbar(speeds, values, yerr=band * values, fmt="D", mfc="none", color="tab:blue", capsize=4,
+                      label=f"IABSE TG3.1 published, +-{band:.0%} scatter")
+    axes.set_xlabel("mean wind speed U [m/s]")
+    axes.set_ylabel(f"RMS of {label} [{units}]")
+    axes.set_title(f"{results.case.name}: RMS of {label}")
+    axes.grid(True, alpha=0.3)
+    axes.legend(fontsize=8)
+    file_name = f"rms_{_slug(output)}.png"
+    _save(figure, directory, file_name)
+    return Figure(file_name, f"RMS of {label} against mean wind speed.")
+
+
+def modes_figure(results: Results, directory: Path) -> Figure | None:
+    """In-wind frequency and damping ratio of each mode against mean speed, with the flutter speed marked."""
+    stability = results.stability
+    if stability is None and not results.fd:
+        return None
+    figure, (top, bottom) = plt.subplots(2, 1, figsize=(6.8, 6.6), sharex=True)
+    if stability is not None:
+        for mode in range(stability.frequency_Hz.shape[1]):
+            top.plot(stability.speed_m_s, stability.frequency_Hz[:, mode], lw=1.2, label=f"mode {mode + 1}")
+            bottom.plot(stability.speed_m_s, stability.damping_ratio[:, mode], lw=1.2)
+    for speed, fd in sorted(results.fd.items()):
+        top.plot(np.full(fd.mode_frequency_Hz.shape, speed), fd.mode_frequency_Hz, "k.", ms=5)
+        bottom.plot(np.full(fd.mode_damping_ratio.shape, speed), fd.mode_damping_ratio, "k.", ms=5)
+    published = agreement.published_modes(results)
+    if published is not None:
+        for name in published:
+            if name.startswith("f_"):
+                top.plot(published["U_m_s"], published[name], "D", mfc="none", color="tab:blue", ms=5,
+                         label="IABSE TG3.1 published" if name == "f_z_Hz" else None)
+            elif name.startswith("zeta_"):
+                bottom.plot(published["U_m_s"], published[name], "D", mfc="none", color="tab:blue", ms=5)
+    if stability is not None and np.isfinite(stability.flutter_speed_m_s):
+        for axes in (top, bottom):
+            axes.axvline(stability.flutter_speed_m_s, color="tab:red", ls="--", lw=1.0)
+        top.annotate(f"flutter {stability.flutter_speed_m_s:.2f} m/s, {stability.flutter_frequency_Hz:.3f} Hz",
+                     (stability.flutter_speed_m_s, top.get_ylim()[0]), xytext=(-6, 8), textcoords="offset points",
+                     ha="right", color="tab:red", fontsize=8)
+    bottom.axhline(0.0, color="grey", lw=0.8)
+    top.set_ylabel("in-wind frequency [Hz]")
+    bottom.set_ylabel("damping ratio [1]")
+    bottom.set_xlabel("mean wind speed U [m/s]")
+    top.set_title(f"{results.case.name}: in-wind modes (dots: at the run speeds)")
+    for axes in (top, bottom):
+        axes.grid(True, alpha=0.3)
+    if top.get_legend_handles_labels()[0]:
+        top.legend(fontsize=7, ncol=3)
+    file_name = "modes.png"
+    _save(figure, directory, file_name)
+    flutter = "" if stability is None else f" Flutter speed {stability.flutter_speed_m_s:.2f} m/s (red)."
+    return Figure(file_name, f"In-wind frequencies and damping ratios against mean speed.{flutter}")
+
+
+def _format(value: float) -> str:
+    return "n/a" if not np.isfinite(value) else f"{value:.4g}"
+
+
+def _table(checks: list[agreement.Check]) -> str:
+    rows = []
+    for check in checks:
+        verdict = {True: "pass", False: "FAIL", None: "not judged"}[check.passed]
+        css = {True: "pass", False: "fail", None: "na"}[check.passed]
+        rows.append(
+            f"<tr class='{css}'><td>{html.escape(check.group)}</td><td>{html.escape(check.item)}</td>"
+            f"<td>{html.escape(check.quantity)}</td><td>{_format(check.interval.estimate)}</td>"
+            f"<td>[{_format(check.interval.low)}, {_format(check.interval.high)}]</td>"
+            f"<td>{html.escape(check.interval.method)}</td>"
+            f"<td>{html.escape(check.target_label)} = {_format(check.target)}</td><td>{verdict}</td>"
+            f"<td>{html.escape(check.note)}</td></tr>"
+        )
+    head = ("<tr><th>check</th><th>item</th><th>quantity</th><th>estimate</th><th>interval</th><th>interval from</th>"
+            "<th>value tested</th><th>verdict</th><th>note</th></tr>")
+    return f"<table>{head}{''.join(rows)}</table>"
+
+
+def _figure_html(directory: Path, figure: Figure) -> str:
+    data = base64.b64encode((directory / figure.file_name).read_bytes()).decode("ascii")
+    return (f"<figure><a href='{figure.file_name}'><img alt='{html.escape(figure.caption)}' "
+            f"src='data:image/png;base64,{data}'></a><figcaption>{html.escape(figure.caption)} "
+            f"(<a href='{figure.file_name}'>{figure.file_name}</a>)</figcaption></figure>")
+
+
+STYLE = """
+body { font-family: sans-serif; max-width: 1200px; margin: 1em auto; padding: 0 1em; color: #222; }
+table { border-collapse: collapse; font-size: 0.85em; margin: 1em 0; }
+td, th { border: 1px solid #ccc; padding: 2px 6px; text-align: left; }
+tr.pass td:nth-child(8) { color: #176e1e; } tr.fail td:nth-child(8) { color: #b00; font-weight: bold; }
+tr.na td:nth-child(8) { color: #777; }
+figure { display: inline-block; margin: 0.5em; vertical-align: top; } img { max-width: 560px; }
+figcaption { font-size: 0.85em; max-width: 560px; }
+"""
+
+
+def write_report(results_path, directory) -> Path:
+    """Write the figures and ``index.html`` for a results file into ``directory``; returns the index path."""
+    results = read_results(results_path)
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    figures: dict[str, list[Figure]] = {"Power spectral densities": [], "RMS against mean speed": [],
+                                        "In-wind modes and flutter": []}
+    for speed in results.speeds:
+        for output in results.case.outputs:
+            figures["Power spectral densities"].append(psd_figure(results, output, speed, directory))
+    for output in results.case.outputs:
+        figures["RMS against mean speed"].append(rms_figure(results, output, directory))
+    modes = modes_figure(results, directory)
+    if modes is not None:
+        figures["In-wind modes and flutter"].append(modes)
+    checks = agreement.all_checks(results)
+    index = directory / INDEX
+    index.write_text(_page(results, results_path, checks, figures, directory), encoding="utf-8")
+    return index
+
+
+def _page(results: Results, results_path, checks, figures, directory: Path) -> str:
+    case, settings, stability = results.case, results.settings, results.stability
+    passed = sum(check.passed is True for check in checks)
+    failed = sum(check.passed is False for check in checks)
+    not_judged = sum(check.passed is None for check in checks)
+    seeds = ", ".join(f"{speed:g} m/s: {len(results.seeds(speed))}" for speed in results.speeds)
+    flutter = ("not computed" if stability is None else
+               f"{stability.flutter_speed_m_s:.3f} m/s at {stability.flutter_frequency_Hz:.4f} Hz"
+               if np.isfinite(stability.flutter_speed_m_s) else "none found in the speeds searched")
+    summary = (
+        f"<ul><li>case <b>{html.escape(case.name)}</b>, content hash <code>{case.content_hash[:16]}</code>, "
+        f"written by buffet {html.escape(case.package_version)}, file {html.escape(str(results_path))}</li>"
+        f"<li>outputs: {html.escape(', '.join(case.outputs))}"
+        f"{'; torsion shown as B/2 theta [m], B = %g m' % case.deck_width_m if case.torsion_as_equivalent else ''}"
+        f"</li><li>TD: record {settings.td_duration_s:g} s, time step {settings.td_dt_s:g} s, cut-off "
+        f"{settings.td_cutoff_Hz:g} Hz, self-excited forces {'on' if settings.self_excited else 'off'}; seeds per "
+        f"speed: {seeds}</li><li>FD: {settings.n_frequencies} frequencies, {settings.frequency_min_Hz:g}-"
+        f"{settings.frequency_max_Hz:g} Hz, linearisation {html.escape(settings.linearisation)}</li>"
+        f"<li>flutter speed (FD): {flutter}</li>"
+        f"<li>agreement: {passed} pass, {failed} fail, {not_judged} not judged, of {len(checks)} checks. Intervals "
+        f"are {agreement.CONFIDENCE:.0%}: about one check in twenty fails by chance alone.</li></ul>"
+    )
+    sections = [f"<h2>Agreement</h2>{_table(checks)}"]
+    for title, items in figures.items():
+        if items:
+            sections.append(f"<h2>{html.escape(title)}</h2>" + "".join(_figure_html(directory, f) for f in items))
+    notes = (
+        "<h2>How the checks are made</h2><ul>"
+        "<li>RMS: the TD mean over seeds with a Student t interval on the seed RMS values; with one seed, the "
+        "record-length error 1/(2 sqrt(B_s T)) of Bendat and Piersol, B_s = (int G)^2 / int G^2 of the FD PSD. "
+        "The check passes when the FD RMS lies inside.</li>"
+        "<li>PSD: energies in a band around each in-wind frequency and in the background between them, as "
+        "the ratio TD/FD per seed, with the same interval rules; passes when 1 lies inside. The peak frequency "
+        "passes when FD and TD agree to one TD bin plus zeta f.</li>"
+        "<li>Published values (IABSE TG3.1): the band is the participants' quoted scatter, its upper ends "
+        f"({agreement.PUBLISHED_BAND_VERTICAL:.0%} vertical, {agreement.PUBLISHED_BAND_TORSIONAL:.0%} torsional); "
+        f"for the flutter speed, which has no quoted scatter, {agreement.PUBLISHED_BAND_FLUTTER:.0%}.</li></ul>"
+    )
+    return (
+        "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
+        f"<title>buffet report: {html.escape(case.name)}</title><style>{STYLE}</style></head><body>"
+        f"<h1>buffet report: {html.escape(case.name)}</h1>{summary}{''.join(sections)}{notes}"
+        f"<h2>Case file</h2><pre>{html.escape(case.source_text)}</pre></body></html>"
+    )
