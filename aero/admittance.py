@@ -15,6 +15,7 @@ import numpy as np
 from scipy.special import j0, j1
 
 from aero.interpolation import check_axis, describe_outside, interpolate_held, warn_held
+from aero.reduced import check_reduced_frequency
 from aero.theodorsen import theodorsen_function
 
 # Below this 7 f* the closed form of Davenport's function loses digits to cancellation; the series is used.
@@ -28,18 +29,6 @@ class Admittance(Protocol):
     def values(self, reduced_frequency) -> np.ndarray:
         """[-] Complex multipliers at ``f* = f B / U`` [-], shape ``(n_f, 3, 2)``."""
         ...
-
-
-def check_reduced_frequency(reduced_frequency):
-    """``reduced_frequency`` as a 1-D float array, finite and >= 0 (ValueError naming the first bad value)."""
-    f_star = np.atleast_1d(np.asarray(reduced_frequency, dtype=float))
-    if f_star.ndim != 1:
-        raise ValueError(f"reduced_frequency must be a scalar or 1-D array, got shape {f_star.shape}")
-    good = np.isfinite(f_star) & (f_star >= 0)
-    if not np.all(good):
-        i = int(np.argmin(good))
-        raise ValueError(f"reduced_frequency must be finite and >= 0, got {f_star[i]!r} at position {i}")
-    return f_star
 
 
 def davenport_admittance(reduced_frequency):
@@ -138,7 +127,7 @@ class TabulatedAdmittance:
     def __post_init__(self):
         axis = check_axis(self.reduced_frequency, "TabulatedAdmittance.reduced_frequency")
         if axis[0] < 0:
-            raise ValueError(f"TabulatedAdmittance.reduced_frequency must be >= 0, got {axis[0]!r}")
+            raise ValueError(f"TabulatedAdmittance.reduced_frequency must be >= 0, got {float(axis[0])!r}")
         table = np.array(self.multiplier, dtype=complex)
         if table.shape != (axis.size, 3, 2):
             raise ValueError(

@@ -7,7 +7,7 @@ harmonic motion ``q0 exp(i omega t)`` the self-excited force is ``-(K_aero + i o
 """
 
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Mapping, NamedTuple
 
 import numpy as np
 
@@ -62,12 +62,13 @@ class DeckAerodynamics:
             raise ValueError(
                 f"DeckAerodynamics.static is referred to B = {self.static.B!r} m but the deck has B = {self.B!r} m"
             )
-        if not isinstance(self.derivatives, FlutterDerivatives):
+        # A mapping has a values() method too; a raw table must go through DerivativeTable.
+        if not isinstance(self.derivatives, FlutterDerivatives) or isinstance(self.derivatives, Mapping):
             raise TypeError(
                 "DeckAerodynamics.derivatives must have values(reduced_velocity, alpha) "
                 f"(FlutterDerivatives), got {type(self.derivatives).__name__}"
             )
-        if not isinstance(self.admittance, Admittance):
+        if not isinstance(self.admittance, Admittance) or isinstance(self.admittance, Mapping):
             raise TypeError(
                 f"DeckAerodynamics.admittance must have values(reduced_frequency) (Admittance), "
                 f"got {type(self.admittance).__name__}"
@@ -128,7 +129,7 @@ def section_matrices(deck: DeckAerodynamics, U, f, alpha=0.0) -> SectionMatrices
     good = np.isfinite(f) & (f > 0)
     if not np.all(good):
         i = int(np.argmin(good))
-        raise ValueError(f"f must be finite and > 0 [Hz], got {f[i]!r} at position {i}")
+        raise ValueError(f"f must be finite and > 0 [Hz], got {float(f[i])!r} at position {i}")
     alpha = check_alpha(alpha)
     U, B, rho = float(U), deck.B, deck.air_density
 

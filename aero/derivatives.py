@@ -13,6 +13,7 @@ import numpy as np
 
 from aero.interpolation import check_axis, describe_outside, interpolate_held, warn_held
 from aero.notation import POLIMI_NAMES
+from aero.reduced import check_reduced_velocity
 
 
 @runtime_checkable
@@ -23,18 +24,6 @@ class FlutterDerivatives(Protocol):
         """[-] Derivatives at each reduced velocity ``V* = U/(f B)`` [-] and mean angle ``alpha`` [rad]:
         shape ``(n_v, 18)``, columns ``POLIMI_NAMES``."""
         ...
-
-
-def check_reduced_velocity(reduced_velocity):
-    """``reduced_velocity`` as a 1-D float array, all finite and > 0 (ValueError naming the first bad value)."""
-    v_star = np.atleast_1d(np.asarray(reduced_velocity, dtype=float))
-    if v_star.ndim != 1:
-        raise ValueError(f"reduced_velocity must be a scalar or 1-D array, got shape {v_star.shape}")
-    good = np.isfinite(v_star) & (v_star > 0)
-    if not np.all(good):
-        i = int(np.argmin(good))
-        raise ValueError(f"reduced_velocity must be finite and > 0, got {v_star[i]!r} at position {i}")
-    return v_star
 
 
 def check_alpha(alpha):
@@ -89,7 +78,7 @@ class DerivativeTable:
         for name in POLIMI_NAMES:
             axis = check_axis(self.reduced_velocity[name], f"{name}: reduced_velocity")
             if axis[0] <= 0:
-                raise ValueError(f"{name}: reduced_velocity must be > 0, got {axis[0]!r}")
+                raise ValueError(f"{name}: reduced_velocity must be > 0, got {float(axis[0])!r}")
             table = np.asarray(self.value[name], dtype=float)
             expected = (axis.size,) if alpha is None else (alpha.size, axis.size)
             if table.shape != expected:

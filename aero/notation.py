@@ -22,6 +22,8 @@ Arrays of derivatives have shape ``(n_v, 18)``: one row per reduced velocity, co
 
 import numpy as np
 
+from aero.reduced import check_reduced_velocity
+
 POLIMI_NAMES = tuple(f"{family}{i}" for family in "hap" for i in range(1, 7))
 SCANLAN_NAMES = tuple(f"{family}{i}" for family in "HAP" for i in range(1, 7))
 
@@ -45,15 +47,11 @@ def _scanlan_layout():
 _SOURCE, _KIND = _scanlan_layout()
 
 
-def _factors(reduced_velocity, n_columns):
-    v_star = np.atleast_1d(np.asarray(reduced_velocity, dtype=float))
-    if v_star.ndim != 1:
-        raise ValueError(f"reduced_velocity must be a scalar or 1-D array, got shape {v_star.shape}")
-    if not np.all(np.isfinite(v_star) & (v_star > 0)):
-        bad = v_star[~(np.isfinite(v_star) & (v_star > 0))][0]
-        raise ValueError(f"reduced_velocity must be finite and > 0, got {bad!r}")
+def _factors(reduced_velocity):
+    """Column factors Scanlan / PoliMi at each reduced velocity: shape (n_v, 18)."""
+    v_star = check_reduced_velocity(reduced_velocity)
     v = v_star / (2.0 * np.pi)
-    factor = np.empty((v.size, n_columns))
+    factor = np.empty((v.size, len(SCANLAN_NAMES)))
     factor[:, _KIND == _VELOCITY] = -v[:, None]
     factor[:, _KIND == _DISPLACEMENT] = (v**2)[:, None]
     factor[:, _KIND == _STIFFNESS] = np.pi / 2.0
@@ -84,7 +82,7 @@ def polimi_to_scanlan(values, reduced_velocity):
         [-] Scanlan derivatives, shape ``(n_v, 18)``, columns :data:`SCANLAN_NAMES`.
     """
     values = _check_values(values, reduced_velocity, "PoliMi values")
-    return values[:, _SOURCE] * _factors(reduced_velocity, 18)
+    return values[:, _SOURCE] * _factors(reduced_velocity)
 
 
 def scanlan_to_polimi(values, reduced_velocity):
@@ -104,5 +102,5 @@ def scanlan_to_polimi(values, reduced_velocity):
     """
     values = _check_values(values, reduced_velocity, "Scanlan values")
     polimi = np.empty_like(values)
-    polimi[:, _SOURCE] = values / _factors(reduced_velocity, 18)
+    polimi[:, _SOURCE] = values / _factors(reduced_velocity)
     return polimi

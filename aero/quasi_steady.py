@@ -21,8 +21,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from aero.derivatives import FlutterDerivatives, check_alpha, check_reduced_velocity
+from aero.derivatives import FlutterDerivatives, check_alpha
 from aero.notation import POLIMI_NAMES
+from aero.reduced import check_reduced_velocity
 from aero.static import StaticCoefficients, StaticValues
 
 

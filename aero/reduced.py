@@ -46,3 +46,24 @@ def circular_reduced_frequency(U, f, B):
 def theodorsen_reduced_frequency(U, f, B):
     """Theodorsen's reduced frequency ``k = omega b / U`` with half-chord ``b = B / 2``: ``k = pi f B / U`` [-]."""
     return np.pi * reduced_frequency(U, f, B)
+
+
+def _check_positive_axis(values, name, strict):
+    array = np.atleast_1d(np.asarray(values, dtype=float))
+    if array.ndim != 1:
+        raise ValueError(f"{name} must be a scalar or 1-D array, got shape {array.shape}")
+    good = np.isfinite(array) & ((array > 0) if strict else (array >= 0))
+    if not np.all(good):
+        i = int(np.argmin(good))
+        raise ValueError(f"{name} must be finite and {'>' if strict else '>='} 0, got {float(array[i])!r} at position {i}")
+    return array
+
+
+def check_reduced_velocity(reduced_velocity):
+    """``reduced_velocity`` as a 1-D float array, all finite and > 0 (ValueError naming the first bad value)."""
+    return _check_positive_axis(reduced_velocity, "reduced_velocity", strict=True)
+
+
+def check_reduced_frequency(reduced_frequency):
+    """``reduced_frequency`` as a 1-D float array, all finite and >= 0 (ValueError naming the first bad value)."""
+    return _check_positive_axis(reduced_frequency, "reduced_frequency", strict=False)

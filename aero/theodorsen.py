@@ -8,8 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import hankel2
 
-from aero.derivatives import check_alpha, check_reduced_velocity
+from aero.derivatives import check_alpha
 from aero.notation import POLIMI_NAMES
+from aero.reduced import check_reduced_velocity
 
 
 def theodorsen_function(k):
@@ -31,7 +32,7 @@ def theodorsen_function(k):
     """
     k = np.asarray(k, dtype=float)
     if not np.all(np.isfinite(k) & (k >= 0)):
-        raise ValueError(f"Theodorsen's k must be finite and >= 0, got {k[~(np.isfinite(k) & (k >= 0))].ravel()[0]!r}")
+        raise ValueError(f"Theodorsen's k must be finite and >= 0, got {float(k[~(np.isfinite(k) & (k >= 0))].ravel()[0])!r}")
     positive = np.where(k > 0, k, 1.0)
     h1, h0 = hankel2(1, positive), hankel2(0, positive)
     return np.where(k > 0, h1 / (h1 + 1j * h0), 1.0 + 0j)
