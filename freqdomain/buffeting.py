@@ -39,8 +39,9 @@ def wind_field(grid, turbulence, state) -> WindField:
 class _Transfer:
     """Transfer matrices from turbulence processes to modal coordinates and to outputs, at any frequencies."""
 
-    def __init__(self, model, grid, deck, field, state, outputs):
+    def __init__(self, model, grid, deck, field, state, outputs, self_excited):
         self.model, self.grid, self.deck, self.field, self.state = model, grid, deck, field, state
+        self.self_excited = self_excited
         self.output_matrix = model.output_matrix(outputs)
         components = field.turbulence.components
         n_p = field.n_points
@@ -52,8 +53,11 @@ class _Transfer:
         """Modal response per unit turbulence, ``H(f) B(f)``: (n_f, n_m, n_processes) complex."""
         aero = modal_aero_matrices(self.grid, self.deck, self.state.node_speed, self.state.node_alpha, f)
         model = self.model
-        H = frequency_response(f, model.modal_mass, model.modal_damping, model.modal_stiffness,
-                               aero.stiffness, aero.damping)
+        if self.self_excited:
+            H = frequency_response(f, model.modal_mass, model.modal_damping, model.modal_stiffness,
+                                   aero.stiffness, aero.damping)
+        else:
+            H = frequency_response(f, model.modal_mass, model.modal_damping, model.modal_stiffness)
         forcing = np.zeros((f.size, model.n_modes, self.field.n_processes), dtype=complex)
         for processes, column in self.columns:
             forcing[:, :, processes] = aero.buffeting[:, :, :, column]
@@ -115,7 +119,8 @@ class BuffetingSpectra:
         return self.psd[:, i, i].real
 
 
-def spectral_response(model, grid, deck, turbulence, state, f, outputs=None, *, chunk=DEFAULT_CHUNK):
+def spectral_response(model, grid, deck, turbulence, state, f, outputs=None, *, self_excited=True,
+                      chunk=DEFAULT_CHUNK):
     """Response cross-spectra by the spectral method at a given mean state (no flutter check).
 
     Parameters
@@ -130,6 +135,8 @@ def spectral_response(model, grid, deck, turbulence, state, f, outputs=None, *, 
         Frequencies, positive.
     outputs : sequence of str, optional
         Response keys; default every key of the model (``model.output_keys``).
+    self_excited : bool
+        Include the self-excited forces (K_ae, R_ae) in the FRF; False leaves buffeting forces on the structure.
     chunk : int
         Frequencies per chunk.
 
@@ -141,7 +148,7 @@ def spectral_response(model, grid, deck, turbulence, state, f, outputs=None, *, 
     chunk = _check_chunk(chunk)
     outputs = tuple(model.output_keys if outputs is None else outputs)
     field = wind_field(grid, turbulence, state)
-    transfer = _Transfer(model, grid, deck, field, state, outputs)
+    transfer = _Transfer(model, grid, deck, field, state, outputs, self_excited)
     n_m = model.n_modes
     modal_psd = np.zeros((f.size, n_m, n_m), dtype=complex)
     for start in range(0, f.size, chunk):
@@ -197,12 +204,13 @@ class BuffetingLines:
             raise ValueError("psd: expected shape (N, n_out) matching psd_frequency_Hz")
 
 
-def line_response(model, grid, deck, turbulence, state, amplitudes, outputs=None, *, chunk=DEFAULT_CHUNK):
+def line_response(model, grid, deck, turbulence, state, amplitudes, outputs=None, *, self_excited=True,
+                  chunk=DEFAULT_CHUNK):
     """Response to the line amplitudes of one realisation (the thesis's method), at a given mean state.
 
     Parameters
     ----------
-    model, grid, deck, turbulence, state, outputs, chunk
+    model, grid, deck, turbulence, state, outputs, self_excited, chunk
         As for :func:`spectral_response`.
     amplitudes : wind.amplitudes.LineAmplitudes
         Lines of a realisation of the wind field at ``grid`` and ``state`` (``wind.line_amplitudes`` of
@@ -218,7 +226,7 @@ def line_response(model, grid, deck, turbulence, state, amplitudes, outputs=None
     if amplitudes.amplitude.shape[1] != field.n_processes or amplitudes.blocks != field.blocks():
         raise ValueError(f"amplitudes: expected lines of the {field.n_processes} processes of this wind field "
                          f"with blocks {field.blocks()}, got {amplitudes.amplitude.shape[1]} processes")
-    transfer = _Transfer(model, grid, deck, field, state, outputs)
+    transfer = _Transfer(model, grid, deck, field, state, outputs, self_excited)
     f = amplitudes.frequency
     K, n_out = f.size, len(outputs)
     per_block = np.zeros((len(field.blocks()), K, n_out), dtype=complex)

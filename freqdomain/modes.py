@@ -184,7 +184,7 @@ def _damping_ratio(eigenvalue):
     return -eigenvalue.real / np.abs(eigenvalue)
 
 
-def in_wind_modes(model, grid, deck, speeds, *, speed_factor=None, linearisation="static-equilibrium",
+def in_wind_modes(model, grid, deck, speeds, *, speed_factor=None, linearisation="static_equilibrium",
                   tolerance=1e-7, max_iterations=100) -> InWindModes:
     """In-wind frequencies, damping ratios and shapes of every mode at the mean speeds ``speeds`` (p-k method).
 
@@ -197,7 +197,7 @@ def in_wind_modes(model, grid, deck, speeds, *, speed_factor=None, linearisation
         Reference mean speeds, >= 0 (any order; each is reached by tracking up from still air).
     speed_factor : (n_w,) array [-], optional
         Local / reference mean speed at each wind node.
-    linearisation : {"static-equilibrium", "undeformed"}
+    linearisation : {"static_equilibrium", "undeformed"}
         Angle of attack of the aerodynamic matrices (``freqdomain.static.LINEARISATIONS``).
     tolerance : float
         [-] Relative change of the frequency at which the p-k iteration of a mode stops.
@@ -225,7 +225,7 @@ def in_wind_modes(model, grid, deck, speeds, *, speed_factor=None, linearisation
                        iterations=np.array([s["iterations"] for s in states]))
 
 
-def flutter(model, grid, deck, *, speed_factor=None, linearisation="static-equilibrium", speed_max=200.0,
+def flutter(model, grid, deck, *, speed_factor=None, linearisation="static_equilibrium", speed_max=200.0,
             tolerance_m_s=0.05, p_k_tolerance=1e-7, max_iterations=100) -> FlutterResult:
     """Flutter speed, frequency and unstable mode (module docstring).
 
@@ -272,7 +272,7 @@ def flutter(model, grid, deck, *, speed_factor=None, linearisation="static-equil
                          mode=mode, bracket_m_s=(low, high))
 
 
-def require_below_flutter(model, grid, deck, U, *, speed_factor=None, linearisation="static-equilibrium"):
+def require_below_flutter(model, grid, deck, U, *, speed_factor=None, linearisation="static_equilibrium"):
     """The in-wind modes at U [m/s]; FlutterError naming the flutter speed if any mode is undamped there."""
     modes = in_wind_modes(model, grid, deck, [U], speed_factor=speed_factor, linearisation=linearisation)
     if np.any(modes.damping_ratio[0] <= 0.0):

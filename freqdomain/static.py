@@ -20,7 +20,7 @@ from structure.dofs import dof_index
 #: How the aerodynamic matrices of the dynamic problem are linearised (Case.analysis.linearisation):
 #: about the static equilibrium (local theta_0 at every wind node), or about the undeformed deck with the
 #: coefficients as given (what the IABSE TG3.1 steps specify).
-LINEARISATIONS = ("static-equilibrium", "undeformed")
+LINEARISATIONS = ("static_equilibrium", "undeformed")
 
 _THETA = dof_index("theta")
 
@@ -195,10 +195,10 @@ def static_equilibrium(model, grid, deck, U, speed_factor=None, *, tolerance=1e-
         f"(relative residual {residual:.3g}); the deck is at or beyond torsional divergence")
 
 
-def mean_state(model, grid, deck, U, speed_factor=None, linearisation="static-equilibrium") -> MeanState:
+def mean_state(model, grid, deck, U, speed_factor=None, linearisation="static_equilibrium") -> MeanState:
     """The mean state at reference speed U [m/s]: per-node speed, and per-node angle for the aerodynamic matrices.
 
-    ``linearisation`` is one of :data:`LINEARISATIONS`: ``"static-equilibrium"`` solves
+    ``linearisation`` is one of :data:`LINEARISATIONS`: ``"static_equilibrium"`` solves
     :func:`static_equilibrium` and uses the local theta_0; ``"undeformed"`` uses alpha = 0 (coefficients as given).
     """
     if linearisation not in LINEARISATIONS:

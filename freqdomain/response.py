@@ -1,0 +1,119 @@
+"""Buffeting response at one mean speed, end to end: mean state, flutter check, spectral method on a grid that
+resolves every in-wind resonance, RMS of displacements and accelerations, expected extremes (Davenport)."""
+from dataclasses import dataclass
+
+import numpy as np
+
+from freqdomain.buffeting import DEFAULT_CHUNK, BuffetingSpectra, spectral_response
+from freqdomain.modes import InWindModes, in_wind_modes, require_below_flutter
+from freqdomain.static import mean_state
+from freqdomain.statistics import (acceleration_psd, davenport_peak_factor, resonance_grid, upcrossing_rate,
+                                   variance)
+
+
+@dataclass(frozen=True)
+class BuffetingResult:
+    """Buffeting response statistics at one mean speed (output keys "<point>.<dof>", theta in rad).
+
+    Attributes
+    ----------
+    speed_m_s : float
+        [m/s] Reference mean speed.
+    outputs : tuple of str
+    spectra : BuffetingSpectra
+        Cross-spectra on the resonance-resolving grid the statistics were integrated on.
+    rms : (n_out,) array [m or rad]
+        Standard deviation of each output.
+    rms_acceleration : (n_out,) array [m/s^2 or rad/s^2]
+    upcrossing_rate_Hz : (n_out,) array [Hz]
+        ``sqrt(m2 / m0)``.
+    peak_factor : (n_out,) array [-]
+        Davenport's peak factor for ``duration_s``.
+    expected_extreme : (n_out,) array [m or rad]
+        ``peak_factor * rms``: expected largest fluctuation about the mean in ``duration_s``.
+    static_displacement : (n_out,) array or None [m or rad]
+        Mean (static) displacement when linearised about the static equilibrium; None otherwise.
+    duration_s : float
+        [s] Duration the extremes refer to.
+    modes : InWindModes
+        In-wind modes at this speed (dry modes without self-excited forces), which set the grid refinement.
+    """
+
+    speed_m_s: float
+    outputs: tuple
+    spectra: BuffetingSpectra
+    rms: np.ndarray
+    rms_acceleration: np.ndarray
+    upcrossing_rate_Hz: np.ndarray
+    peak_factor: np.ndarray
+    expected_extreme: np.ndarray
+    static_displacement: np.ndarray | None
+    duration_s: float
+    modes: InWindModes
+
+    def __post_init__(self):
+        n_out = len(self.outputs)
+        for name in ("rms", "rms_acceleration", "upcrossing_rate_Hz", "peak_factor", "expected_extreme"):
+            if np.shape(getattr(self, name)) != (n_out,):
+                raise ValueError(f"{name}: expected shape ({n_out},), got {np.shape(getattr(self, name))}")
+
+    def psd(self, key) -> np.ndarray:
+        """Auto-spectrum [unit^2/Hz] of one output on ``spectra.frequency_Hz``."""
+        return self.spectra.auto(key)
+
+
+def buffeting_response(model, grid, deck, turbulence, U, *, speed_factor=None,
+                       linearisation="static_equilibrium", outputs=None, self_excited=True, f_min=1e-3,
+                       f_max=None, duration_s=600.0, chunk=DEFAULT_CHUNK) -> BuffetingResult:
+    """Buffeting response statistics at reference mean speed U (module docstring).
+
+    Parameters
+    ----------
+    model : structure.ModalModel
+    grid : structure.WindGrid
+    deck : aero.DeckAerodynamics
+    turbulence : wind.Turbulence
+    U : float
+        [m/s] Reference mean speed, > 0 and below the flutter speed (else FlutterError naming it).
+    speed_factor : (n_w,) array [-], optional
+        Local / reference mean speed at each wind node.
+    linearisation : {"static_equilibrium", "undeformed"}
+    outputs : sequence of str, optional
+        Response keys; default ``model.output_keys``.
+    self_excited : bool
+        Include the self-excited forces.
+    f_min, f_max : float
+        [Hz] Range of the integration grid; default f_max is four times the highest in-wind frequency (at least
+        1 Hz). Below f_min the spectrum is taken flat (``statistics.variance``).
+    duration_s : float
+        [s] Duration for the expected extremes.
+    chunk : int
+        Frequencies per chunk of the spectral method.
+
+    Returns
+    -------
+    BuffetingResult
+    """
+    U = float(U)
+    if not np.isfinite(U) or U <= 0.0:
+        raise ValueError(f"U = {U!r}: expected a positive mean wind speed [m/s]")
+    if self_excited:
+        modes = require_below_flutter(model, grid, deck, U, speed_factor=speed_factor, linearisation=linearisation)
+    else:
+        modes = in_wind_modes(model, grid, deck, [0.0])
+    state = mean_state(model, grid, deck, U, speed_factor, linearisation)
+    frequency, damping = modes.frequency_Hz[0], modes.damping_ratio[0]
+    if f_max is None:
+        f_max = max(1.0, 4.0 * float(np.nanmax(frequency)))
+    f = resonance_grid(f_min, f_max, frequency, damping)
+    spectra = spectral_response(model, grid, deck, turbulence, state, f, outputs, self_excited=self_excited,
+                                chunk=chunk)
+    auto = np.real(np.einsum("fii->fi", spectra.psd))
+    rms = np.sqrt(variance(f, auto))
+    rate = upcrossing_rate(f, auto)
+    peak = davenport_peak_factor(rate, duration_s)
+    static = None if state.static is None else state.static.displacement(model, spectra.outputs)
+    return BuffetingResult(speed_m_s=U, outputs=spectra.outputs, spectra=spectra, rms=rms,
+                           rms_acceleration=np.sqrt(variance(f, acceleration_psd(f, auto))),
+                           upcrossing_rate_Hz=rate, peak_factor=peak, expected_extreme=peak * rms,
+                           static_displacement=static, duration_s=float(duration_s), modes=modes)

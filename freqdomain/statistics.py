@@ -1,0 +1,107 @@
+"""Response statistics from one-sided PSDs: a frequency grid that resolves every resonance, variance by
+integration, accelerations, and expected extremes by Davenport's peak factor (METHODS.md).
+
+A lightly damped mode has a peak of half-power bandwidth ``2 zeta f``; a uniform grid fine enough for the narrowest
+peak would be huge, so :func:`resonance_grid` lays a geometric base grid over the whole range and adds points spaced
+a fraction of ``zeta f`` over several bandwidths around each in-wind frequency. The trapezoidal rule on that grid
+converges to 0.1 % for damping down to 0.1 % (tests/freqdomain/test_statistics.py).
+"""
+import numpy as np
+
+EULER_GAMMA = 0.5772156649015329
+
+
+def resonance_grid(f_min, f_max, frequency_Hz, damping_ratio, *, n_base=400, points_per_bandwidth=8,
+                   bandwidths=40):
+    """Frequency grid [Hz] resolving the resonance peaks of modes at ``frequency_Hz`` with ``damping_ratio``.
+
+    Parameters
+    ----------
+    f_min, f_max : float
+        [Hz] Range, 0 < f_min < f_max.
+    frequency_Hz, damping_ratio : (n_m,) arrays [Hz], [-]
+        In-wind frequencies and (total) damping ratios of the modes; damping below 1e-4 is taken as 1e-4 for the
+        spacing.
+    n_base : int
+        Points of the geometric base grid over [f_min, f_max].
+    points_per_bandwidth : int
+        Points per ``zeta f`` around each peak.
+    bandwidths : float
+        Half-width of each refined zone, in units of ``zeta f``.
+
+    Returns
+    -------
+    (n_f,) array [Hz], sorted, unique, inside [f_min, f_max].
+    """
+    if not 0.0 < f_min < f_max < np.inf:
+        raise ValueError(f"frequency range [{f_min}, {f_max}] Hz: expected 0 < f_min < f_max")
+    grids = [np.geomspace(f_min, f_max, int(n_base))]
+    n_zone = int(np.ceil(2 * bandwidths * points_per_bandwidth)) + 1
+    for f0, zeta in zip(np.atleast_1d(frequency_Hz), np.atleast_1d(damping_ratio)):
+        if not np.isfinite(f0) or not np.isfinite(zeta) or f0 <= 0.0:
+            continue
+        half_width = bandwidths * max(float(zeta), 1e-4) * f0
+        grids.append(np.linspace(f0 - half_width, f0 + half_width, n_zone))
+    f = np.unique(np.concatenate(grids))
+    return f[(f >= f_min) & (f <= f_max)]
+
+
+def variance(f, psd, axis=0):
+    """Variance ``integral_0^f_max G df`` of one-sided PSDs sampled on the grid ``f`` [unit^2].
+
+    Trapezoidal rule on ``f``; the band [0, f[0]] is added as ``G(f[0]) f[0]`` (the spectra of buffeting are flat
+    towards zero frequency, the quasi-static limit), so choose f[0] well below every feature of the spectrum.
+
+    Parameters
+    ----------
+    f : (n_f,) array [Hz]
+        Increasing frequencies, f[0] > 0.
+    psd : array [unit^2/Hz]
+        One-sided PSDs, frequency along ``axis``.
+    """
+    f = np.asarray(f, dtype=float)
+    psd = np.moveaxis(np.asarray(psd), axis, 0)
+    if f.ndim != 1 or psd.shape[0] != f.size or f.size < 2 or np.any(np.diff(f) <= 0) or f[0] <= 0:
+        raise ValueError(f"f: expected >= 2 strictly increasing positive frequencies [Hz] matching psd's "
+                         f"frequency axis, got f of shape {f.shape} and psd of shape {psd.shape}")
+    return np.trapezoid(psd, f, axis=0) + psd[0] * f[0]
+
+
+def acceleration_psd(f, psd, axis=0):
+    """PSD of the second derivative, ``(2 pi f)^4 G(f)`` [unit^2/s^4/Hz]."""
+    f = np.asarray(f, dtype=float)
+    psd = np.moveaxis(np.asarray(psd), axis, 0)
+    weight = (2.0 * np.pi * f) ** 4
+    return np.moveaxis(weight.reshape((-1,) + (1,) * (psd.ndim - 1)) * psd, 0, axis)
+
+
+def upcrossing_rate(f, psd, axis=0):
+    """Mean zero up-crossing rate ``nu = sqrt(m2 / m0)`` [Hz], ``m_k = integral f^k G df`` (Rice)."""
+    f = np.asarray(f, dtype=float)
+    psd = np.moveaxis(np.asarray(psd), axis, 0)
+    m0 = variance(f, psd)
+    m2 = np.trapezoid(f.reshape((-1,) + (1,) * (psd.ndim - 1)) ** 2 * psd, f, axis=0)
+    return np.sqrt(m2 / m0)
+
+
+def davenport_peak_factor(rate, duration):
+    """Davenport's peak factor ``g = sqrt(2 ln(nu T)) + 0.5772 / sqrt(2 ln(nu T))`` [-] (Davenport 1964).
+
+    Parameters
+    ----------
+    rate : array [Hz]
+        Mean up-crossing rate nu.
+    duration : float
+        [s] Duration T of the record whose expected largest value is wanted.
+
+    The expected extreme of a zero-mean stationary Gaussian response is ``g sigma``. Needs ``nu T > 1``.
+    """
+    rate = np.asarray(rate, dtype=float)
+    if not duration > 0.0:
+        raise ValueError(f"duration = {duration!r}: expected a positive duration [s]")
+    crossings = rate * duration
+    if np.any(~(crossings > 1.0)):
+        raise ValueError(f"davenport_peak_factor: nu T = {crossings} must exceed 1 (too short a duration "
+                         f"{duration} s for the up-crossing rate {rate} Hz)")
+    root = np.sqrt(2.0 * np.log(crossings))
+    return root + EULER_GAMMA / root
