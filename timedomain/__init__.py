@@ -1,2 +1,33 @@
 """Time-domain simulator: Shinozuka-Deodatis wind histories, rheological self-excited forces, numba-compiled
-integration. Imports only aero, wind and structure."""
+integration. Imports only aero, wind and structure.
+
+Public API:
+
+- :func:`timedomain.histories.generate_wind` -> :class:`~timedomain.histories.WindHistories`;
+  :func:`~timedomain.histories.time_grid`, :func:`~timedomain.histories.lines_to_histories`.
+- :func:`timedomain.rheological.fit_rheological` -> :class:`~timedomain.rheological.RheologicalFit`.
+- :func:`timedomain.aeroelastic.aeroelastic_system` -> :class:`~timedomain.aeroelastic.AeroelasticSystem`.
+- :func:`timedomain.integration.discretise_first_order_hold`, :func:`~timedomain.integration.propagate`.
+- :func:`timedomain.simulation.prepare_simulation`, :func:`~timedomain.simulation.run_simulation`,
+  :func:`~timedomain.simulation.simulate`, :func:`~timedomain.simulation.simulate_seeds`,
+  :func:`~timedomain.simulation.response_statistics` -> :class:`~timedomain.simulation.TimeDomainResult`,
+  :class:`~timedomain.simulation.SeedStatistics`.
+"""
+from timedomain.histories import WindHistories, generate_wind, lines_to_histories, time_grid
+from timedomain.rheological import RheologicalFit, fit_rheological
+from timedomain.simulation import (
+    SeedStatistics,
+    Simulation,
+    TimeDomainResult,
+    prepare_simulation,
+    response_statistics,
+    run_simulation,
+    simulate,
+    simulate_seeds,
+)
+
+__all__ = [
+    "WindHistories", "generate_wind", "lines_to_histories", "time_grid", "RheologicalFit", "fit_rheological",
+    "SeedStatistics", "Simulation", "TimeDomainResult", "prepare_simulation", "response_statistics",
+    "run_simulation", "simulate", "simulate_seeds",
+]

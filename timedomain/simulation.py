@@ -1,0 +1,425 @@
+"""Time-domain buffeting simulation of a modal (or sectional) model.
+
+Linear path (default): modal buffeting force lines with the admittance (:mod:`timedomain.loads`), one inverse FFT
+per mode, the modal equations with rheological self-excited forces (:mod:`timedomain.aeroelastic`) integrated exactly
+with a first-order hold (:mod:`timedomain.integration`). The forces are periodic with the period T0 of the lines, so
+the simulator returns the periodic steady state: the response from rest plus the free response from the state
+``x0 = (I - Phi^N)^-1 x_N`` that closes the period. No start-up transient, and over one period the response is the
+inverse transform of the frequency-domain response of the same realisation, up to the hold and the fit.
+
+Nonlinear quasi-steady path (``nonlinear=True``; thesis eqs. 1.4, 1.10, 1.12-1.14): forces from the static
+coefficients at the instantaneous angle of attack with the relative velocity of u, w and the deck motion, Newmark
+average acceleration with fixed-point iterations, started from the static equilibrium and run over two periods of
+the wind, the second kept. Quasi-steady forces carry no frequency-dependent admittance and no flutter derivatives.
+"""
+import time as _time
+import warnings
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Mapping
+
+import numpy as np
+import scipy.signal
+
+from aero.admittance import UnitAdmittance
+from structure.dofs import DOFS
+from timedomain import _kernels
+from timedomain.aeroelastic import AeroelasticSystem, aeroelastic_system
+from timedomain.histories import TimeGrid, WindHistories, band_limited_std, lines_to_histories, time_grid
+from timedomain.integration import DiscreteSystem, discretise_first_order_hold, propagate
+from timedomain.loads import buffeting_matrices, modal_buffeting_lines, turbulence_lines
+from timedomain.rheological import RheologicalFit, fit_rheological
+from wind.amplitudes import line_amplitudes
+from wind.field import WindField
+
+DEFAULT_REDUCED_VELOCITY_RANGE = (1.0, 30.0)
+"""V* range of the rheological fit unless the model's lowest mode needs more (see :func:`prepare_simulation`)."""
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """Everything of a simulation that does not depend on the seed (built by :func:`prepare_simulation`)."""
+
+    model: object
+    grid: object
+    deck: object
+    field: WindField
+    mean_speed: float
+    time_grid: TimeGrid
+    keys: tuple
+    output_matrix: np.ndarray
+    self_excited: bool
+    nonlinear: bool
+    alpha: float
+    system: AeroelasticSystem | None
+    discrete: DiscreteSystem | None
+    periodic_closure: np.ndarray | None
+    rotation_arm: np.ndarray
+    notes: tuple
+
+    @property
+    def fit(self) -> RheologicalFit | None:
+        return None if self.system is None else self.system.fit
+
+
+@dataclass(frozen=True)
+class TimeDomainResult:
+    """Response histories of one seed.
+
+    Parameters
+    ----------
+    time : (n_t,) array [s]
+    keys : tuple of str
+        Outputs ``"<point>.<dof>"``.
+    responses : (n_t, n_out) array [m or rad]
+        Displacement histories (about the static equilibrium on the linear path; total on the nonlinear path).
+    modal : (n_t, n_m) array
+        Modal coordinates.
+    seed : int
+    mean_speed : float [m/s]
+    wind : WindHistories or None
+        The turbulence at the wind nodes, when asked for.
+    timings : mapping str -> float [s]
+        Wall time of the stages (wind lines, forces, integration).
+    """
+
+    time: np.ndarray
+    keys: tuple
+    responses: np.ndarray
+    modal: np.ndarray
+    seed: int
+    mean_speed: float
+    wind: WindHistories | None
+    timings: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.responses.shape != (self.time.size, len(self.keys)):
+            raise ValueError(f"responses: expected shape ({self.time.size}, {len(self.keys)}), "
+                             f"got {self.responses.shape}")
+        object.__setattr__(self, "timings", MappingProxyType(dict(self.timings)))
+
+    def response(self, key) -> np.ndarray:
+        if key not in self.keys:
+            raise ValueError(f"unknown output {key!r}; expected one of {self.keys}")
+        return self.responses[:, self.keys.index(key)]
+
+
+@dataclass(frozen=True)
+class SeedStatistics:
+    """Statistics of the responses over several seeds.
+
+    Parameters
+    ----------
+    keys : tuple of str
+    seeds : tuple of int
+    mean_speed : float [m/s]
+    rms : (n_seeds, n_out) array [m or rad]
+        Standard deviation of each record about its mean.
+    maximum, minimum : (n_seeds, n_out) arrays [m or rad]
+        Extremes of each record.
+    mean : (n_seeds, n_out) array [m or rad]
+    psd_frequency : (n_f,) array [Hz]
+    psd : (n_f, n_out) array [m^2/Hz or rad^2/Hz]
+        Seed-averaged Welch PSD (one-sided, integrates to the variance).
+    welch_segments : int
+        Segments per record of the Welch estimate (Hann window, 50 % overlap).
+    """
+
+    keys: tuple
+    seeds: tuple
+    mean_speed: float
+    rms: np.ndarray
+    maximum: np.ndarray
+    minimum: np.ndarray
+    mean: np.ndarray
+    psd_frequency: np.ndarray
+    psd: np.ndarray
+    welch_segments: int
+
+    @property
+    def rms_mean(self) -> np.ndarray:
+        """(n_out,) mean RMS over the seeds."""
+        return self.rms.mean(axis=0)
+
+    @property
+    def rms_std(self) -> np.ndarray:
+        """(n_out,) seed-to-seed standard deviation of the RMS (ddof = 1; 0 for one seed)."""
+        return self.rms.std(axis=0, ddof=1) if len(self.seeds) > 1 else np.zeros(len(self.keys))
+
+    def psd_at(self, frequency) -> np.ndarray:
+        """Seed-averaged PSD linearly interpolated at ``frequency`` [Hz], (n, n_out); error outside the Welch grid."""
+        frequency = np.atleast_1d(np.asarray(frequency, dtype=float))
+        low, high = self.psd_frequency[0], self.psd_frequency[-1]
+        outside = (frequency < low) | (frequency > high)
+        if outside.any():
+            raise ValueError(f"PSD frequency {frequency[outside][0]!r} Hz is outside the Welch grid [{low}, {high}] "
+                             "Hz of these records")
+        return np.stack([np.interp(frequency, self.psd_frequency, self.psd[:, i]) for i in range(len(self.keys))],
+                        axis=1)
+
+
+def _default_fit_range(model, U, B):
+    lowest = float(np.min(model.frequency_Hz))
+    return (DEFAULT_REDUCED_VELOCITY_RANGE[0], max(DEFAULT_REDUCED_VELOCITY_RANGE[1], 1.5 * U / (lowest * B)))
+
+
+def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff_Hz, period=None,
+                       self_excited=True, nonlinear=False, alpha=0.0, speed_factor=None, fit=None, n_lags=3,
+                       reduced_velocity_range=None, rotation_arm=(0.0, 0.0, 0.0), keys=None) -> Simulation:
+    """Validate the inputs and build the seed-independent parts of a simulation.
+
+    Parameters
+    ----------
+    model : structure.modal.ModalModel
+    grid : structure.grids.WindGrid
+        Wind nodes (the wind field is generated there).
+    deck : aero.deck.DeckAerodynamics
+    turbulence : wind.field.Turbulence
+    U : float [m/s]
+        Reference mean speed.
+    duration, dt, cutoff_Hz, period : see :func:`timedomain.histories.time_grid`.
+    self_excited : bool
+        Rheological self-excited forces on the linear path.
+    nonlinear : bool
+        Nonlinear quasi-steady forces instead of the linear path.
+    alpha : float [rad]
+        Mean angle of attack of the linear coefficients and derivatives.
+    speed_factor : (n_w,) array or None [-]
+        Mean speed at each wind node as a multiple of U (uniform when None).
+    fit : RheologicalFit or None
+        A fit to use; fitted with ``n_lags`` over ``reduced_velocity_range`` when None and self_excited.
+    reduced_velocity_range : (float, float) or None [-]
+        Default: V* from 1 to max(30, 1.5 U / (f_1 B)), f_1 the lowest natural frequency.
+    rotation_arm : (3,) [m]
+        ``(B1y, B1z, B1theta)`` of the nonlinear quasi-steady forces (thesis eq. 1.10); zero for QST.
+    keys : sequence of str or None
+        Outputs ``"<point>.<dof>"``; all of the model's by default.
+    """
+    if not (np.ndim(U) == 0 and np.isfinite(U) and U > 0):
+        raise ValueError(f"U: expected a mean speed > 0 [m/s], got {U!r}")
+    U = float(U)
+    sampling = time_grid(duration, dt, cutoff_Hz, period)
+    speed = np.full(grid.n_points, U) if speed_factor is None else U * np.asarray(speed_factor, dtype=float)
+    if speed.shape != (grid.n_points,) or not np.all(np.isfinite(speed) & (speed > 0)):
+        raise ValueError(f"speed_factor: expected {grid.n_points} positive factors (one per wind node), "
+                         f"got {speed_factor!r}")
+    if grid.shapes.shape[2] != model.n_modes:
+        raise ValueError(f"grid.shapes has {grid.shapes.shape[2]} modes, the model {model.n_modes}")
+    field_ = WindField(grid.points, speed, turbulence)
+    keys = tuple(model.output_keys if keys is None else keys)
+    output_matrix = model.output_matrix(keys)
+    arm = np.asarray(rotation_arm, dtype=float)
+    if arm.shape != (3,) or not np.all(np.isfinite(arm)):
+        raise ValueError(f"rotation_arm: expected (B1y, B1z, B1theta) [m], got {rotation_arm!r}")
+    notes = []
+    system = discrete = closure = None
+    if nonlinear:
+        if fit is not None:
+            raise ValueError("fit: the nonlinear quasi-steady path uses no rheological fit; pass fit=None")
+        if not isinstance(deck.admittance, UnitAdmittance):
+            message = ("the nonlinear quasi-steady forces carry no frequency-dependent admittance: the deck's "
+                       f"{type(deck.admittance).__name__} is not applied")
+            warnings.warn(message, RuntimeWarning, stacklevel=2)
+            notes.append(message)
+    else:
+        if self_excited:
+            if np.ptp(speed) > 0:
+                raise ValueError("self-excited forces with a mean speed that varies along the span need lag states "
+                                 "per wind node, which this simulator does not implement; use a uniform speed or "
+                                 "self_excited=False")
+            if fit is None:
+                v_range = _default_fit_range(model, U, deck.B) if reduced_velocity_range is None else \
+                    reduced_velocity_range
+                fit = fit_rheological(deck, U, v_range, n_lags=n_lags, alpha=alpha)
+            elif not isinstance(fit, RheologicalFit):
+                raise ValueError(f"fit: expected a RheologicalFit, got {type(fit).__name__}")
+        else:
+            fit = None
+        system = aeroelastic_system(model, grid, U, fit)
+        unstable = system.eigenvalues.real >= 0
+        if unstable.any():
+            worst = system.eigenvalues[np.argmax(system.eigenvalues.real)]
+            raise ValueError(f"the aeroelastic system at U = {U} m/s is unstable (eigenvalue {worst:.4g} 1/s with "
+                             "a non-negative real part): beyond the flutter speed there is no stationary response")
+        discrete = discretise_first_order_hold(system.state_matrix, system.input_matrix, sampling.dt)
+        n_s = system.state_matrix.shape[0]
+        closure = np.linalg.inv(np.eye(n_s) - np.linalg.matrix_power(discrete.transition, sampling.n_period))
+    return Simulation(model, grid, deck, field_, U, sampling, keys, output_matrix, bool(self_excited and not nonlinear),
+                      bool(nonlinear), float(alpha), system, discrete, closure, arm, tuple(notes))
+
+
+def run_simulation(simulation: Simulation, seed, *, keep_wind=False, jit=True) -> TimeDomainResult:
+    """One realisation of a prepared simulation.
+
+    Parameters
+    ----------
+    simulation : Simulation
+    seed : int
+        Seed of :func:`wind.amplitudes.line_amplitudes`.
+    keep_wind : bool
+        Return the turbulence histories at the wind nodes too.
+    jit : bool
+        Compiled kernels (True) or their pure-Python originals (False; for tests).
+    """
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
+    grid_t = simulation.time_grid
+    timings = {}
+    start = _time.perf_counter()
+    lines = line_amplitudes(simulation.field, grid_t.period, grid_t.cutoff_Hz, int(seed))
+    frequency = np.asarray(lines.frequency)
+    amplitude = np.asarray(lines.amplitude)
+    timings["wind_lines_s"] = _time.perf_counter() - start
+    wind = None
+    if keep_wind or simulation.nonlinear:
+        start = _time.perf_counter()
+        values = lines_to_histories(amplitude, grid_t.n_period)
+        timings["wind_histories_s"] = _time.perf_counter() - start
+    if keep_wind:
+        wind = WindHistories(grid_t.time, tuple(simulation.field.turbulence.components),
+                             np.array(simulation.field.points), np.array(simulation.field.mean_speed),
+                             values[:grid_t.n_samples], None, simulation.field.sigma.reshape(-1),
+                             band_limited_std(simulation.field, grid_t.cutoff_Hz),
+                             values[:grid_t.n_samples].std(axis=0), int(seed), timings["wind_lines_s"] +
+                             timings["wind_histories_s"])
+    if simulation.nonlinear:
+        modal = _run_nonlinear(simulation, values, timings, jit)
+    else:
+        modal = _run_linear(simulation, frequency, amplitude, timings, jit)
+    modal = modal[:grid_t.n_samples]
+    responses = modal @ simulation.output_matrix.T
+    return TimeDomainResult(grid_t.time, simulation.keys, responses, modal, int(seed), simulation.mean_speed, wind,
+                            timings)
+
+
+def _run_linear(simulation, frequency, amplitude, timings, jit):
+    grid_t = simulation.time_grid
+    start = _time.perf_counter()
+    buffeting = buffeting_matrices(simulation.deck, simulation.field.mean_speed, frequency, simulation.alpha)
+    force_lines = modal_buffeting_lines(simulation.grid, buffeting, turbulence_lines(simulation.field, amplitude))
+    forces = lines_to_histories(force_lines, grid_t.n_period)
+    # One sample past the period (= the first, by periodicity) closes the last hold interval.
+    forces = np.vstack([forces, forces[:1]])
+    timings["forces_s"] = _time.perf_counter() - start
+    start = _time.perf_counter()
+    from_rest = propagate(simulation.discrete, forces, jit=jit)
+    initial = simulation.periodic_closure @ from_rest[-1]
+    free = propagate(simulation.discrete, np.zeros_like(forces[:-1]), initial, jit=jit)
+    timings["integration_s"] = _time.perf_counter() - start
+    n_m = simulation.system.n_modes
+    return from_rest[:-1, :n_m] + free[:, :n_m]
+
+
+def _coefficient_table(static):
+    """Drag, lift and moment coefficients referred to B on an alpha grid for the kernel's linear interpolation."""
+    if static.alpha is None:
+        # The linear model C + K alpha is reproduced exactly by two points; wider angles are flagged afterwards.
+        alpha = np.array([-0.5 * np.pi, 0.5 * np.pi])
+    else:
+        alpha = np.array(static.alpha)
+    values = static.at(alpha)
+    return np.ascontiguousarray(alpha), np.ascontiguousarray(np.stack([values.CD, values.CL, values.CM], axis=1))
+
+
+def _run_nonlinear(simulation, values, timings, jit):
+    grid_t = simulation.time_grid
+    model, wind_grid, deck, field_ = simulation.model, simulation.grid, simulation.deck, simulation.field
+    n_w = wind_grid.n_points
+    components = field_.turbulence.components
+    zeros = np.zeros((grid_t.n_period, n_w))
+    wind_u = values[:, field_.process_index("u", 0):field_.process_index("u", 0) + n_w] if "u" in components \
+        else zeros
+    wind_w = values[:, field_.process_index("w", 0):field_.process_index("w", 0) + n_w] if "w" in components \
+        else zeros
+    # Two periods of the periodic wind: the first lets the start from static equilibrium die out.
+    wind_u = np.ascontiguousarray(np.vstack([wind_u, wind_u]))
+    wind_w = np.ascontiguousarray(np.vstack([wind_w, wind_w]))
+    alpha_grid, coefficients = _coefficient_table(deck.static)
+    args = dict(shapes=np.ascontiguousarray(wind_grid.shapes), weights=np.ascontiguousarray(wind_grid.weights),
+                mean_speed=np.ascontiguousarray(field_.mean_speed), half_rho_B=0.5 * deck.air_density * deck.B,
+                B=deck.B, rotation_arm=np.ascontiguousarray(simulation.rotation_arm), alpha_grid=alpha_grid,
+                coefficients=coefficients)
+    static = static_equilibrium(model, args, jit)
+    start = _time.perf_counter()
+    kernel = _kernels.newmark_quasi_steady if jit else _kernels.newmark_quasi_steady.py_func
+    eta, iterations = kernel(np.ascontiguousarray(model.modal_mass), np.ascontiguousarray(model.modal_damping),
+                             np.ascontiguousarray(model.modal_stiffness), args["shapes"], args["weights"], wind_u,
+                             wind_w, args["mean_speed"], args["half_rho_B"], args["B"], args["rotation_arm"],
+                             alpha_grid, coefficients, grid_t.dt, static, 50, 1e-10)
+    timings["integration_s"] = _time.perf_counter() - start
+    if iterations.max() >= 50:
+        warnings.warn("nonlinear quasi-steady: the implicit step did not converge in 50 iterations at some steps; "
+                      "use a smaller dt", RuntimeWarning, stacklevel=3)
+    _check_angles(simulation, eta, wind_u, wind_w, alpha_grid)
+    return eta[grid_t.n_period:]
+
+
+def static_equilibrium(model, args, jit=True, iterations=200, tolerance=1e-12) -> np.ndarray:
+    """Modal displacement under the mean wind alone with nonlinear quasi-steady forces, by fixed-point iteration
+    ``eta = K^-1 Q(eta)``; ValueError when it does not converge (static divergence)."""
+    kernel = _kernels.quasi_steady_modal_forces if jit else _kernels.quasi_steady_modal_forces.py_func
+    n_w = args["weights"].size
+    still = np.zeros(n_w)
+    eta = np.zeros(model.n_modes)
+    force = np.zeros(model.n_modes)
+    for _ in range(iterations):
+        kernel(eta, np.zeros(model.n_modes), args["shapes"], args["weights"], still, still, args["mean_speed"],
+               args["half_rho_B"], args["B"], args["rotation_arm"], args["alpha_grid"], args["coefficients"], force)
+        updated = force / model.modal_stiffness
+        if np.max(np.abs(updated - eta)) <= tolerance * max(1.0, np.max(np.abs(updated))):
+            return updated
+        eta = updated
+    raise ValueError(f"static equilibrium under the mean wind did not converge in {iterations} iterations "
+                     "(torsional divergence or too large a rotation)")
+
+
+def _check_angles(simulation, eta, wind_u, wind_w, alpha_grid):
+    """Warn when the instantaneous angle of attack left the coefficient table (values were held)."""
+    shapes = simulation.grid.shapes
+    theta = eta @ shapes[:, DOFS.index("theta"), :].T
+    velocity = np.gradient(eta, simulation.time_grid.dt, axis=0)
+    horizontal = simulation.field.mean_speed[None] + wind_u - velocity @ shapes[:, DOFS.index("y"), :].T
+    vertical = wind_w - velocity @ shapes[:, DOFS.index("z"), :].T
+    alpha = theta + np.arctan2(vertical, horizontal)
+    if alpha.min() < alpha_grid[0] or alpha.max() > alpha_grid[-1]:
+        message = (f"nonlinear quasi-steady: the angle of attack reached [{alpha.min():.3f}, {alpha.max():.3f}] rad, "
+                   f"outside the static coefficients' [{alpha_grid[0]:.3f}, {alpha_grid[-1]:.3f}] rad; the end "
+                   "values were held")
+        warnings.warn(message, RuntimeWarning, stacklevel=4)
+
+
+def simulate(model, grid, deck, turbulence, U, *, seed, keep_wind=False, **settings) -> TimeDomainResult:
+    """One seed: :func:`prepare_simulation` with ``settings`` then :func:`run_simulation`."""
+    return run_simulation(prepare_simulation(model, grid, deck, turbulence, U, **settings), seed, keep_wind=keep_wind)
+
+
+def response_statistics(results, welch_segments=8) -> SeedStatistics:
+    """RMS, extremes and seed-averaged Welch PSD (scipy.signal.welch, Hann, 50 % overlap) of several records."""
+    results = list(results)
+    if not results:
+        raise ValueError("results: expected at least one record")
+    first = results[0]
+    if isinstance(welch_segments, bool) or not isinstance(welch_segments, (int, np.integer)) or welch_segments < 1:
+        raise ValueError(f"welch_segments: expected an integer >= 1, got {welch_segments!r}")
+    n_t = first.time.size
+    dt = first.time[1] - first.time[0]
+    segment = n_t // welch_segments
+    psd = []
+    for result in results:
+        if result.keys != first.keys or result.time.size != n_t:
+            raise ValueError("results: expected records of the same outputs and length")
+        frequency, p = scipy.signal.welch(result.responses, fs=1.0 / dt, nperseg=segment, axis=0)
+        psd.append(p)
+    stack = np.stack([r.responses for r in results])
+    return SeedStatistics(first.keys, tuple(r.seed for r in results), first.mean_speed, stack.std(axis=1),
+                          stack.max(axis=1), stack.min(axis=1), stack.mean(axis=1), frequency,
+                          np.mean(psd, axis=0), int(welch_segments))
+
+
+def simulate_seeds(model, grid, deck, turbulence, U, *, seeds, welch_segments=8, **settings) -> SeedStatistics:
+    """Several seeds of one simulation (prepared once) and their :func:`response_statistics`."""
+    seeds = tuple(seeds)
+    if not seeds:
+        raise ValueError("seeds: expected at least one seed")
+    simulation = prepare_simulation(model, grid, deck, turbulence, U, **settings)
+    return response_statistics((run_simulation(simulation, seed) for seed in seeds), welch_segments)
