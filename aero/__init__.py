@@ -1,3 +1,26 @@
 """Deck aerodynamics shared by both solvers: flutter derivatives (PoliMi notation inside the code, Scanlan's at the
 edges), Theodorsen and Sears functions, admittance, static coefficients, quasi-steady theory, and the assembly of the
 section matrices K_aero, R_aero and A_m (thesis chapter 1)."""
+
+from aero.admittance import (
+    Admittance,
+    DavenportAdmittance,
+    LiepmannAdmittance,
+    SearsAdmittance,
+    TabulatedAdmittance,
+    UnitAdmittance,
+)
+from aero.deck import DeckAerodynamics, SectionMatrices, section_matrices
+from aero.derivatives import DerivativeTable, FlutterDerivatives
+from aero.interpolation import ExtrapolationWarning
+from aero.notation import POLIMI_NAMES, SCANLAN_NAMES, polimi_to_scanlan, scanlan_to_polimi
+from aero.quasi_steady import QuasiSteadyDerivatives
+from aero.static import StaticCoefficients, StaticValues
+from aero.theodorsen import TheodorsenFlatPlate
+
+__all__ = [
+    "Admittance", "DavenportAdmittance", "LiepmannAdmittance", "SearsAdmittance", "TabulatedAdmittance",
+    "UnitAdmittance", "DeckAerodynamics", "SectionMatrices", "section_matrices", "DerivativeTable",
+    "FlutterDerivatives", "ExtrapolationWarning", "POLIMI_NAMES", "SCANLAN_NAMES", "polimi_to_scanlan",
+    "scanlan_to_polimi", "QuasiSteadyDerivatives", "StaticCoefficients", "StaticValues", "TheodorsenFlatPlate",
+]  # fmt: skip

@@ -70,7 +70,9 @@ class DerivativeTable:
             unknown = sorted(set(given) - set(POLIMI_NAMES))
             missing = [name for name in POLIMI_NAMES if name not in given]
             if unknown:
-                raise ValueError(f"DerivativeTable.{field}: unknown derivative names {unknown}; expected {POLIMI_NAMES}")
+                raise ValueError(
+                    f"DerivativeTable.{field}: unknown derivative names {unknown}; expected {POLIMI_NAMES}"
+                )
             if missing:
                 raise ValueError(f"DerivativeTable.{field}: missing derivatives {missing}")
         alpha = None if self.alpha is None else _read_only(check_axis(self.alpha, "DerivativeTable.alpha"))

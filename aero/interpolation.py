@@ -28,7 +28,8 @@ def check_axis(axis, name):
     if np.any(steps <= 0):
         i = int(np.argmax(steps <= 0))
         raise ValueError(
-            f"{name} must be strictly increasing, got {float(axis[i])!r} followed by {float(axis[i + 1])!r} (positions {i}, {i + 1})"
+            f"{name} must be strictly increasing, got {float(axis[i])!r} followed by {float(axis[i + 1])!r} "
+            f"(positions {i}, {i + 1})"
         )
     return axis
 

@@ -140,7 +140,9 @@ class QuasiSteadyDerivatives:
 
     def __post_init__(self):
         if not isinstance(self.static, StaticCoefficients):
-            raise TypeError(f"QuasiSteadyDerivatives.static must be StaticCoefficients, got {type(self.static).__name__}")
+            raise TypeError(
+                f"QuasiSteadyDerivatives.static must be StaticCoefficients, got {type(self.static).__name__}"
+            )
         for name in ("B1y", "B1z", "B1theta"):
             value = getattr(self, name)
             if np.ndim(value) != 0 or not np.isfinite(value):

@@ -55,7 +55,8 @@ def _check_positive_axis(values, name, strict):
     good = np.isfinite(array) & ((array > 0) if strict else (array >= 0))
     if not np.all(good):
         i = int(np.argmin(good))
-        raise ValueError(f"{name} must be finite and {'>' if strict else '>='} 0, got {float(array[i])!r} at position {i}")
+        bound = "> 0" if strict else ">= 0"
+        raise ValueError(f"{name} must be finite and {bound}, got {float(array[i])!r} at position {i}")
     return array
 
 

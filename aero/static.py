@@ -129,7 +129,9 @@ class StaticCoefficients:
             if np.shape(value) != alpha.shape:
                 raise ValueError(f"{name} has shape {np.shape(value)}, expected {alpha.shape} (one value per alpha)")
         if slopes is None:
-            slopes = {f"K{name[1]}": np.gradient(np.asarray(value, float), alpha) for name, value in coefficients.items()}
+            slopes = {
+                f"K{name[1]}": np.gradient(np.asarray(value, float), alpha) for name, value in coefficients.items()
+            }
         elif set(slopes) != set(SLOPES):
             raise ValueError(f"slopes must have exactly the keys {SLOPES}, got {sorted(slopes)}")
         return cls(

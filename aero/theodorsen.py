@@ -31,8 +31,9 @@ def theodorsen_function(k):
         [-] ``C(k)``; ``C(0) = 1`` (the steady limit), ``C -> 1/2`` as ``k -> inf``.
     """
     k = np.asarray(k, dtype=float)
-    if not np.all(np.isfinite(k) & (k >= 0)):
-        raise ValueError(f"Theodorsen's k must be finite and >= 0, got {float(k[~(np.isfinite(k) & (k >= 0))].ravel()[0])!r}")
+    bad = ~(np.isfinite(k) & (k >= 0))
+    if np.any(bad):
+        raise ValueError(f"Theodorsen's k must be finite and >= 0, got {float(k[bad].ravel()[0])!r}")
     positive = np.where(k > 0, k, 1.0)
     h1, h0 = hankel2(1, positive), hankel2(0, positive)
     return np.where(k > 0, h1 / (h1 + 1j * h0), 1.0 + 0j)
