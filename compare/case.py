@@ -276,8 +276,7 @@ class _Table:
         if value is _MISSING:
             return None
         if not isinstance(value, list) or not value or (length is not None and len(value) != length):
-            got = f"a list of length {len(value)}" if isinstance(value, list) else value
-            raise self.error(name, described, got)
+            raise self.error(name, described, value)
         items = _Table(value, self.key(name), self.file)
         numbers = [items._check_number(i, v, expected, check) for i, v in enumerate(value)]
         if increasing:
