@@ -1,0 +1,271 @@
+"""The turbulent wind field of a bridge: turbulence description, points, mean speeds and the cross-spectral matrix
+of all component-points (thesis chapter 2).
+
+Process order is component-major: process ``i = c * n_p + p`` is component ``turbulence.components[c]`` at point
+``p``. Cross-spectra follow the csd convention of :mod:`wind.spectral`.
+"""
+
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+
+from wind import _checks, coherence, spectra
+from wind.components import COMPONENTS
+
+
+@dataclass(frozen=True)
+class Turbulence:
+    """Statistics of the turbulence, shared by every point of a :class:`WindField`.
+
+    Parameters
+    ----------
+    components : tuple of str
+        Components simulated, a subset of :data:`wind.components.COMPONENTS` in that order, e.g. ``("u", "w")``
+        or ``("w",)``.
+    intensity : Mapping[str, float]
+        Turbulence intensity ``I_c`` [-] per component (keys exactly ``components``); ``sigma_c = I_c U(p)`` at
+        each point.
+    length_scale : Mapping[str, float]
+        Along-wind integral length scale ``xL_c`` [m] per component, the ``L`` of the spectrum model.
+    spectrum : Mapping[str, str]
+        Spectrum model per component, one of :data:`wind.spectra.SPECTRUM_MODELS`.
+    coherence : str
+        Spatial coherence model, one of :data:`wind.coherence.COHERENCE_MODELS`.
+    decay : Mapping[str, tuple of 3 float]
+        Decay coefficients ``(C_x, C_y, C_z)`` [-] per component (x along the deck, y along the wind, z up).
+    uw_correlation : float or None
+        ``rho_uw`` in [0, 1) of the point co-spectrum ``Co_uw = -rho_uw sqrt(S_u S_w)``
+        (:func:`wind.coherence.point_uw_cospectrum`); None for no u-w cross-spectrum. Needs u and w in
+        ``components``.
+    uw_decay : tuple of 3 float or None
+        Decay coefficients of the u_i-w_j cross coherence ``Co_uw exp(-f r_uw / U)`` (thesis section 2.2.4);
+        required exactly when ``uw_correlation`` is given. The full matrix is positive semi-definite only for
+        compatible coefficients (in 1D, ``rho_uw^2 <= 4 C_u C_w / (C_u + C_w)^2`` with ``C_uw = sqrt(C_u C_w)`` is
+        sufficient); otherwise :func:`wind.decomposition.factorise` reports where it fails.
+    """
+
+    components: tuple
+    intensity: dict
+    length_scale: dict
+    spectrum: dict
+    coherence: str
+    decay: dict
+    uw_correlation: float | None = None
+    uw_decay: tuple | None = None
+
+    def __post_init__(self):
+        components = tuple(self.components) if not isinstance(self.components, str) else (self.components,)
+        if not components or any(c not in COMPONENTS for c in components) or len(set(components)) != len(components):
+            raise ValueError(f"components must be distinct names from {COMPONENTS}; got {self.components!r}")
+        ordered = tuple(c for c in COMPONENTS if c in components)
+        if components != ordered:
+            raise ValueError(f"components must follow the order of COMPONENTS {COMPONENTS}: {ordered}; "
+                             f"got {components}")
+        object.__setattr__(self, "components", components)
+        for name in ("intensity", "length_scale", "spectrum", "decay"):
+            _checks.exact_keys(name, getattr(self, name), components)
+        intensity = {c: float(_checks.nonnegative(f"intensity[{c!r}]", self.intensity[c])) for c in components}
+        length = {c: float(_checks.positive(f"length_scale[{c!r}]", self.length_scale[c])) for c in components}
+        for c in components:
+            if self.spectrum[c] not in spectra.SPECTRUM_MODELS:
+                raise ValueError(f"spectrum[{c!r}] = {self.spectrum[c]!r} is unknown; expected one of "
+                                 f"{spectra.SPECTRUM_MODELS}")
+        if self.coherence not in coherence.COHERENCE_MODELS:
+            raise ValueError(f"coherence = {self.coherence!r} is unknown; expected one of "
+                             f"{coherence.COHERENCE_MODELS}")
+        decay = {c: _decay_triple(f"decay[{c!r}]", self.decay[c]) for c in components}
+        object.__setattr__(self, "intensity", MappingProxyType(intensity))
+        object.__setattr__(self, "length_scale", MappingProxyType(length))
+        object.__setattr__(self, "spectrum", MappingProxyType(dict(self.spectrum)))
+        object.__setattr__(self, "decay", MappingProxyType(decay))
+        if self.uw_correlation is None:
+            if self.uw_decay is not None:
+                raise ValueError(f"uw_decay = {self.uw_decay!r} given without uw_correlation; give both or neither")
+            return
+        if not ("u" in components and "w" in components):
+            raise ValueError(f"uw_correlation = {self.uw_correlation!r} needs u and w in components; "
+                             f"got {components}")
+        rho = float(_checks.nonnegative("uw_correlation", self.uw_correlation))
+        if rho >= 1:
+            raise ValueError(f"uw_correlation must be in [0, 1); got {rho!r}")
+        if self.uw_decay is None:
+            raise ValueError("uw_decay (C_x, C_y, C_z) of the u-w cross coherence is required with uw_correlation")
+        object.__setattr__(self, "uw_correlation", rho)
+        object.__setattr__(self, "uw_decay", _decay_triple("uw_decay", self.uw_decay))
+
+    @property
+    def uw_coupled(self) -> bool:
+        """True when u and w have a cross-spectrum."""
+        return self.uw_correlation is not None
+
+
+def _decay_triple(name, value):
+    array = _checks.nonnegative(name, value)
+    if array.shape != (3,):
+        raise ValueError(f"{name} must be (C_x, C_y, C_z), three numbers; got {value!r}")
+    return tuple(float(v) for v in array)
+
+
+def _frozen(array):
+    array = np.array(array, dtype=float)
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True)
+class WindField:
+    """Turbulence at a set of points with their mean wind speeds.
+
+    Parameters
+    ----------
+    points : array_like, shape (n_p, 3)
+        Point coordinates (x along the deck, y along the mean wind, z up) [m].
+    mean_speed : float or array_like, shape (n_p,)
+        Mean wind speed at each point [m/s], > 0 (a scalar for a uniform speed).
+    turbulence : Turbulence
+        Turbulence statistics.
+    """
+
+    points: np.ndarray
+    mean_speed: np.ndarray
+    turbulence: Turbulence
+
+    def __post_init__(self):
+        points = _checks.float_array("points", self.points, ndim=2)
+        if points.shape[1] != 3 or points.shape[0] < 1:
+            raise ValueError(f"points must have shape (n_p, 3) with n_p >= 1; got shape {points.shape}")
+        speed = _checks.positive("mean_speed", self.mean_speed)
+        if speed.ndim == 0:
+            speed = np.full(points.shape[0], float(speed))
+        if speed.shape != (points.shape[0],):
+            raise ValueError(f"mean_speed must be a scalar or have shape (n_p,) = ({points.shape[0]},); "
+                             f"got shape {speed.shape}")
+        if not isinstance(self.turbulence, Turbulence):
+            raise ValueError(f"turbulence must be a Turbulence; got {type(self.turbulence).__name__}")
+        if len(np.unique(points, axis=0)) != len(points):
+            raise ValueError("points must be distinct: two points share coordinates")
+        if self.turbulence.coherence == "krenk" and np.ptp(points[:, 1]) > 0:
+            raise ValueError("Krenk's coherence holds in a plane normal to the mean wind: points must share y; "
+                             f"got y from {points[:, 1].min()!r} to {points[:, 1].max()!r} m")
+        object.__setattr__(self, "points", _frozen(points))
+        object.__setattr__(self, "mean_speed", _frozen(speed))
+
+    @property
+    def n_points(self) -> int:
+        return self.points.shape[0]
+
+    @property
+    def n_processes(self) -> int:
+        return len(self.turbulence.components) * self.n_points
+
+    @property
+    def sigma(self) -> np.ndarray:
+        """Standard deviation ``I_c U(p)`` [m/s], shape (n_c, n_p), rows in ``turbulence.components`` order."""
+        intensity = np.array([self.turbulence.intensity[c] for c in self.turbulence.components])
+        return intensity[:, np.newaxis] * self.mean_speed[np.newaxis, :]
+
+    def process_index(self, component, point) -> int:
+        """Index ``c * n_p + p`` of a component at a point."""
+        if component not in self.turbulence.components:
+            raise ValueError(f"component {component!r} is not simulated; expected one of "
+                             f"{self.turbulence.components}")
+        if not 0 <= point < self.n_points:
+            raise ValueError(f"point must be in [0, {self.n_points}); got {point!r}")
+        return self.turbulence.components.index(component) * self.n_points + int(point)
+
+    def blocks(self):
+        """Groups of mutually correlated processes, as tuples of process indices in increasing order.
+
+        One block per component, except that u and w form one block when they have a cross-spectrum. Processes of
+        different blocks are independent, so each block is factorised and generated on its own.
+        """
+        components = self.turbulence.components
+        groups = [[c] for c in components]
+        if self.turbulence.uw_coupled:
+            groups = [g for g in groups if g[0] not in ("u", "w")] + [["u", "w"]]
+            groups.sort(key=lambda g: components.index(g[0]))
+        return tuple(tuple(int(i) for c in g for i in self._component_range(c)) for g in groups)
+
+    def _component_range(self, component):
+        start = self.turbulence.components.index(component) * self.n_points
+        return range(start, start + self.n_points)
+
+    def point_spectra(self, f) -> np.ndarray:
+        """One-sided spectrum of each component at each point [m^2/s^2/Hz], shape (n_f, n_c, n_p)."""
+        f = _checks.nonnegative("f", f)
+        if f.ndim != 1:
+            raise ValueError(f"f must have shape (n_f,); got shape {f.shape}")
+        turbulence = self.turbulence
+        sigma = self.sigma
+        return np.stack([
+            spectra.spectrum(turbulence.spectrum[c], c, f[:, np.newaxis], self.mean_speed[np.newaxis, :],
+                             sigma[k][np.newaxis, :], turbulence.length_scale[c])
+            for k, c in enumerate(turbulence.components)], axis=1)
+
+    def cross_spectral_matrix(self, f, block=None) -> np.ndarray:
+        """Cross-spectral matrix of the component-points, csd convention (see :mod:`wind.spectral`).
+
+        ``S[i, j] = sqrt(G_i G_j) coh_ij(f)`` within a component, and ``-rho_uw sqrt(G_ui G_wj) coh^uw_ij(f)``
+        between u and w when coupled; zero between independent blocks. Real-valued (no model has a
+        quad-spectrum), Hermitian, positive semi-definite for compatible parameters.
+
+        Parameters
+        ----------
+        f : array_like, shape (n_f,)
+            Frequency [Hz], >= 0.
+        block : int or None
+            Index into :meth:`blocks` for that block's sub-matrix only; None for all processes.
+
+        Returns
+        -------
+        numpy.ndarray, complex, shape (n_f, n, n)
+            [m^2/s^2/Hz]; n = n_processes, or the block's size.
+        """
+        f = _checks.nonnegative("f", f)
+        if f.ndim != 1:
+            raise ValueError(f"f must have shape (n_f,); got shape {f.shape}")
+        blocks = self.blocks()
+        if block is not None:
+            if not (isinstance(block, (int, np.integer)) and 0 <= block < len(blocks)):
+                raise ValueError(f"block must be an index in [0, {len(blocks)}); got {block!r}")
+            return self._cospectral_matrix(f, blocks[block]).astype(complex)
+        S = np.zeros((f.size, self.n_processes, self.n_processes), dtype=complex)
+        for processes in blocks:
+            S[np.ix_(range(f.size), processes, processes)] = self._cospectral_matrix(f, processes)
+        return S
+
+    def _cospectral_matrix(self, f, processes):
+        """Real cross-spectral matrix of one block (its processes from :meth:`blocks`), shape (n_f, n_b, n_b)."""
+        turbulence = self.turbulence
+        n_p = self.n_points
+        components = [turbulence.components[i // n_p] for i in processes[::n_p]]
+        positions = [turbulence.components.index(c) for c in components]
+        root = np.sqrt(self.point_spectra(f)[:, positions, :])
+        separation = coherence.separations(self.points)
+        pair_speed = coherence.pair_mean_speed(self.mean_speed)
+        S = np.empty((f.size, len(processes), len(processes)))
+        for a, c in enumerate(components):
+            for b in range(a, len(components)):
+                rows, cols = slice(a * n_p, (a + 1) * n_p), slice(b * n_p, (b + 1) * n_p)
+                if a == b:
+                    block = self._coherence(f, separation, pair_speed, c)
+                    block *= root[:, a, :, np.newaxis]
+                    block *= root[:, a, np.newaxis, :]
+                    S[:, rows, rows] = block
+                    continue
+                distance = coherence.decay_distance(separation, turbulence.uw_decay)
+                block = coherence.davenport(f, distance, pair_speed)
+                block *= coherence.point_uw_cospectrum(root[:, a, :, np.newaxis] ** 2, root[:, b, np.newaxis, :] ** 2,
+                                                       turbulence.uw_correlation)
+                S[:, rows, cols] = block
+                S[:, cols, rows] = np.swapaxes(block, 1, 2)
+        return S
+
+    def _coherence(self, f, separation, pair_speed, component):
+        turbulence = self.turbulence
+        distance = coherence.decay_distance(separation, turbulence.decay[component])
+        if turbulence.coherence == "davenport":
+            return coherence.davenport(f, distance, pair_speed)
+        return coherence.krenk(f, distance, np.linalg.norm(separation, axis=-1), pair_speed,
+                               turbulence.length_scale[component])
