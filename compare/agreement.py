@@ -32,6 +32,13 @@ PUBLISHED_BAND_VERTICAL = 0.10
 PUBLISHED_BAND_TORSIONAL = 0.25
 PUBLISHED_BAND_FLUTTER = 0.05
 
+# Deterministic error allowed to the TD simulator on top of the statistical interval, relative to the estimate:
+# its records are one period of Shinozuka-Deodatis lines, so for one turbulence process the response variance does
+# not depend on the phases and the seed scatter is nil; what remains is the discretisation (lines at 1/T, first-order
+# hold, rheological fit), measured at 0.1-0.3 % on the RMS of step 1.1a. 1 % on RMS, so 2 % on energies.
+TD_RMS_ALLOWANCE = 0.01
+TD_ENERGY_ALLOWANCE = 0.02
+
 # Half-width of the PSD band around an in-wind frequency f_i: the largest of this fraction of f_i, three TD
 # frequency bins and the half-power bandwidth 2 zeta_i f_i; never more than half the gap to the neighbouring mode.
 MODE_BAND_FRACTION = 0.15
@@ -93,11 +100,13 @@ def mean_square_error(frequency_Hz, psd, duration_s: float) -> float:
     return float(1.0 / np.sqrt(statistical_bandwidth(frequency_Hz, psd) * duration_s))
 
 
-def seed_interval(values, single_record_error: float, confidence: float = CONFIDENCE) -> Interval:
+def seed_interval(values, single_record_error: float, confidence: float = CONFIDENCE,
+                  allowance: float = 0.0) -> Interval:
     """Interval for the mean of per-seed estimates of one quantity.
 
     values : (n_seeds,) per-seed estimates. With two or more seeds: Student t on their scatter. With one seed:
     ``value * (1 +- z single_record_error)``, z the normal quantile, the error taken from the record length.
+    allowance : deterministic error [1, relative to the mean] added to the statistical half-width.
     """
     values = np.asarray(values, float)
     if values.ndim != 1 or values.size == 0:
@@ -109,6 +118,9 @@ def seed_interval(values, single_record_error: float, confidence: float = CONFID
     else:
         half = stats.norm.ppf(0.5 + confidence / 2) * single_record_error * abs(mean)
         method = f"one record: error 1/sqrt(B_s T) = {single_record_error:.3g}"
+    if allowance:
+        half += allowance * abs(mean)
+        method += f", + {allowance:.0%} TD discretisation allowance"
     return Interval(mean, mean - half, mean + half, f"{confidence:.0%} CI, {method}")
 
 
@@ -149,7 +161,8 @@ def rms_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
         for column, output in enumerate(results.case.outputs):
             scale, label, units = display_scale(results, output)
             error = mean_square_error(fd.frequency_Hz, fd.psd[:, column], duration) / 2
-            interval = seed_interval([seed.rms[column] * scale for seed in seeds], error, confidence)
+            interval = seed_interval([seed.rms[column] * scale for seed in seeds], error, confidence,
+                                     TD_RMS_ALLOWANCE)
             checks.append(Check(
                 group="RMS: FD inside TD interval",
                 item=_item(label, speed),
@@ -226,7 +239,8 @@ def psd_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
                     continue
                 band_psd = np.where(_in_segments(fd.frequency_Hz, band.segments), fd.psd[:, column], 0.0)
                 error = mean_square_error(fd.frequency_Hz, band_psd, duration)
-                interval = seed_interval(td_energy[:, column] / fd_energy[column], error, confidence)
+                interval = seed_interval(td_energy[:, column] / fd_energy[column], error, confidence,
+                                         TD_ENERGY_ALLOWANCE)
                 checks.append(Check(
                     group="PSD band energy TD/FD",
                     item=item,

@@ -1,0 +1,262 @@
+"""Runs of both solvers for a case over mean speeds and seeds, stored as they finish in one results file.
+
+Each task is a pure function of (case, speed[, seed]) and run settings that returns a result container of
+:mod:`compare.results`; tasks run serially or in worker processes (``concurrent.futures.ProcessPoolExecutor``), and
+the parent alone writes the file, one complete group per finished task. A re-run skips what the file holds. The
+physics is the solvers': this module only calls their public functions and reduces their results to the stored
+quantities.
+"""
+from __future__ import annotations
+
+import functools
+import sys
+import time
+import warnings
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+
+import numpy as np
+
+from compare.case import Case, load_case
+from compare.results import (
+    CaseRecord, FDSpeedResult, ResultsFile, RunSettings, StabilityResult, TDSeedResult,
+)
+
+# The stability sweep: in-wind modes at this many speeds from 0 to STABILITY_SPAN times the highest of the run
+# speeds and the flutter speed, for the figure of frequency and damping against speed.
+STABILITY_POINTS = 41
+STABILITY_SPAN = 1.1
+# Flutter is searched up to this multiple of the highest run speed (and at least FLUTTER_SEARCH_MIN_M_S).
+FLUTTER_SEARCH_FACTOR = 4.0
+FLUTTER_SEARCH_MIN_M_S = 150.0
+# Welch segments per TD record (timedomain.simulation.response_statistics: Hann, 50 % overlap).
+WELCH_SEGMENTS = 8
+
+
+def package_version() -> str:
+    try:
+        return version("buffet")
+    except PackageNotFoundError:
+        return "unknown"
+
+
+def torsion_as_equivalent(case: Case) -> bool:
+    """IABSE cases report torsion as the equivalent displacement B/2 theta (benchmark README, conventions)."""
+    return case.name.startswith("iabse-")
+
+
+def case_record(case: Case) -> CaseRecord:
+    """What a results file keeps of a case."""
+    return CaseRecord(
+        name=case.name,
+        source_text=case.source_text,
+        content_hash=case.content_hash,
+        outputs=case.outputs,
+        deck_width_m=float(case.deck.B),
+        torsion_as_equivalent=torsion_as_equivalent(case),
+        published_text=None if case.published is None else Path(case.published).read_text(encoding="utf-8"),
+        package_version=package_version(),
+    )
+
+
+def run_settings(case: Case, duration_s: float | None = None) -> RunSettings:
+    """The case's analysis settings, with the TD record length overridden when given [s]."""
+    analysis = case.analysis
+    return RunSettings(
+        frequency_min_Hz=analysis.frequency_min_Hz,
+        frequency_max_Hz=analysis.frequency_max_Hz,
+        n_frequencies=analysis.n_frequencies,
+        td_duration_s=float(analysis.td_duration_s if duration_s is None else duration_s),
+        td_dt_s=analysis.td_dt_s,
+        td_cutoff_Hz=analysis.td_cutoff_Hz,
+        self_excited=analysis.self_excited,
+        linearisation=analysis.linearisation,
+    )
+
+
+@functools.lru_cache(maxsize=4)
+def _cached_case(case_ref: str, content_hash: str) -> Case:
+    """The case in a worker, loaded once per process; refuses a case file that changed during the run."""
+    case = load_case(case_ref)
+    if case.content_hash != content_hash:
+        raise RuntimeError(f"case {case_ref!r} changed during the run (hash {case.content_hash[:12]}, expected "
+                           f"{content_hash[:12]}); start again")
+    return case
+
+
+# --- tasks: pure functions of (case, speed[, seed], settings) ---------------------------------------------------
+
+def stability_task(case_ref: str, content_hash: str, settings: RunSettings, run_speeds: tuple[float, ...]
+                   ) -> StabilityResult:
+    """Flutter speed and in-wind modes from still air to beyond the run speeds and the flutter speed."""
+    from freqdomain.modes import flutter, in_wind_modes
+
+    case = _cached_case(case_ref, content_hash)
+    highest = max(run_speeds)
+    with warnings.catch_warnings():
+        # Near and beyond flutter the p-k iteration of the unstable branch may not settle; the solver reports those
+        # points as NaN (gaps in the figure) and brackets the onset regardless. The sweep goes past flutter on
+        # purpose, so these warnings carry no news for a run.
+        warnings.simplefilter("ignore", RuntimeWarning)
+        try:
+            onset = flutter(case.model, case.grid, case.deck, speed_factor=case.speed_factor,
+                            linearisation=settings.linearisation,
+                            speed_max=max(FLUTTER_SEARCH_FACTOR * highest, FLUTTER_SEARCH_MIN_M_S))
+            flutter_speed, flutter_frequency = onset.speed_m_s, onset.frequency_Hz
+        except RuntimeError:  # every mode still damped at the highest speed searched
+            flutter_speed = flutter_frequency = float("nan")
+        top = STABILITY_SPAN * max(highest, flutter_speed if np.isfinite(flutter_speed) else highest)
+        speeds = np.linspace(0.0, top, STABILITY_POINTS)
+        modes = in_wind_modes(case.model, case.grid, case.deck, speeds, speed_factor=case.speed_factor,
+                              linearisation=settings.linearisation)
+    return StabilityResult(speed_m_s=speeds, frequency_Hz=modes.frequency_Hz, damping_ratio=modes.damping_ratio,
+                           flutter_speed_m_s=flutter_speed, flutter_frequency_Hz=flutter_frequency)
+
+
+def fd_task(case_ref: str, content_hash: str, settings: RunSettings, speed: float) -> FDSpeedResult:
+    """FD buffeting PSD and RMS of every output, and the in-wind modes, at one mean speed."""
+    from freqdomain.response import buffeting_response
+
+    case = _cached_case(case_ref, content_hash)
+    result = buffeting_response(case.model, case.grid, case.deck, case.turbulence, speed,
+                                speed_factor=case.speed_factor, linearisation=settings.linearisation,
+                                outputs=case.outputs, self_excited=settings.self_excited,
+                                f_min=settings.frequency_min_Hz, f_max=settings.frequency_max_Hz,
+                                duration_s=settings.td_duration_s)
+    psd = np.stack([result.psd(output) for output in case.outputs], axis=1)
+    return FDSpeedResult(speed_m_s=speed, frequency_Hz=result.spectra.frequency_Hz, psd=psd, rms=result.rms,
+                         mode_frequency_Hz=result.modes.frequency_Hz[0],
+                         mode_damping_ratio=result.modes.damping_ratio[0])
+
+
+@functools.lru_cache(maxsize=2)
+def _prepared_simulation(case_ref: str, content_hash: str, settings: RunSettings, speed: float):
+    """The seed-independent part of a TD simulation (rheological fit, discretisation), once per speed."""
+    from timedomain.simulation import prepare_simulation
+
+    case = _cached_case(case_ref, content_hash)
+    return prepare_simulation(case.model, case.grid, case.deck, case.turbulence, speed,
+                              duration=settings.td_duration_s, dt=settings.td_dt_s, cutoff_Hz=settings.td_cutoff_Hz,
+                              self_excited=settings.self_excited, alpha=_td_mean_angle(case, settings, speed),
+                              speed_factor=case.speed_factor, keys=case.outputs)
+
+
+def _td_mean_angle(case: Case, settings: RunSettings, speed: float) -> float:
+    """Mean angle of attack of the TD linearisation [rad]: 0 about the undeformed deck, else the static one."""
+    if settings.linearisation == "undeformed":
+        return 0.0
+    from freqdomain.static import mean_state
+
+    alpha = mean_state(case.model, case.grid, case.deck, speed, case.speed_factor, settings.linearisation).node_alpha
+    if np.ptp(alpha) > 1e-9:
+        raise ValueError(f"linearisation = {settings.linearisation!r}: the static angle varies along the deck "
+                         f"({alpha.min():.4g} to {alpha.max():.4g} rad) at U = {speed} m/s, and the TD simulator "
+                         "takes one mean angle; use linearisation = 'undeformed' for this case")
+    return float(alpha[0])
+
+
+def td_task(case_ref: str, content_hash: str, settings: RunSettings, speed: float, seed: int) -> TDSeedResult:
+    """TD response of every output for one seed at one mean speed: Welch PSD, RMS and mean."""
+    from timedomain.simulation import response_statistics, run_simulation
+
+    simulation = _prepared_simulation(case_ref, content_hash, settings, speed)
+    statistics = response_statistics([run_simulation(simulation, seed)], WELCH_SEGMENTS)
+    return TDSeedResult(speed_m_s=speed, seed=seed, frequency_Hz=statistics.psd_frequency, psd=statistics.psd,
+                        rms=statistics.rms[0], mean=statistics.mean[0],
+                        duration_s=float(simulation.time_grid.duration),
+                        n_segments=statistics.welch_segments)
+
+
+# --- the run ----------------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class RunSummary:
+    """What a run did: tasks computed and skipped (already in the file), and its wall time [s]."""
+
+    path: Path
+    computed: int
+    skipped: int
+    wall_time_s: float
+
+
+class _SerialExecutor:
+    """The executor interface run in the calling process (``--workers 1``)."""
+
+    def submit(self, function, *args):
+        from concurrent.futures import Future
+
+        future = Future()
+        try:
+            future.set_result(function(*args))
+        except BaseException as error:  # delivered to the caller through the future, as a pool would
+            future.set_exception(error)
+        return future
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+
+def _progress(total: int, description: str, enabled: bool | None):
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=description, unit="task", disable=not sys.stderr.isatty() if enabled is None
+                else not enabled)
+
+
+def run_comparison(case_ref: str, speeds, seeds, path, *, duration_s: float | None = None, workers: int = 1,
+                   progress: bool | None = None) -> RunSummary:
+    """Run FD and TD for a case at each speed [m/s] and seed, storing each result in ``path`` as it finishes.
+
+    case_ref : bundled case name or TOML path (workers load it themselves). duration_s : TD record length [s],
+    default the case's. workers : processes (1: in this process). progress : tqdm bar; None = when on a terminal.
+    A re-run skips what ``path`` holds; a file of another case or other settings is refused (before any work).
+    """
+    start = time.perf_counter()
+    case = load_case(case_ref)
+    case_ref = str(case.path)
+    speeds = tuple(float(speed) for speed in speeds)
+    seeds = tuple(int(seed) for seed in seeds)
+    if not speeds or any(not speed > 0 for speed in speeds):
+        raise ValueError(f"speeds = {speeds}: expected at least one positive mean speed [m/s]")
+    if len(set(seeds)) != len(seeds) or any(seed < 0 for seed in seeds):
+        raise ValueError(f"seeds = {seeds}: expected distinct non-negative integers")
+    if workers < 1:
+        raise ValueError(f"workers = {workers}: expected at least 1 process")
+    settings = run_settings(case, duration_s)
+    store = ResultsFile.open(path, case_record(case), settings)
+    content_hash = case.content_hash
+
+    tasks = []
+    if not store.has_stability:
+        tasks.append(("stability", (stability_task, case_ref, content_hash, settings, speeds)))
+    tasks += [("fd", (fd_task, case_ref, content_hash, settings, speed)) for speed in speeds
+              if not store.has_fd(speed)]
+    tasks += [("td", (td_task, case_ref, content_hash, settings, speed, seed)) for speed in speeds for seed in seeds
+              if not store.has_td(speed, seed)]
+    skipped = 1 + len(speeds) * (1 + len(seeds)) - len(tasks)
+    writers = {"stability": store.write_stability, "fd": store.write_fd, "td": store.write_td}
+
+    executor = _SerialExecutor() if workers == 1 else ProcessPoolExecutor(max_workers=workers)
+    with executor, _progress(len(tasks), f"{case.name}", progress) as bar:
+        if workers == 1:
+            for kind, (function, *args) in tasks:
+                writers[kind](executor.submit(function, *args).result())
+                bar.update()
+        else:
+            pending = {executor.submit(function, *args): kind for kind, (function, *args) in tasks}
+            try:
+                while pending:
+                    done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                    for future in done:
+                        writers[pending.pop(future)](future.result())
+                        bar.update()
+            except BaseException:
+                for future in pending:
+                    future.cancel()
+                raise
+    return RunSummary(Path(path), len(tasks), skipped, time.perf_counter() - start)

@@ -1,0 +1,111 @@
+"""Runs of both solvers into a results file: a run killed with SIGKILL mid-way resumes to the same contents as an
+uninterrupted run, --workers 2 gives the numbers of --workers 1, re-runs skip what is there, and the command line
+end to end (compare, report, --json) on a CI-sized step 1.1a."""
+import dataclasses
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+import numpy as np
+import pytest
+
+from compare.results import ResultsFileError, read_results
+from compare.runner import run_comparison
+
+CASE = "iabse-1.1a"
+BUFFET = [sys.executable, "-c", "import sys; from compare.cli import main; sys.exit(main())"]
+
+
+def assert_same_results(a, b):
+    """Two results files hold the same numbers (every stored array bit-identical)."""
+    assert a.case == b.case and a.settings == b.settings
+    assert set(a.fd) == set(b.fd) and set(a.td) == set(b.td)
+    pairs = [(a.stability, b.stability)] + [(a.fd[k], b.fd[k]) for k in a.fd] + [(a.td[k], b.td[k]) for k in a.td]
+    for x, y in pairs:
+        for item in dataclasses.fields(x):
+            np.testing.assert_array_equal(getattr(x, item.name), getattr(y, item.name), err_msg=item.name)
+
+
+def test_workers_two_give_the_numbers_of_workers_one(tmp_path):
+    serial, parallel = tmp_path / "serial.h5", tmp_path / "parallel.h5"
+    run_comparison(CASE, (15.0, 45.0), (1, 2), serial, duration_s=200.0, workers=1, progress=False)
+    summary = run_comparison(CASE, (15.0, 45.0), (1, 2), parallel, duration_s=200.0, workers=2, progress=False)
+    assert summary.computed == 1 + 2 + 4
+    assert_same_results(read_results(serial), read_results(parallel))
+
+
+def test_rerun_skips_what_is_there_and_extends(tmp_path):
+    path = tmp_path / "r.h5"
+    run_comparison(CASE, (15.0,), (1,), path, duration_s=200.0, progress=False)
+    again = run_comparison(CASE, (15.0,), (1, 2), path, duration_s=200.0, progress=False)
+    assert (again.computed, again.skipped) == (1, 3)
+    assert read_results(path).seeds(15.0) == (1, 2)
+
+
+def _count_td(path):
+    try:
+        with h5py.File(path, "r") as handle:
+            return sum(len(group.get("td", {})) for group in handle.get("speeds", {}).values())
+    except (OSError, KeyError):
+        return 0
+
+
+def test_killed_run_resumes_to_the_contents_of_an_uninterrupted_run(tmp_path):
+    arguments = ["compare", CASE, "--speeds", "15,30", "--seeds", "8", "--duration", "3000"]
+    killed = tmp_path / "killed.h5"
+    process = subprocess.Popen(BUFFET + arguments + ["-o", str(killed)], stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while _count_td(killed) < 1 and time.monotonic() < deadline and process.poll() is None:
+        time.sleep(0.002)
+    assert process.poll() is None, "the run finished before it could be killed; make it longer"
+    os.kill(process.pid, signal.SIGKILL)
+    process.wait()
+    partial = read_results(killed)  # opens: never half written
+    assert 1 <= len(partial.td) < 16
+
+    subprocess.run(BUFFET + arguments + ["-o", str(killed)], check=True, capture_output=True)
+    whole = tmp_path / "whole.h5"
+    subprocess.run(BUFFET + arguments + ["-o", str(whole)], check=True, capture_output=True)
+    assert_same_results(read_results(killed), read_results(whole))
+    assert not list(tmp_path.glob(".*.tmp-*"))
+
+
+def test_command_line_end_to_end(tmp_path):
+    results, report = tmp_path / "results.h5", tmp_path / "report"
+    run = subprocess.run(BUFFET + ["compare", CASE, "--speeds", "15,45", "--seeds", "2", "--duration", "300",
+                                   "-o", str(results), "--json"], check=True, capture_output=True, text=True)
+    rows = json.loads(run.stdout)
+    assert {row["group"] for row in rows} >= {"RMS: FD inside TD interval", "published RMS (IABSE)",
+                                              "published flutter speed (IABSE)"}
+    assert all(row["passed"] is not False for row in rows if row["group"].startswith("RMS"))
+    subprocess.run(BUFFET + ["report", str(results), "-o", str(report)], check=True, capture_output=True)
+    text = (report / "index.html").read_text()
+    referenced = set(re.findall(r"href='([^']+\.png)'", text))
+    assert referenced == {p.name for p in report.glob("*.png")}
+    assert len(referenced) == 2 * 2 + 2 + 1
+    assert all((report / name).stat().st_size > 1000 for name in referenced)
+
+
+def test_file_of_another_case_is_refused_by_the_command(tmp_path):
+    path = tmp_path / "r.h5"
+    run_comparison(CASE, (15.0,), (1,), path, duration_s=100.0, progress=False)
+    run = subprocess.run(BUFFET + ["compare", "iabse-1.1c", "--speeds", "15", "--seeds", "1", "--duration", "100",
+                                   "-o", str(path)], capture_output=True, text=True)
+    assert run.returncode == 1 and "refusing to mix" in run.stderr
+
+
+def test_truncated_file_is_reported_by_the_command(tmp_path):
+    path = tmp_path / "r.h5"
+    run_comparison(CASE, (15.0,), (1,), path, duration_s=100.0, progress=False)
+    path.write_bytes(path.read_bytes()[:3000])
+    run = subprocess.run(BUFFET + ["compare", CASE, "--speeds", "15", "--seeds", "1", "--duration", "100",
+                                   "-o", str(path)], capture_output=True, text=True)
+    assert run.returncode == 1 and "corrupt or truncated" in run.stderr
+    with pytest.raises(ResultsFileError):
+        read_results(path)
