@@ -2,8 +2,9 @@
 integration, accelerations, and expected extremes by Davenport's peak factor (METHODS.md).
 
 A lightly damped mode has a peak of half-power bandwidth ``2 zeta f``; a uniform grid fine enough for the narrowest
-peak would be huge, so :func:`resonance_grid` lays a geometric base grid over the whole range and adds points spaced
-a fraction of ``zeta f`` over several bandwidths around each in-wind frequency. The trapezoidal rule on that grid
+peak would be huge, so :func:`resonance_grid` lays a geometric base grid over the whole range and adds, around each in-wind
+frequency, points spaced a fraction of ``zeta f`` near the peak and a fixed fraction of the distance to it further
+out. The trapezoidal rule on that grid
 converges to 0.1 % for damping down to 0.1 % (tests/freqdomain/test_statistics.py).
 """
 import numpy as np
@@ -11,9 +12,14 @@ import numpy as np
 EULER_GAMMA = 0.5772156649015329
 
 
-def resonance_grid(f_min, f_max, frequency_Hz, damping_ratio, *, n_base=400, points_per_bandwidth=8,
-                   bandwidths=40):
+def resonance_grid(f_min, f_max, frequency_Hz, damping_ratio, *, n_base=400, points_per_bandwidth=16,
+                   core_bandwidths=2.0):
     """Frequency grid [Hz] resolving the resonance peaks of modes at ``frequency_Hz`` with ``damping_ratio``.
+
+    Around each peak f0 with damping zeta the points are spaced ``zeta f0 / points_per_bandwidth`` within
+    ``core_bandwidths * zeta f0`` of f0, then at distances growing geometrically by ``1 + 1 / points_per_bandwidth``
+    out to ``f0 / 2`` on either side: the spacing stays a fixed fraction of the distance to the peak, which is the
+    scale on which ``|H|^2`` varies there.
 
     Parameters
     ----------
@@ -21,13 +27,13 @@ def resonance_grid(f_min, f_max, frequency_Hz, damping_ratio, *, n_base=400, poi
         [Hz] Range, 0 < f_min < f_max.
     frequency_Hz, damping_ratio : (n_m,) arrays [Hz], [-]
         In-wind frequencies and (total) damping ratios of the modes; damping below 1e-4 is taken as 1e-4 for the
-        spacing.
+        spacing; modes with a non-finite frequency or damping are skipped.
     n_base : int
         Points of the geometric base grid over [f_min, f_max].
     points_per_bandwidth : int
-        Points per ``zeta f`` around each peak.
-    bandwidths : float
-        Half-width of each refined zone, in units of ``zeta f``.
+        Points per ``zeta f0`` in the core; also sets the growth ratio outside it.
+    core_bandwidths : float
+        Half-width of the uniformly refined core, in units of ``zeta f0``.
 
     Returns
     -------
@@ -36,12 +42,18 @@ def resonance_grid(f_min, f_max, frequency_Hz, damping_ratio, *, n_base=400, poi
     if not 0.0 < f_min < f_max < np.inf:
         raise ValueError(f"frequency range [{f_min}, {f_max}] Hz: expected 0 < f_min < f_max")
     grids = [np.geomspace(f_min, f_max, int(n_base))]
-    n_zone = int(np.ceil(2 * bandwidths * points_per_bandwidth)) + 1
+    ratio = 1.0 + 1.0 / points_per_bandwidth
     for f0, zeta in zip(np.atleast_1d(frequency_Hz), np.atleast_1d(damping_ratio)):
         if not np.isfinite(f0) or not np.isfinite(zeta) or f0 <= 0.0:
             continue
-        half_width = bandwidths * max(float(zeta), 1e-4) * f0
-        grids.append(np.linspace(f0 - half_width, f0 + half_width, n_zone))
+        bandwidth = max(float(zeta), 1e-4) * f0
+        core = core_bandwidths * bandwidth
+        n_core = int(np.ceil(2 * core_bandwidths * points_per_bandwidth)) + 1
+        grids.append(f0 + np.linspace(-core, core, n_core))
+        if core < 0.5 * f0:
+            n_outer = int(np.ceil(np.log(0.5 * f0 / core) / np.log(ratio))) + 1
+            outer = np.geomspace(core, 0.5 * f0, n_outer)
+            grids.extend([f0 + outer, f0 - outer])
     f = np.unique(np.concatenate(grids))
     return f[(f >= f_min) & (f <= f_max)]
 
