@@ -253,12 +253,12 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
     # The inverse FFT of a chunk needs its complex spectrum and its real period besides the output.
     fft_bytes_per_process = 16 * (grid.n_period // 2 + 1) + 8 * grid.n_period
     if amplitude_bytes + fft_bytes_per_process > memory_budget_bytes:
-        raise ValueError(f"the line amplitudes alone need {amplitude_bytes / 2**20:.1f} MiB, above the memory budget "
-                         f"of {memory_budget_bytes / 2**20:.1f} MiB; raise memory_budget_bytes or lower the cut-off")
+        raise ValueError(f"the line amplitudes alone need {amplitude_bytes / 2**20:.3g} MiB, above the memory budget "
+                         f"of {memory_budget_bytes / 2**20:.3g} MiB; raise memory_budget_bytes or lower the cut-off")
     fits = amplitude_bytes + history_bytes + n * fft_bytes_per_process <= memory_budget_bytes
     if not fits and hdf5_path is None:
-        raise ValueError(f"the record needs {(amplitude_bytes + history_bytes) / 2**20:.1f} MiB, above the memory "
-                         f"budget of {memory_budget_bytes / 2**20:.1f} MiB; give hdf5_path to stream it in chunks")
+        raise ValueError(f"the record needs {(amplitude_bytes + history_bytes) / 2**20:.3g} MiB, above the memory "
+                         f"budget of {memory_budget_bytes / 2**20:.3g} MiB; give hdf5_path to stream it in chunks")
     start = time.perf_counter()
     lines = line_amplitudes(field, grid.period, cutoff_Hz, seed)
     amplitude = np.asarray(lines.amplitude)

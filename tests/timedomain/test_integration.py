@@ -1,0 +1,80 @@
+"""Exact discretisation with a first-order hold: free vibration exact, forced error falling as dt^2, jitted and
+pure-Python kernels identical; closed-form variance of a single DOF under white lines (METHODS.md verification
+theory)."""
+import numpy as np
+
+from timedomain import _kernels
+from timedomain.histories import lines_to_histories
+from timedomain.integration import discretise_first_order_hold, propagate
+
+MASS, FREQUENCY, ZETA = 2.0e4, 0.3, 0.02
+OMEGA = 2 * np.pi * FREQUENCY
+STIFFNESS = MASS * OMEGA**2
+DAMPING = 2 * ZETA * OMEGA * MASS
+
+
+def single_dof():
+    A = np.array([[0.0, 1.0], [-STIFFNESS / MASS, -DAMPING / MASS]])
+    B = np.array([[0.0], [1.0 / MASS]])
+    return A, B
+
+
+def test_free_vibration_is_exact_at_any_step():
+    A, B = single_dof()
+    dt = 0.7  # a fifth of the period
+    steps = 60
+    states = propagate(discretise_first_order_hold(A, B, dt), np.zeros((steps, 1)), np.array([1.0, 0.0]))
+    t = np.arange(steps) * dt
+    omega_d = OMEGA * np.sqrt(1 - ZETA**2)
+    exact = np.exp(-ZETA * OMEGA * t) * (np.cos(omega_d * t) + ZETA / np.sqrt(1 - ZETA**2) * np.sin(omega_d * t))
+    np.testing.assert_allclose(states[:, 0], exact, atol=1e-12)
+
+
+def test_harmonic_force_error_falls_as_dt_squared():
+    A, B = single_dof()
+    f = 0.25
+    errors = []
+    for dt in (0.2, 0.1, 0.05):
+        t = np.arange(0, 400.0 + dt / 2, dt)
+        force = np.cos(2 * np.pi * f * t)[:, None]
+        x = propagate(discretise_first_order_hold(A, B, dt), force)[:, 0]
+        H = 1 / (STIFFNESS - MASS * (2 * np.pi * f) ** 2 + 1j * DAMPING * 2 * np.pi * f)
+        exact = np.real(H * np.exp(2j * np.pi * f * t))
+        late = t > 300
+        errors.append(np.abs(x[late] - exact[late]).max() / abs(H))
+    ratios = np.array(errors[:-1]) / np.array(errors[1:])
+    assert np.all((ratios > 3.5) & (ratios < 4.5)), ratios
+
+
+def test_jitted_and_python_kernels_agree():
+    rng = np.random.default_rng(1)
+    A = -np.eye(4) + 0.3 * rng.normal(size=(4, 4))
+    B = rng.normal(size=(4, 2))
+    system = discretise_first_order_hold(A, B, 0.05)
+    forces = rng.normal(size=(300, 2))
+    x0 = rng.normal(size=4)
+    np.testing.assert_allclose(propagate(system, forces, x0, jit=True), propagate(system, forces, x0, jit=False),
+                               rtol=1e-12, atol=1e-14)
+    assert hasattr(_kernels.propagate_first_order_hold, "py_func")
+
+
+def test_white_lines_give_the_closed_form_variance():
+    """Force lines of a white one-sided PSD G0 up to 4 Hz, one period of 1200 s, started from the periodic state:
+    sigma^2 = G0 / (4 k c) (= pi S0 / (k c), METHODS.md) less the tail beyond the cut-off, a fraction
+    8 zeta f_n^3 / (6 pi f_c^3) ~ 4e-6 of it; the hold's error is of order (omega_n dt)^2 / 12 ~ 1e-4."""
+    A, B = single_dof()
+    period, dt, cutoff, G0 = 1200.0, 0.05, 4.0, 1.0e6
+    n_lines = int(cutoff * period)
+    rng = np.random.default_rng(4)
+    lines = np.sqrt(2 * G0 / period) * np.exp(2j * np.pi * rng.uniform(size=(n_lines, 1)))
+    n_period = int(round(period / dt))
+    force = lines_to_histories(lines, n_period)
+    force = np.vstack([force, force[:1]])
+    system = discretise_first_order_hold(A, B, dt)
+    from_rest = propagate(system, force)
+    closure = np.linalg.solve(np.eye(2) - np.linalg.matrix_power(system.transition, n_period), from_rest[-1])
+    x = from_rest[:-1, 0] + propagate(system, np.zeros((n_period, 1)), closure)[:, 0]
+    expected = G0 / (4 * STIFFNESS * DAMPING)
+    # Over one period the record's variance is sum_k |H(f_k)|^2 |a_k|^2 / 2: a Riemann sum of the integral with
+    # step 1 / T0, far finer than the half-power bandwidth 2 zeta f_n = 0.012 Hz.
+    assert abs(x.var() / expected - 1) < 0.01

@@ -1,0 +1,129 @@
+"""The simulator against the frequency domain: impulse response against the inverse Fourier transform of the FD
+FRF, a single DOF under generated wind against the variance integral, IABSE step 1.1a against the FD RMS, and the
+nonlinear quasi-steady option against its linearisation."""
+import numpy as np
+import pytest
+
+from aero.admittance import UnitAdmittance
+from aero.quasi_steady import QuasiSteadyDerivatives
+from compare.case import load_case
+from freqdomain.frf import frequency_response
+from freqdomain.modal_aero import modal_aero_matrices
+from freqdomain.response import buffeting_response
+from structure.grids import wind_grid
+from structure.section import SectionModel
+from wind.field import Turbulence
+
+from conftest import flat_plate_deck
+from timedomain.aeroelastic import aeroelastic_system
+from timedomain.integration import discretise_first_order_hold, propagate
+from timedomain.rheological import fit_rheological
+from timedomain.simulation import prepare_simulation, run_simulation, simulate, simulate_seeds
+
+
+def w_turbulence(intensity=0.05):
+    return Turbulence(components=("w",), intensity={"w": intensity}, length_scale={"w": 20.0},
+                      spectrum={"w": "von_karman"}, coherence="davenport", decay={"w": (6.5, 0.0, 0.0)})
+
+
+def step_11a_section():
+    return SectionModel(("z", "theta"), [22740.0, 2.47e6], [0.1, 0.278], [0.003, 0.003]).as_modal()
+
+
+def test_impulse_response_matches_the_inverse_fourier_transform_of_the_fd_frf(theodorsen_deck):
+    """A unit-area hat of modal force on z centred at t = dt (the first-order hold's impulse) through the 1.1a
+    section with self-excited forces at 45 m/s, against h(t) = (1/dt) irfft(H_FD(f) exp(-2 pi i f dt)
+    sinc^2(f dt)) over one period; the FD FRF uses the Theodorsen matrices themselves (freqdomain), so what is
+    left is the rheological fit's error (below 0.2 %) and the f = 0 term (taken at the lowest line)."""
+    U, dt, period = 45.0, 0.05, 1024.0
+    model = step_11a_section()
+    grid = wind_grid(model)
+    fit = fit_rheological(theodorsen_deck, U, (1.0, 60.0), n_lags=3)
+    system = aeroelastic_system(model, grid, U, fit)
+    n = int(period / dt)
+    force = np.zeros((n, 2))
+    force[1, 0] = 1.0 / dt
+    states = propagate(discretise_first_order_hold(system.state_matrix, system.input_matrix, dt), force)
+    f = np.fft.rfftfreq(n, dt)
+    f[0] = f[1] / 10
+    aero = modal_aero_matrices(grid, theodorsen_deck, np.array([U]), np.array([0.0]), f)
+    H = frequency_response(f, model.modal_mass, model.modal_damping, model.modal_stiffness, aero.stiffness,
+                           aero.damping)[:, :, 0]
+    hat = np.exp(-2j * np.pi * f * dt) * np.sinc(f * dt) ** 2
+    impulse = np.fft.irfft(H * hat[:, None], n=n, axis=0) / dt
+    t = np.arange(n) * dt
+    window = t < 300.0
+    scale = np.abs(impulse[window]).max(axis=0)
+    error = np.abs(states[window, :2] - impulse[window]).max(axis=0) / scale
+    assert np.all(error < 0.01), error
+
+
+def test_single_dof_under_generated_wind_matches_the_variance_integral(unit_admittance_deck):
+    """A vertical section (f_n = 0.2 Hz, zeta = 2 %) under generated w, self-excited forces off: over one period
+    the record's variance is sum_k |H(f_k)|^2 |A_zw|^2 |w_k|^2 / 2, a Riemann sum (step 1 / T0) of the integral
+    of |H|^2 |A_zw|^2 G_w (METHODS.md verification theory), evaluated here by quadrature on a dense grid."""
+    U = 30.0
+    model = SectionModel(("z",), [2.0e4], [0.2], [0.02]).as_modal()
+    grid = wind_grid(model)
+    result = simulate(model, grid, unit_admittance_deck, w_turbulence(), U, seed=2, duration=1200.0, dt=0.1,
+                      cutoff_Hz=2.0, self_excited=False)
+    f = np.linspace(1e-4, 2.0, 400001)
+    omega = 2 * np.pi * f
+    H = 1 / (model.modal_stiffness[0] - model.modal_mass[0] * omega**2 + 1j * omega * model.modal_damping[0])
+    A_zw = 0.5 * 1.22 * U * 31.0 * 2 * np.pi  # (1/2) rho U B (KL + CD), unit admittance
+    from wind.field import WindField
+    G_w = WindField(np.zeros((1, 3)), U, w_turbulence()).point_spectra(f)[:, 0, 0]
+    expected = np.trapezoid(np.abs(H) ** 2 * A_zw**2 * G_w, f)
+    assert abs(result.response("section.z").var() / expected - 1) < 0.01
+
+
+def test_step_11a_td_rms_brackets_the_fd_rms():
+    """IABSE step 1.1a at 30 and 45 m/s, 8 seeds of 600 s at dt = 0.1 s (0.35 Hz sampled 28 times a period).
+
+    The interval is the seed-to-seed Student-t interval of the mean RMS widened by the deterministic differences
+    between the solvers (rheological fit below 0.2 %, hold and line discretisation below 0.5 %): 1 %. With one
+    turbulence process the double-indexed lines have deterministic moduli, so over a whole period the record's
+    variance barely depends on the seed and the interval is mostly the 1 %."""
+    case = load_case("iabse-1.1a")
+    for U in (30.0, 45.0):
+        fd = buffeting_response(case.model, case.grid, case.deck, case.turbulence, U, linearisation="undeformed")
+        td = simulate_seeds(case.model, case.grid, case.deck, case.turbulence, U, seeds=range(1, 9), duration=600.0,
+                            dt=0.1, cutoff_Hz=1.0)
+        half_width = 2.365 * td.rms_std / np.sqrt(8) + 0.01 * td.rms_mean  # t(0.975, 7 dof) = 2.365
+        assert td.keys == fd.outputs
+        assert np.all(np.abs(td.rms_mean - fd.rms) <= half_width), (U, td.rms_mean, fd.rms, half_width)
+
+
+def test_nonlinear_quasi_steady_reduces_to_its_linearisation_in_weak_turbulence():
+    """Nonlinear quasi-steady forces (eqs. 1.12-1.14) versus the linear path with the QST derivatives and matrices
+    of aero (eqs. 1.33-1.35, 1.42-1.44) and unit admittance, same seed: with I_w = 1 % the second-order terms are
+    about I_w^2 of the forces, so the RMS agree to well within 1 %. QSTC lengths B1z = B / 4, B1theta = B / 2
+    give the torsion the aerodynamic damping that plain QST lacks (a2 = KM B1theta / B), so the section is stable."""
+    U = 30.0
+    plate = flat_plate_deck(UnitAdmittance())
+    arm = (0.0, 0.25 * plate.B, 0.5 * plate.B)
+    deck = flat_plate_deck(UnitAdmittance(), QuasiSteadyDerivatives(plate.static, B1z=arm[1], B1theta=arm[2]))
+    model = step_11a_section()
+    grid = wind_grid(model)
+    settings = dict(duration=300.0, dt=0.05, cutoff_Hz=1.0)
+    linear = simulate(model, grid, deck, w_turbulence(0.01), U, seed=4, n_lags=0, **settings)
+    nonlinear = simulate(model, grid, deck, w_turbulence(0.01), U, seed=4, nonlinear=True, rotation_arm=arm,
+                         **settings)
+    np.testing.assert_allclose(nonlinear.responses.std(axis=0), linear.responses.std(axis=0), rtol=0.01)
+    # The kernel without numba gives the same record (a short one: the pure-Python loop is slow).
+    short = prepare_simulation(model, grid, deck, w_turbulence(0.01), U, nonlinear=True, duration=20.0, dt=0.05,
+                               cutoff_Hz=1.0, rotation_arm=arm)
+    np.testing.assert_allclose(run_simulation(short, 4, jit=False).responses, run_simulation(short, 4).responses,
+                               rtol=1e-10, atol=1e-12)
+
+
+def test_clear_errors_for_unsupported_or_unstable_cases(theodorsen_deck):
+    model = step_11a_section()
+    grid = wind_grid(model)
+    settings = dict(duration=100.0, dt=0.1, cutoff_Hz=1.0)
+    with pytest.raises(ValueError, match="unstable"):
+        prepare_simulation(model, grid, theodorsen_deck, w_turbulence(), 90.0, **settings)
+    with pytest.raises(ValueError, match="Nyquist"):
+        prepare_simulation(model, grid, theodorsen_deck, w_turbulence(), 30.0, duration=100.0, dt=0.6, cutoff_Hz=1.0)
+    with pytest.raises(ValueError, match="seed"):
+        run_simulation(prepare_simulation(model, grid, theodorsen_deck, w_turbulence(), 30.0, **settings), -1)
