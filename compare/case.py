@@ -286,15 +286,15 @@ class _Table:
                                          f"{items.key(i - 1)})", numbers[i])
         return numbers
 
-    def strings(self, name: str, choices) -> list[str]:
-        expected = f"a non-empty list of distinct names from {', '.join(map(repr, choices))}, in that order"
+    def strings(self, name: str, choices, what: str = "names") -> list[str]:
+        listed = ", ".join(map(repr, choices))
+        expected = f"a non-empty list of distinct {what} from {listed}, in that order"
         value = self.raw(name, expected)
         if not isinstance(value, list) or not value:
             raise self.error(name, expected, value)
         for i, item in enumerate(value):
             if not isinstance(item, str) or item not in choices:
-                raise _Table(value, self.key(name), self.file).error(i, f"one of {', '.join(map(repr, choices))}",
-                                                                     item)
+                raise _Table(value, self.key(name), self.file).error(i, f"one of the {what} {listed}", item)
         if value != sorted(set(value), key=list(choices).index):
             raise self.error(name, expected, value)
         return value
@@ -398,7 +398,9 @@ def _structure(case: _Table, name: str, files: list[Path]) -> ModalModel:
         raise mass_table.error("z", "at least one DOF with a mass")
     modes = []
     for mode in table.tables("modes", "an array of tables [[structure.modes]] with dof, half_waves, frequency_Hz"):
-        dof = mode.string("dof", tuple(mass))
+        dof = mode.string("dof", DOFS)
+        if dof not in mass:
+            raise mode.error("dof", f"a DOF with a mass in {table.key('mass')} ({', '.join(mass)})", dof)
         half_waves = mode.integer("half_waves", f"an integer in [1, n_sections = {n_sections}]", 1)
         if half_waves > n_sections:
             raise mode.error("half_waves", f"an integer in [1, n_sections = {n_sections}]", half_waves)
@@ -406,8 +408,10 @@ def _structure(case: _Table, name: str, files: list[Path]) -> ModalModel:
         mode.finish()
     damping = table.numbers("damping_ratio", "in [0, 1)", _damping, len(modes))
     outputs_table = table.table("outputs_m", "a table output point -> x along the span [m]")
-    outputs = {point: outputs_table.number(point, "a position along the span [m]") for point in
-               list(outputs_table.data)}
+    spacing = span / (n_sections + 1)
+    node_position = f"a node position: a multiple of L / (N + 1) = {spacing} m in [0, {span}] m"
+    outputs = {point: outputs_table.number(point, node_position, lambda x: 0 <= x <= span and abs(
+        x / spacing - round(x / spacing)) * spacing <= 1e-9 * span) for point in list(outputs_table.data)}
     outputs_table.finish()
     if not outputs:
         raise table.error("outputs_m", "at least one output point", {})
@@ -581,7 +585,7 @@ def _analysis(case: _Table, model: ModalModel) -> tuple[AnalysisSettings, tuple[
     f_max = table.number("frequency_max_Hz", f"a frequency above frequency_min_Hz = {f_min} [Hz]",
                          lambda f: f > f_min)
     n_frequencies = table.integer("n_frequencies", "an integer >= 2", 2)
-    points = table.strings("output_points", tuple(model.outputs))
+    points = table.strings("output_points", tuple(model.outputs), "output points of the model")
     td = table.table("time_domain", "a table with duration_s, dt_s, cutoff_Hz, seeds")
     duration = td.number("duration_s", "a positive duration [s]", _positive)
     cutoff = td.number("cutoff_Hz", "a positive frequency [Hz]", _positive)

@@ -261,7 +261,7 @@ def test_nan_in_a_derivative_table(tmp_path):
      "one of 'undeformed', 'static_equilibrium'"),
     (r"^dt_s = 0.1", "dt_s = 0.9", "analysis.time_domain.dt_s", "at most 1 / (2 cutoff_Hz) = 0.5 s"),
     (r'^output_points = \["section"\]', 'output_points = ["midspan"]', "analysis.output_points[0]",
-     "one of 'section'"),
+     "one of the output points of the model 'section'"),
     (r'^model = "theodorsen"', 'model = "scanlan"', "deck.derivatives.model", "one of 'theodorsen'"),
     (r"^self_excited = true", "self_excited = 1", "analysis.self_excited", "true or false"),
     (r"^\[structure\]", "[grid]\nkind = \"structural\"\nrule = \"trapezoidal\"\n\n[structure]", "grid",
@@ -298,3 +298,8 @@ def test_analysis_settings_validate_themselves():
                             (dict(linearisation="x"), "linearisation")):
         with pytest.raises(ValueError, match=message):
             AnalysisSettings(**{**good, **change})
+
+
+def test_multisection_output_off_the_nodes(tmp_path):
+    path = _corrupt_toml(tmp_path, "multisection", r"quarter = 406.0", "quarter = 400.0")
+    _assert_fault(path, path, "structure.outputs_m.quarter", "a node position: a multiple of L / (N + 1)")
