@@ -105,25 +105,43 @@ def stability_task(case_ref: str, content_hash: str, settings: RunSettings, run_
                             linearisation=settings.linearisation,
                             speed_max=max(FLUTTER_SEARCH_FACTOR * highest, FLUTTER_SEARCH_MIN_M_S))
             flutter_speed, flutter_frequency = onset.speed_m_s, onset.frequency_Hz
-        except RuntimeError:  # every mode still damped at the highest speed searched
+        except (RuntimeError, ValueError) as error:  # all still damped at speed_max, or a branch lost on the way
             flutter_speed = flutter_frequency = float("nan")
+            failure = str(error)
+        else:
+            failure = None
         top = STABILITY_SPAN * max(highest, flutter_speed if np.isfinite(flutter_speed) else highest)
-        speeds = np.linspace(0.0, top, STABILITY_POINTS)
-        modes = in_wind_modes(case.model, case.grid, case.deck, speeds, speed_factor=case.speed_factor,
-                              linearisation=settings.linearisation)
+        # Past flutter a branch may become overdamped and the tracker stops with an error; the sweep then ends
+        # at the flutter speed, or at the highest run speed.
+        for end in (top, flutter_speed, highest):
+            if not np.isfinite(end):
+                continue
+            speeds = np.linspace(0.0, end, STABILITY_POINTS)
+            try:
+                modes = in_wind_modes(case.model, case.grid, case.deck, speeds, speed_factor=case.speed_factor,
+                                      linearisation=settings.linearisation)
+                break
+            except (ValueError, RuntimeError):
+                if end == highest:
+                    raise
+    if failure is not None:
+        warnings.warn(f"no flutter speed for case {case.name!r}: {failure}", RuntimeWarning, stacklevel=1)
     return StabilityResult(speed_m_s=speeds, frequency_Hz=modes.frequency_Hz, damping_ratio=modes.damping_ratio,
                            flutter_speed_m_s=flutter_speed, flutter_frequency_Hz=flutter_frequency)
 
 
 def fd_task(case_ref: str, content_hash: str, settings: RunSettings, speed: float) -> FDSpeedResult:
-    """FD buffeting PSD and RMS of every output, and the in-wind modes, at one mean speed."""
+    """FD buffeting PSD and RMS of every output, and the in-wind modes, at one mean speed.
+
+    The FD spectrum is integrated up to the TD cut-off frequency, so that both RMS values cover the same band.
+    """
     from freqdomain.response import buffeting_response
 
     case = _cached_case(case_ref, content_hash)
     result = buffeting_response(case.model, case.grid, case.deck, case.turbulence, speed,
                                 speed_factor=case.speed_factor, linearisation=settings.linearisation,
                                 outputs=case.outputs, self_excited=settings.self_excited,
-                                f_min=settings.frequency_min_Hz, f_max=settings.frequency_max_Hz,
+                                f_min=settings.frequency_min_Hz, f_max=settings.td_cutoff_Hz,
                                 duration_s=settings.td_duration_s)
     psd = np.stack([result.psd(output) for output in case.outputs], axis=1)
     return FDSpeedResult(speed_m_s=speed, frequency_Hz=result.spectra.frequency_Hz, psd=psd, rms=result.rms,
@@ -179,6 +197,25 @@ class RunSummary:
     computed: int
     skipped: int
     wall_time_s: float
+
+
+def _recording(function, *args):
+    """Run a task, returning its result and the warnings it raised as (category name, message) pairs, so the
+    parent can report each kind once instead of a flood from every speed, seed and process."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = function(*args)
+    return result, [(item.category.__name__, str(item.message)) for item in caught]
+
+
+def _summarise_warnings(recorded: list[tuple[str, str]]) -> None:
+    """Print each kind of warning once (first message, number of occurrences) on stderr."""
+    kinds: dict[tuple[str, str], list[str]] = {}
+    for category, message in recorded:
+        kinds.setdefault((category, message.split(":")[0]), []).append(message)
+    for (category, _), messages in kinds.items():
+        more = f" (and {len(messages) - 1} more like it)" if len(messages) > 1 else ""
+        print(f"warning: {category}: {messages[0]}{more}", file=sys.stderr)
 
 
 class _SerialExecutor:
@@ -241,22 +278,32 @@ def run_comparison(case_ref: str, speeds, seeds, path, *, duration_s: float | No
     skipped = 1 + len(speeds) * (1 + len(seeds)) - len(tasks)
     writers = {"stability": store.write_stability, "fd": store.write_fd, "td": store.write_td}
 
+    recorded: list[tuple[str, str]] = []
+
+    def store_result(kind, outcome):
+        result, caught = outcome
+        writers[kind](result)
+        recorded.extend(caught)
+
     executor = _SerialExecutor() if workers == 1 else ProcessPoolExecutor(max_workers=workers)
-    with executor, _progress(len(tasks), f"{case.name}", progress) as bar:
-        if workers == 1:
-            for kind, (function, *args) in tasks:
-                writers[kind](executor.submit(function, *args).result())
-                bar.update()
-        else:
-            pending = {executor.submit(function, *args): kind for kind, (function, *args) in tasks}
-            try:
-                while pending:
-                    done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                    for future in done:
-                        writers[pending.pop(future)](future.result())
-                        bar.update()
-            except BaseException:
-                for future in pending:
-                    future.cancel()
-                raise
+    try:
+        with executor, _progress(len(tasks), f"{case.name}", progress) as bar:
+            if workers == 1:
+                for kind, task in tasks:
+                    store_result(kind, executor.submit(_recording, *task).result())
+                    bar.update()
+            else:
+                pending = {executor.submit(_recording, *task): kind for kind, task in tasks}
+                try:
+                    while pending:
+                        done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                        for future in done:
+                            store_result(pending.pop(future), future.result())
+                            bar.update()
+                except BaseException:
+                    for future in pending:
+                        future.cancel()
+                    raise
+    finally:
+        _summarise_warnings(recorded)
     return RunSummary(Path(path), len(tasks), skipped, time.perf_counter() - start)
