@@ -12,8 +12,8 @@ import warnings
 import numpy as np
 
 _SMALLEST_GROUP = 8
-"""Size of a group of frequencies below which a failed Cholesky group goes to the eigen-decomposition whole,
-instead of being split further to isolate the failing frequencies."""
+"""A group of frequencies whose batched Cholesky failed is split in two until it has at most this many; then each
+of its matrices is tried alone (so the loop is over the few frequencies of failed groups, never over all)."""
 
 
 class SemiDefiniteWarning(UserWarning):
@@ -93,8 +93,12 @@ def _factorise_range(S, L, fallback, start, stop, frequency, tol):
     except np.linalg.LinAlgError:
         pass
     if stop - start <= _SMALLEST_GROUP:
-        L[start:stop] = _eigen_factor(S[start:stop], start, frequency, tol)
-        fallback[start:stop] = True
+        for k in range(start, stop):
+            try:
+                L[k] = np.linalg.cholesky(S[k])
+            except np.linalg.LinAlgError:
+                L[k] = _eigen_factor(S[k : k + 1], k, frequency, tol)[0]
+                fallback[k] = True
         return
     middle = (start + stop) // 2
     _factorise_range(S, L, fallback, start, middle, frequency, tol)

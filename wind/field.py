@@ -250,8 +250,7 @@ class WindField:
                 rows, cols = slice(a * n_p, (a + 1) * n_p), slice(b * n_p, (b + 1) * n_p)
                 if a == b:
                     block = self._coherence(f, separation, pair_speed, c)
-                    block *= root[:, a, :, np.newaxis]
-                    block *= root[:, a, np.newaxis, :]
+                    block *= root[:, a, :, np.newaxis] * root[:, a, np.newaxis, :]  # exactly symmetric
                     S[:, rows, rows] = block
                     continue
                 distance = coherence.decay_distance(separation, turbulence.uw_decay)

@@ -1,0 +1,144 @@
+"""Shinozuka-Deodatis line amplitudes: the grid, the deterministic one-realisation spectral estimate, seeding and
+chunking, and the csd convention of the generated histories (scipy.signal.csd)."""
+
+import numpy as np
+import pytest
+from scipy import signal
+
+from wind import LineAmplitudes, SemiDefiniteWarning, Turbulence, WindField, factorise, line_amplitudes
+from wind.amplitudes import _block_lines
+from wind_fields import deck_points, uw_turbulence
+
+
+def histories(amplitude, period):
+    """x_j(t_p) = Re sum_k a_kj exp(2 pi i k t_p / T0) on M = 2 (K + 1) samples of one period (one inverse FFT)."""
+    K = amplitude.shape[0]
+    M = 2 * (K + 1)
+    coefficients = np.zeros((M, amplitude.shape[1]), dtype=complex)
+    coefficients[1 : K + 1] = amplitude
+    return np.real(np.fft.ifft(coefficients, axis=0)) * M, M / period
+
+
+def test_grid_shapes_and_blocks(coupled_field, uncoupled_field):
+    lines = line_amplitudes(coupled_field, duration=200.0, f_max=0.5, seed=1)
+    assert lines.frequency.shape == (100,) and lines.amplitude.shape == (100, 8)
+    np.testing.assert_allclose(lines.frequency, np.arange(1, 101) / 200.0, rtol=1e-15)
+    assert lines.period == 200.0 and lines.blocks == (tuple(range(8)),)
+    assert lines.interval_width == (8 / 200.0,)
+    lines = line_amplitudes(uncoupled_field, duration=200.0, f_max=0.5, seed=1)
+    assert lines.blocks == ((0, 1, 2), (3, 4, 5)) and lines.interval_width == (3 / 200.0, 3 / 200.0)
+
+
+def test_bad_arguments(coupled_field):
+    with pytest.raises(ValueError, match="gives K = 7 lines, fewer than the 8 processes of a block"):
+        line_amplitudes(coupled_field, duration=10.0, f_max=0.75, seed=1)
+    with pytest.raises(ValueError, match="duration must be > 0"):
+        line_amplitudes(coupled_field, duration=0.0, f_max=0.5, seed=1)
+    with pytest.raises(ValueError, match="field must be a WindField"):
+        line_amplitudes("field", duration=100.0, f_max=0.5, seed=1)
+
+
+def test_spectral_estimate_is_the_factor_columns_at_their_own_lines_whatever_the_phases(coupled_field):
+    field = coupled_field
+    lines = line_amplitudes(field, duration=160.0, f_max=0.5, seed=3)
+    n_b = 8
+    centre, estimate = lines.spectral_estimate(0)
+    assert estimate.shape == (10, n_b, n_b)
+    # independent path: the public matrix and factorisation at each line, column m = (k - 1) mod n_b
+    L = factorise(field.cross_spectral_matrix(lines.frequency[: 10 * n_b]), frequency=lines.frequency[: 10 * n_b])
+    expected = np.zeros((10, n_b, n_b), dtype=complex)
+    for k in range(10 * n_b):
+        column = L[k, :, k % n_b]
+        expected[k // n_b] += np.outer(column, np.conj(column))
+    np.testing.assert_allclose(estimate, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
+    other = line_amplitudes(field, duration=160.0, f_max=0.5, seed=4)
+    assert not np.allclose(other.amplitude, lines.amplitude)
+    np.testing.assert_allclose(other.spectral_estimate(0)[1], estimate, rtol=1e-12,
+                               atol=1e-12 * np.abs(expected).max())
+    np.testing.assert_allclose(centre, lines.frequency[: 10 * n_b].reshape(10, n_b).mean(axis=1))
+
+
+def test_spectral_estimate_converges_to_the_target_with_the_interval_width(coupled_field):
+    """Over a fixed band the error is first order in df_b = n_b / T0: about halved when T0 doubles."""
+    errors = []
+    for duration in (200.0, 400.0, 800.0):
+        lines = line_amplitudes(coupled_field, duration=duration, f_max=0.4, seed=2)
+        centre, estimate = lines.spectral_estimate(0)
+        band = (centre > 0.1) & (centre < 0.3)
+        target = coupled_field.cross_spectral_matrix(centre[band])
+        errors.append(np.max(np.abs(estimate[band] - target)) / np.max(np.abs(target)))
+    ratios = np.array(errors[1:]) / np.array(errors[:-1])
+    assert np.all((0.3 < ratios) & (ratios < 0.6)), errors
+    assert errors[-1] < 0.06
+
+
+def test_same_seed_same_amplitudes_whatever_the_chunking(uncoupled_field):
+    whole = line_amplitudes(uncoupled_field, duration=300.0, f_max=0.5, seed=11)
+    chunked = line_amplitudes(uncoupled_field, duration=300.0, f_max=0.5, seed=11, max_bytes=4 * 8 * 9 * 7)
+    np.testing.assert_array_equal(whole.amplitude, chunked.amplitude)
+
+
+def test_blocks_draw_independent_phases(uncoupled_field):
+    """u_0 and w_0 are the first rows of lower-triangular factors: non-zero only on the lines of column 0, with
+    positive L_00. Shared phases would make sum conj(u_0) w_0 = sqrt(sum |u_0|^2 sum |w_0|^2) exactly; with
+    independent phases the normalised sum of the N = K / n_b unit phasors has RMS 1 / sqrt(N)."""
+    lines = line_amplitudes(uncoupled_field, duration=300.0, f_max=0.5, seed=5)
+    u, w = lines.amplitude[:, 0], lines.amplitude[:, 3]
+    normalised = np.abs(np.sum(np.conj(u) * w)) / np.sqrt(np.sum(np.abs(u) ** 2) * np.sum(np.abs(w) ** 2))
+    assert normalised < 4.0 / np.sqrt(150 / 3)
+
+
+def test_one_warning_for_all_chunks_when_semi_definite():
+    fully_coherent = uw_turbulence(coupled=False)
+    fully_coherent = Turbulence(**{**vars(fully_coherent), "decay": {"u": (0.0, 0.0, 0.0), "w": (0.0, 0.0, 0.0)}})
+    field = WindField(deck_points(5), 40.0, fully_coherent)  # coherence 1 everywhere: rank one
+    with pytest.warns(SemiDefiniteWarning) as record:
+        lines = line_amplitudes(field, duration=100.0, f_max=0.5, seed=1, max_bytes=4 * 8 * 25 * 10)
+    assert len(record) == 1
+    assert "at 50 of 50 frequencies, the lowest f = 0.01 Hz (index 0)" in str(record[0].message)
+    centre, estimate = lines.spectral_estimate(1)
+    np.testing.assert_allclose(np.diagonal(estimate, axis1=1, axis2=2).real.sum(axis=1),
+                               np.trace(field.cross_spectral_matrix(centre, block=1), axis1=1, axis2=2).real,
+                               rtol=0.2)
+
+
+def test_histories_have_the_target_csd_including_the_sign_of_the_quad_spectrum():
+    """Two processes with x2 lagging x1 by d: S12 = G gamma exp(-2 pi i f d) (csd convention). scipy.signal.csd
+    of one period (boxcar, one segment: bin k holds conj(a_k1) a_k2 T0 / 2), averaged over each interval's bins,
+    equals the spectral estimate, so it must match the complex target to the discretisation error."""
+    period, delay, gamma, n_b = 400.0, 0.8, 0.8, 2
+
+    def target(f):
+        G = 1.0 / (1.0 + (f / 0.3) ** 2)
+        S = np.empty((f.size, 2, 2), dtype=complex)
+        S[:, 0, 0] = S[:, 1, 1] = G
+        S[:, 0, 1] = gamma * G * np.exp(-2j * np.pi * f * delay)
+        S[:, 1, 0] = np.conj(S[:, 0, 1])
+        return S
+
+    frequency = np.arange(1, 401) / period
+    phases = np.random.default_rng(9).uniform(0, 2 * np.pi, frequency.size)
+    amplitude, _ = _block_lines(target, n_b, frequency, phases, max_bytes=2**20)
+    x, fs = histories(amplitude, period)
+    f, S12 = signal.csd(x[:, 0], x[:, 1], fs=fs, window="boxcar", nperseg=x.shape[0], detrend=False)
+    per_interval = S12[1 : 401].reshape(200, n_b).mean(axis=1)
+    centre = frequency.reshape(200, n_b).mean(axis=1)
+    expected = target(centre)[:, 0, 1]
+    np.testing.assert_allclose(f[1:401], frequency, rtol=1e-12)
+    assert np.max(np.abs(per_interval - expected)) < 0.01 * gamma
+    assert np.max(np.abs(per_interval - np.conj(expected))) > 0.3 * gamma
+
+
+def test_histories_variance_is_the_discrete_energy(coupled_field):
+    lines = line_amplitudes(coupled_field, duration=200.0, f_max=1.0, seed=8)
+    x, _ = histories(lines.amplitude, lines.period)
+    np.testing.assert_allclose(np.mean(x**2, axis=0), np.sum(np.abs(lines.amplitude) ** 2, axis=0) / 2, rtol=1e-10)
+
+
+def test_line_amplitudes_validation():
+    with pytest.raises(ValueError, match="frequency must be k / period"):
+        LineAmplitudes(frequency=np.array([0.1, 0.3]), amplitude=np.zeros((2, 1)), period=10.0, blocks=((0,),),
+                       interval_width=(0.1,))
+    with pytest.raises(ValueError, match="blocks must partition the 2 processes"):
+        LineAmplitudes(frequency=np.array([0.1, 0.2]), amplitude=np.zeros((2, 2)), period=10.0, blocks=((0,),),
+                       interval_width=(0.1,))

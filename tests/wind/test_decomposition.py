@@ -1,0 +1,63 @@
+"""factorise: S = L L^H round trip, the semi-definite fallback and its one warning, the not-PSD error."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+from wind import SemiDefiniteWarning, WindField, factorise
+from wind_fields import deck_points, uw_turbulence
+
+
+def random_hermitian_pd(rng, n_f, n):
+    A = rng.standard_normal((n_f, n, n)) + 1j * rng.standard_normal((n_f, n, n))
+    return A @ np.conj(np.swapaxes(A, 1, 2)) + 0.1 * np.eye(n)
+
+
+def test_round_trip_and_lower_triangular_for_definite_matrices():
+    S = random_hermitian_pd(np.random.default_rng(1), 6, 5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        L = factorise(S)
+    np.testing.assert_allclose(L @ np.conj(np.swapaxes(L, 1, 2)), S, rtol=1e-12, atol=1e-12)
+    assert np.all(np.triu(L, 1) == 0)
+
+
+def test_davenport_at_zero_frequency_falls_back_with_one_warning():
+    field = WindField(deck_points(30), 40.0, uw_turbulence(coupled=False))
+    f = np.concatenate([[0.0, 0.0], np.linspace(0.01, 1.0, 40)])  # Davenport: coherence 1 everywhere at f = 0
+    S = field.cross_spectral_matrix(f, block=0)
+    with pytest.warns(SemiDefiniteWarning) as record:
+        L = factorise(S, frequency=f)
+    assert len(record) == 1
+    message = str(record[0].message)
+    assert "only semi-definite" in message and "the lowest f = 0 Hz (index 0)" in message
+    assert "at 2 of 42 frequencies" in message
+    scale = np.max(np.abs(S))
+    np.testing.assert_allclose(L @ np.conj(np.swapaxes(L, 1, 2)), S, rtol=0, atol=1e-10 * scale)
+
+
+def test_not_positive_semi_definite_names_frequency_and_process():
+    S = np.tile(np.eye(4), (3, 1, 1)).astype(complex)
+    S[1, 2, 2] = 0.5
+    S[1, 2, 3] = S[1, 3, 2] = 0.9  # [[0.5, 0.9], [0.9, 1]] has a negative eigenvalue
+    with pytest.raises(ValueError, match=r"not positive semi-definite at f = 0\.2 Hz \(index 1\).*process 2"):
+        factorise(S, frequency=np.array([0.1, 0.2, 0.3]))
+
+
+def test_negative_auto_spectrum_and_asymmetry_are_errors():
+    S = np.tile(np.eye(3), (2, 1, 1))
+    S[1, 1, 1] = -1.0
+    with pytest.raises(ValueError, match=r"at frequency index 1: negative auto-spectrum -1 of process 1"):
+        factorise(S)
+    S = np.tile(np.eye(3), (2, 1, 1)).astype(complex)
+    S[0, 0, 1] = 0.3j
+    with pytest.raises(ValueError, match=r"not Hermitian at frequency index 0: S\[0, 1\]"):
+        factorise(S)
+
+
+def test_shape_errors():
+    with pytest.raises(ValueError, match=r"S must have shape \(n_f, n, n\)"):
+        factorise(np.eye(3))
+    with pytest.raises(ValueError, match=r"frequency must have shape \(2,\)"):
+        factorise(np.tile(np.eye(3), (2, 1, 1)), frequency=[0.1])
