@@ -18,14 +18,30 @@ from pathlib import Path
 
 import numpy as np
 
+from aero import admittance as admittances
+from aero.deck import DeckAerodynamics
+from aero.derivatives import DerivativeTable
+from aero.notation import POLIMI_NAMES
+from aero.quasi_steady import QuasiSteadyDerivatives
+from aero.static import StaticCoefficients
+from aero.theodorsen import TheodorsenFlatPlate
 from reference import REFERENCE_DIR
 from structure.dofs import DOFS
 from structure.grids import RULES, WindGrid, wind_grid
 from structure.modal import ModalModel
-from structure.modal_io import read_iabse_modal, read_modal_csv, read_modal_hdf5, CSV_MODES_FILE, \
-    CSV_NODES_FILE, CSV_OUTPUTS_FILE
+from structure.modal_io import (
+    CSV_MODES_FILE,
+    CSV_NODES_FILE,
+    CSV_OUTPUTS_FILE,
+    read_iabse_modal,
+    read_modal_csv,
+    read_modal_hdf5,
+)
 from structure.multisection import multisection_model
 from structure.section import SectionModel
+from wind.coherence import COHERENCE_MODELS
+from wind.field import Turbulence, WindField
+from wind.spectra import SPECTRUM_MODELS
 
 CASES_DIR = REFERENCE_DIR / "cases"
 BUNDLED_CASES = ("iabse-1.1a", "iabse-1.1c", "iabse-2a", "multisection")
@@ -140,8 +156,8 @@ class Case:
         The structure (a section is a one-node modal model).
     grid : WindGrid
         Wind nodes, integration weights and mode shapes there.
-    deck : aero.deck.DeckAerodynamics
-    turbulence : wind.field.Turbulence
+    deck : DeckAerodynamics
+    turbulence : Turbulence
     speed_factor : (n_w,) array [-]
         Mean speed at each wind node divided by the reference speed U (ones for uniform wind; thesis 6.4).
     analysis : AnalysisSettings
@@ -162,8 +178,8 @@ class Case:
     content_hash: str
     model: ModalModel
     grid: WindGrid
-    deck: object
-    turbulence: object
+    deck: DeckAerodynamics
+    turbulence: Turbulence
     speed_factor: np.ndarray
     analysis: AnalysisSettings
     outputs: tuple[str, ...]
@@ -172,10 +188,8 @@ class Case:
     source: str = ""
     files: tuple[Path, ...] = field(default=())
 
-    def wind_field(self, U: float):
+    def wind_field(self, U: float) -> WindField:
         """The wind field at reference mean speed ``U`` [m/s]: points = grid.points, mean speed = U * speed_factor."""
-        from wind.field import WindField
-
         if not (math.isfinite(U) and U > 0):
             raise ValueError(f"U = {U!r}: expected a positive mean wind speed [m/s]")
         return WindField(points=self.grid.points, mean_speed=float(U) * self.speed_factor,
@@ -439,8 +453,6 @@ def _grid(case: _Table, model: ModalModel) -> WindGrid:
 
 
 def _static(deck: _Table, B: float, D: float):
-    from aero.static import StaticCoefficients
-
     table = deck.table("static", "a table of static coefficients at alpha = 0 and their slopes per rad")
     table.string("kind", ("linear",))
     values = {ours: table.number(key, f"a number [{unit}]") for key, ours, unit in (
@@ -457,9 +469,6 @@ def _static(deck: _Table, B: float, D: float):
 
 
 def _derivative_table(table: _Table, files: list[Path]):
-    from aero.derivatives import DerivativeTable
-    from aero.notation import POLIMI_NAMES
-
     table.string("format", TABLE_FORMATS)
     path = table.path_to("file", "an existing benchmark JSON file")
     table.string("interpolation", ("linear",))
@@ -483,11 +492,6 @@ def _derivative_table(table: _Table, files: list[Path]):
 
 
 def _deck(case: _Table, files: list[Path]):
-    from aero import admittance as admittances
-    from aero.deck import DeckAerodynamics
-    from aero.quasi_steady import QuasiSteadyDerivatives
-    from aero.theodorsen import TheodorsenFlatPlate
-
     deck = case.table("deck", "a table with B_m, D_m, air_density_kg_m3, static, derivatives, admittance")
     B = deck.number("B_m", "a positive width [m]", _positive)
     D = deck.number("D_m", "a positive depth [m]", _positive)
@@ -529,10 +533,6 @@ def _decay_triples(table: _Table, name: str, components) -> dict[str, tuple[floa
 
 def _wind(case: _Table, grid: WindGrid):
     """(turbulence, speed_factor) from the [wind] table."""
-    from wind.coherence import COHERENCE_MODELS
-    from wind.field import Turbulence
-    from wind.spectra import SPECTRUM_MODELS
-
     wind = case.table("wind", "a table with components, spectrum, turbulence_intensity, length_scale_m, "
                               "coherence, cross_spectrum_uw, mean_speed")
     components = tuple(wind.strings("components", WIND_COMPONENTS))
