@@ -12,6 +12,7 @@ period, T0 must be a whole number of steps. A record that would exceed a memory 
 to HDF5; processes are independent inverse FFTs of the same amplitudes, so the chunking never changes a sample.
 """
 import time
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -204,6 +205,29 @@ class WindHistories:
             return file[f"{HDF5_GROUP}/{name}"][...]
 
 
+LINE_VARIANCE_TOLERANCE = 0.05
+"""Relative deviation of a process's line variance from its band-limited target above which a warning is given."""
+
+
+def check_line_variance(amplitude, band_target_std, tolerance=LINE_VARIANCE_TOLERANCE, stacklevel=3):
+    """Warn when the variance the lines carry over one period, ``sum_k |a_k|^2 / 2`` (exactly the record's, by
+    Parseval), misses the band-limited target by more than ``tolerance``.
+
+    Double indexing puts one column of the factor on each line of an interval ``n_b / T0`` wide, so with many
+    processes and a short period the first lines carry the spectrum's low-frequency peak over a whole interval
+    (METHODS.md: exact only to the accuracy of the frequency step). A longer period refines it.
+    Returns the relative deviation of the standard deviation per process.
+    """
+    line_std = np.sqrt(0.5 * (np.abs(np.asarray(amplitude)) ** 2).sum(axis=0))
+    deviation = line_std / band_target_std - 1.0
+    worst = int(np.argmax(np.abs(deviation)))
+    if abs(deviation[worst]) > tolerance:
+        warnings.warn(f"the line amplitudes carry a standard deviation {100 * deviation[worst]:+.1f} % off the "
+                      f"band-limited target at process {worst} (the frequency step of double indexing, n_b / T0, "
+                      "is too coarse for the spectra); use a longer period", RuntimeWarning, stacklevel=stacklevel)
+    return deviation
+
+
 def band_limited_std(field: WindField, cutoff_Hz, n_frequencies=4000) -> np.ndarray:
     """Standard deviation of each process's model spectrum integrated over [0, cutoff] [m/s], (n,).
 
@@ -265,6 +289,8 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
     if amplitude.shape != (n_lines, n):
         raise RuntimeError(f"wind.amplitudes.line_amplitudes returned amplitudes of shape {amplitude.shape}, "
                            f"expected ({n_lines}, {n}) for lines k/T0 up to {cutoff_Hz} Hz")
+    band_target_std = band_limited_std(field, cutoff_Hz)
+    check_line_variance(amplitude, band_target_std)
     if fits:
         values = lines_to_histories(amplitude, grid.n_period, grid.n_samples, workers=workers)
         sample_std = values.std(axis=0)
@@ -284,7 +310,7 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
     elapsed = time.perf_counter() - start
     return WindHistories(grid.time, tuple(field.turbulence.components), np.array(field.points),
                          np.array(field.mean_speed), values, None if hdf5_path is None else str(hdf5_path),
-                         field.sigma.reshape(-1), band_limited_std(field, cutoff_Hz), sample_std, int(seed), elapsed)
+                         field.sigma.reshape(-1), band_target_std, sample_std, int(seed), elapsed)
 
 
 def _write(path, field, grid, seed, histories_of, n, chunk=None):

@@ -25,7 +25,14 @@ from aero.admittance import UnitAdmittance
 from structure.dofs import DOFS
 from timedomain import _kernels
 from timedomain.aeroelastic import AeroelasticSystem, aeroelastic_system
-from timedomain.histories import TimeGrid, WindHistories, band_limited_std, lines_to_histories, time_grid
+from timedomain.histories import (
+    TimeGrid,
+    WindHistories,
+    band_limited_std,
+    check_line_variance,
+    lines_to_histories,
+    time_grid,
+)
 from timedomain.integration import DiscreteSystem, discretise_first_order_hold, propagate
 from timedomain.loads import buffeting_matrices, modal_buffeting_lines, turbulence_lines
 from timedomain.rheological import RheologicalFit, fit_rheological
@@ -270,6 +277,8 @@ def run_simulation(simulation: Simulation, seed, *, keep_wind=False, jit=True) -
     frequency = np.asarray(lines.frequency)
     amplitude = np.asarray(lines.amplitude)
     timings["wind_lines_s"] = _time.perf_counter() - start
+    band_target_std = band_limited_std(simulation.field, grid_t.cutoff_Hz)
+    check_line_variance(amplitude, band_target_std)
     wind = None
     if keep_wind or simulation.nonlinear:
         start = _time.perf_counter()
@@ -279,7 +288,7 @@ def run_simulation(simulation: Simulation, seed, *, keep_wind=False, jit=True) -
         wind = WindHistories(grid_t.time, tuple(simulation.field.turbulence.components),
                              np.array(simulation.field.points), np.array(simulation.field.mean_speed),
                              values[:grid_t.n_samples], None, simulation.field.sigma.reshape(-1),
-                             band_limited_std(simulation.field, grid_t.cutoff_Hz),
+                             band_target_std,
                              values[:grid_t.n_samples].std(axis=0), int(seed), timings["wind_lines_s"] +
                              timings["wind_histories_s"])
     if simulation.nonlinear:
