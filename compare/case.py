@@ -500,7 +500,7 @@ def _deck(case: _Table, files: list[Path]):
     table = deck.table("derivatives", f"a table with model = one of {DERIVATIVE_MODELS}")
     model = table.string("model", DERIVATIVE_MODELS)
     if model == "theodorsen":
-        derivatives = TheodorsenFlatPlate()
+        derivatives = TheodorsenFlatPlate(moment_apparent_inertia=table.boolean("moment_apparent_inertia"))
     elif model == "table":
         derivatives = _derivative_table(table, files)
     else:

@@ -80,6 +80,8 @@ def test_tomls_transcribe_the_benchmark_numbers(cases):
             np.testing.assert_allclose(case.model.modal_stiffness, list(structure["stiffness"].values()), rtol=1e-9)
             np.testing.assert_array_equal(case.model.damping_ratio, [structure["damping_ratio"][d] for d in dofs])
     assert cases["iabse-2a"].turbulence.decay == {"u": (10.0, 0.0, 0.0), "w": (6.5, 0.0, 0.0)}
+    # The benchmark's flat plate has no apparent torsional inertia in a3 (aero.theodorsen.TheodorsenFlatPlate).
+    assert cases["iabse-1.1a"].deck.derivatives.moment_apparent_inertia is False
 
 
 # Published values at U = 45 m/s, f = 0.278 Hz. S_ww from published-results-step-1.1a.json (5.26, three significant
