@@ -17,7 +17,8 @@ def register(subparsers) -> None:
         "cases",
         help="list the bundled cases",
         description="List the bundled cases (reference/cases/*.toml): name, one-line description, source. "
-        "Any command that takes CASE accepts these names or the path of a TOML case file.",
+        "Any command that takes CASE accepts these names or the path of a TOML case file. "
+        "Case files are in SI units (reference/cases/README.md): " + UNITS_NOTE[len("Units: "):],
     )
     cases.add_argument("--json", action="store_true", help="print a JSON list instead of a table")
     cases.set_defaults(handler=_cases)

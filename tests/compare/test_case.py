@@ -305,3 +305,20 @@ def test_analysis_settings_validate_themselves():
 def test_multisection_output_off_the_nodes(tmp_path):
     path = _corrupt_toml(tmp_path, "multisection", r"quarter = 406.0", "quarter = 400.0")
     _assert_fault(path, path, "structure.outputs_m.quarter", "a node position: a multiple of L / (N + 1)")
+
+
+@pytest.mark.parametrize("fmt", ["csv", "hdf5"])
+def test_bridge_case_from_csv_and_hdf5_files(tmp_path, fmt, cases):
+    """The documented CSV and HDF5 layouts load through a case file and give the benchmark's model back."""
+    from structure.modal_io import write_modal_csv, write_modal_hdf5
+
+    bridge = cases["iabse-2a"].model
+    target = write_modal_csv(bridge, tmp_path / "bridge") if fmt == "csv" else \
+        write_modal_hdf5(bridge, tmp_path / "bridge.h5")
+    path = _corrupt_toml(tmp_path, "iabse-2a", r'^format = "iabse-tg31-json".*\nfile = .*$',
+                         f'format = "{fmt}"\nfile = "{target}"')
+    case = load_case(path)
+    np.testing.assert_array_equal(case.model.shapes, bridge.shapes)
+    np.testing.assert_array_equal(case.model.modal_mass, bridge.modal_mass)
+    assert dict(case.model.outputs) == dict(bridge.outputs) and case.outputs == cases["iabse-2a"].outputs
+    assert case.content_hash != cases["iabse-2a"].content_hash

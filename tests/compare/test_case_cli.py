@@ -48,8 +48,9 @@ def test_show_reports_bad_cases_as_errors(tmp_path, capsys):
     assert "not a bundled case" in capsys.readouterr().err
 
 
-def test_show_help_gives_units(capsys):
+@pytest.mark.parametrize("command", ["show", "cases"])
+def test_help_gives_units(capsys, command):
     with pytest.raises(SystemExit):
-        main(["show", "--help"])
+        main([command, "--help"])
     text = capsys.readouterr().out
     assert "[Hz]" in text and "[kg m^2]" in text and "[m/s]" in text
