@@ -171,8 +171,21 @@ def rms_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
                 target=float(fd.rms[column] * scale),
                 target_label="FD RMS",
                 passed=interval.contains(fd.rms[column] * scale),
+                note=_resolution_note(fd, duration),
             ))
     return checks
+
+
+def _resolution_note(fd, duration_s: float) -> str:
+    """Modes whose half-power bandwidth 2 zeta f is narrower than the TD line spacing 1/T: the record is too short
+    to resolve their resonance, so its TD RMS is not a fair estimate."""
+    bandwidth = 2 * np.abs(fd.mode_damping_ratio) * fd.mode_frequency_Hz
+    coarse = [f"mode {k + 1} ({fd.mode_frequency_Hz[k]:.3g} Hz, 2 zeta f = {bandwidth[k]:.2g} Hz)"
+              for k in np.flatnonzero(bandwidth < 1.0 / duration_s)]
+    if not coarse:
+        return ""
+    return (f"TD line spacing 1/T = {1 / duration_s:.2g} Hz is wider than the half-power band of "
+            f"{', '.join(coarse)}: a longer record is needed to resolve it")
 
 
 @dataclass(frozen=True)

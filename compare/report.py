@@ -121,7 +121,8 @@ def rms_figure(results: Results, output: str, directory: Path) -> Figure:
     axes.set_ylabel(f"RMS of {label} [{units}]")
     axes.set_title(f"{results.case.name}: RMS of {label}")
     axes.grid(True, alpha=0.3)
-    axes.legend(fontsize=8)
+    if axes.get_legend_handles_labels()[0]:
+        axes.legend(fontsize=8)
     file_name = f"rms_{_slug(output)}.png"
     _save(figure, directory, file_name)
     return Figure(file_name, f"RMS of {label} against mean wind speed.")
@@ -152,8 +153,8 @@ def modes_figure(results: Results, directory: Path) -> Figure | None:
         for axes in (top, bottom):
             axes.axvline(stability.flutter_speed_m_s, color="tab:red", ls="--", lw=1.0)
         top.annotate(f"flutter {stability.flutter_speed_m_s:.2f} m/s, {stability.flutter_frequency_Hz:.3f} Hz",
-                     (stability.flutter_speed_m_s, top.get_ylim()[0]), xytext=(-6, 8), textcoords="offset points",
-                     ha="right", color="tab:red", fontsize=8)
+                     (stability.flutter_speed_m_s, top.get_ylim()[1]), xytext=(-6, -10), textcoords="offset points",
+                     ha="right", va="top", color="tab:red", fontsize=8)
     bottom.axhline(0.0, color="grey", lw=0.8)
     top.set_ylabel("in-wind frequency [Hz]")
     bottom.set_ylabel("damping ratio [1]")
@@ -162,7 +163,7 @@ def modes_figure(results: Results, directory: Path) -> Figure | None:
     for axes in (top, bottom):
         axes.grid(True, alpha=0.3)
     if top.get_legend_handles_labels()[0]:
-        top.legend(fontsize=7, ncol=3)
+        top.legend(fontsize=7, ncol=3, loc="lower left")
     file_name = "modes.png"
     _save(figure, directory, file_name)
     flutter = "" if stability is None else f" Flutter speed {stability.flutter_speed_m_s:.2f} m/s (red)."

@@ -31,7 +31,9 @@ STABILITY_SPAN = 1.1
 # Flutter is searched up to this multiple of the highest run speed (and at least FLUTTER_SEARCH_MIN_M_S).
 FLUTTER_SEARCH_FACTOR = 4.0
 FLUTTER_SEARCH_MIN_M_S = 150.0
-# Welch segments per TD record (timedomain.simulation.response_statistics: Hann, 50 % overlap).
+# Welch segments per TD record (timedomain.simulation.response_statistics: Hann, 50 % overlap). Measured on step
+# 1.1a at 15 m/s, the integral of the Welch PSD departs from the record's variance by +10, +6, +3 and 0 % for 2, 4, 8
+# and 16 segments (narrow-band response, few segments): 8 is the compromise with the resolution 8 / T.
 WELCH_SEGMENTS = 8
 
 

@@ -8,10 +8,10 @@ from pathlib import Path
 
 DEMO_CASE = "iabse-1.1a"
 DEMO_SPEEDS_M_S = (15.0, 30.0, 45.0, 60.0)
-# Short but honest: 4 seeds of 600 s give the RMS to about +-10 % (Student t, 3 degrees of freedom) at the lightly
-# damped torsional peak, enough to see FD inside the TD intervals; the full study uses the case's 8 seeds.
+# The benchmark's own record (600 s) and the case's 8 seeds: on two cores this takes seconds, so the demo need not
+# shorten anything.
 DEMO_DURATION_S = 600.0
-DEMO_SEEDS = 4
+DEMO_SEEDS = 8
 DEMO_DIRECTORY = "buffet-report"
 
 
