@@ -2,9 +2,15 @@
 
 Cholesky where the matrix is positive definite; where Cholesky fails (a matrix that is only semi-definite, e.g.
 Davenport's coherence at f -> 0, which is 1 between every pair of points), the eigen-decomposition
-``L = V sqrt(max(lambda, 0))``, which still gives ``L L^H = S`` but is not triangular. A matrix with an eigenvalue
-below ``-tol * max(eigenvalue)`` is not a cross-spectral matrix: an error names its frequency and the process that
-carries the offending eigenvector most.
+``L_e = V sqrt(max(lambda, 0))``, which gives ``L_e L_e^H = S``, rotated back to lower-triangular form:
+``L = L_e Q = R^H`` with ``L_e^H = Q R`` (QR), diagonal made real and >= 0. ``L L^H = S`` still, and ``L`` is the
+Cholesky factor wherever that exists, so column ``m`` means the same at every frequency. The Shinozuka-Deodatis
+lines need that: each line takes one column at its own frequency, and a bare eigen-factor at some frequencies among
+Cholesky factors at others puts the energy in other columns and loses it (for two coincident points, Cholesky puts
+it in column 0 and the ascending eigen-factor in column 1).
+
+A matrix with an eigenvalue below ``-tol * max(eigenvalue)`` is not a cross-spectral matrix: an error names its
+frequency and the process that carries the offending eigenvector most.
 """
 
 import warnings
@@ -116,7 +122,13 @@ def _eigen_factor(S, offset, frequency, tol):
             f"cross-spectral matrix is not positive semi-definite at {_label(offset + k, frequency)}: eigenvalue "
             f"{eigenvalues[k, 0]:.6g} against a largest of {eigenvalues[k, -1]:.6g} (tol {tol:g}), its "
             f"eigenvector mostly on process {process}")
-    return vectors * np.sqrt(np.maximum(eigenvalues, 0.0))[:, np.newaxis, :]
+    eigen_factor = vectors * np.sqrt(np.maximum(eigenvalues, 0.0))[:, np.newaxis, :]
+    _, R = np.linalg.qr(np.conj(np.swapaxes(eigen_factor, 1, 2)))
+    diagonal = np.diagonal(R, axis1=1, axis2=2)
+    magnitude = np.abs(diagonal)
+    phase = np.where(magnitude > 0, diagonal / np.where(magnitude > 0, magnitude, 1.0), 1.0)
+    R = np.conj(phase)[:, :, np.newaxis] * R  # rows of R times a unit phase: Q R unchanged up to Q's columns
+    return np.conj(np.swapaxes(R, 1, 2))
 
 
 def _check_hermitian(S, frequency, tol):

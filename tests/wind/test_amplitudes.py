@@ -96,10 +96,12 @@ def test_one_warning_for_all_chunks_when_semi_definite():
         lines = line_amplitudes(field, duration=100.0, f_max=0.5, seed=1, max_bytes=4 * 8 * 25 * 10)
     assert len(record) == 1
     assert "at 50 of 50 frequencies, the lowest f = 0.01 Hz (index 0)" in str(record[0].message)
-    centre, estimate = lines.spectral_estimate(1)
-    np.testing.assert_allclose(np.diagonal(estimate, axis1=1, axis2=2).real.sum(axis=1),
-                               np.trace(field.cross_spectral_matrix(centre, block=1), axis1=1, axis2=2).real,
-                               rtol=0.2)
+    # rank one: the triangular factor has one non-zero column, m = 0, so each interval's estimate is the target
+    # at its first line exactly
+    _, estimate = lines.spectral_estimate(1)
+    first_lines = lines.frequency[: estimate.shape[0] * 5 : 5]
+    target = field.cross_spectral_matrix(first_lines, block=1)
+    np.testing.assert_allclose(estimate, target, rtol=0, atol=1e-12 * np.abs(target).max())
 
 
 def test_histories_have_the_target_csd_including_the_sign_of_the_quad_spectrum():

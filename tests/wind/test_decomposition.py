@@ -5,7 +5,8 @@ import warnings
 import numpy as np
 import pytest
 
-from wind import SemiDefiniteWarning, WindField, factorise
+from wind import SemiDefiniteWarning, Turbulence, WindField, factorise
+from wind.decomposition import _eigen_factor
 from wind_fields import deck_points, uw_turbulence
 
 
@@ -35,6 +36,15 @@ def test_davenport_at_zero_frequency_falls_back_with_one_warning():
     assert "at 2 of 42 frequencies" in message
     scale = np.max(np.abs(S))
     np.testing.assert_allclose(L @ np.conj(np.swapaxes(L, 1, 2)), S, rtol=0, atol=1e-10 * scale)
+    assert np.all(np.triu(L, 1) == 0)  # the fallback is rotated back to triangular form
+
+
+def test_fallback_factor_is_the_cholesky_factor_where_that_exists():
+    """The eigen-factor rotated to triangular form with a non-negative diagonal is unique for a definite matrix,
+    so the fallback gives the same columns as Cholesky at neighbouring frequencies."""
+    S = random_hermitian_pd(np.random.default_rng(2), 4, 6)
+    fallback = _eigen_factor(S, 0, None, 1e-8)
+    np.testing.assert_allclose(fallback, np.linalg.cholesky(S), rtol=0, atol=1e-10 * np.abs(S).max())
 
 
 def test_not_positive_semi_definite_names_frequency_and_process():
@@ -61,3 +71,17 @@ def test_shape_errors():
         factorise(np.eye(3))
     with pytest.raises(ValueError, match=r"frequency must have shape \(2,\)"):
         factorise(np.tile(np.eye(3), (2, 1, 1)), frequency=[0.1])
+
+
+def test_pair_speed_convention_can_be_indefinite_and_the_error_says_where():
+    """Two points one above the other with no vertical decay (C_z = 0) but different mean speeds are fully coherent
+    with each other and differently coherent with a third point: [[1, 1, p], [1, 1, q], [p, q, 1]] with p != q has
+    determinant -(p - q)^2 < 0. The pair-mean-speed convention does not prevent that; factorise reports it."""
+    no_vertical_decay = {"u": (10.0, 0.0, 0.0), "w": (6.5, 0.0, 0.0)}
+    turbulence = Turbulence(**{**vars(uw_turbulence(coupled=False)), "decay": no_vertical_decay})
+    points = np.array([[0.0, 0.0, 20.0], [0.0, 0.0, 100.0], [50.0, 0.0, 20.0]])
+    field = WindField(points, np.array([20.0, 40.0, 20.0]), turbulence)
+    f = np.array([0.0, 0.1])
+    S = field.cross_spectral_matrix(f, block=0)
+    with pytest.raises(ValueError, match=r"not positive semi-definite at f = 0\.1 Hz \(index 1\).*process"):
+        factorise(S, frequency=f)
