@@ -17,6 +17,8 @@ import warnings
 
 import numpy as np
 
+from wind._blas import single_threaded
+
 _SMALLEST_GROUP = 8
 """A group of frequencies whose batched Cholesky failed is split in two until it has at most this many; then each
 of its matrices is tried alone (so the loop is over the few frequencies of failed groups, never over all)."""
@@ -84,9 +86,14 @@ def factorise_quietly(S, frequency=None, tol=1e-8, check_hermitian=True):
             raise ValueError(f"frequency must have shape ({S.shape[0]},) to match S; got shape {frequency.shape}")
     if check_hermitian:
         _check_hermitian(S, frequency, tol)
-    L = np.zeros_like(S)
     fallback = np.zeros(S.shape[0], dtype=bool)
-    _factorise_range(S, L, fallback, 0, S.shape[0], frequency, tol)
+    with single_threaded():
+        try:
+            return np.linalg.cholesky(S), fallback
+        except np.linalg.LinAlgError:
+            pass
+        L = np.empty_like(S)  # every entry is written: Cholesky zeroes the upper triangle
+        _factorise_range(S, L, fallback, 0, S.shape[0], frequency, tol)
     return L, fallback
 
 

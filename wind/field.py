@@ -6,6 +6,7 @@ Process order is component-major: process ``i = c * n_p + p`` is component ``tur
 """
 
 from dataclasses import dataclass
+from functools import cached_property
 from types import MappingProxyType
 
 import numpy as np
@@ -241,30 +242,50 @@ class WindField:
         n_p = self.n_points
         components = [turbulence.components[i // n_p] for i in processes[::n_p]]
         positions = [turbulence.components.index(c) for c in components]
-        root = np.sqrt(self.point_spectra(f)[:, positions, :])
-        separation = coherence.separations(self.points)
-        pair_speed = coherence.pair_mean_speed(self.mean_speed)
+        G = self.point_spectra(f)[:, positions, :]
+        root = np.sqrt(G)
+        if len(components) == 1:
+            S = self._coherence(f, components[0])
+            S *= root[:, 0, :, np.newaxis] * root[:, 0, np.newaxis, :]  # an outer product: exactly symmetric
+            return S
         S = np.empty((f.size, len(processes), len(processes)))
         for a, c in enumerate(components):
-            for b in range(a, len(components)):
-                rows, cols = slice(a * n_p, (a + 1) * n_p), slice(b * n_p, (b + 1) * n_p)
-                if a == b:
-                    block = self._coherence(f, separation, pair_speed, c)
-                    block *= root[:, a, :, np.newaxis] * root[:, a, np.newaxis, :]  # exactly symmetric
-                    S[:, rows, rows] = block
-                    continue
-                distance = coherence.decay_distance(separation, turbulence.uw_decay)
-                block = coherence.davenport(f, distance, pair_speed)
-                block *= coherence.point_uw_cospectrum(root[:, a, :, np.newaxis] ** 2, root[:, b, np.newaxis, :] ** 2,
+            rows = slice(a * n_p, (a + 1) * n_p)
+            block = self._coherence(f, c)
+            block *= root[:, a, :, np.newaxis] * root[:, a, np.newaxis, :]
+            S[:, rows, rows] = block
+            for b in range(a + 1, len(components)):
+                cols = slice(b * n_p, (b + 1) * n_p)
+                block = self._coherence(f, "uw")
+                block *= coherence.point_uw_cospectrum(G[:, a, :, np.newaxis], G[:, b, np.newaxis, :],
                                                        turbulence.uw_correlation)
                 S[:, rows, cols] = block
                 S[:, cols, rows] = np.swapaxes(block, 1, 2)
         return S
 
-    def _coherence(self, f, separation, pair_speed, component):
-        turbulence = self.turbulence
-        distance = coherence.decay_distance(separation, turbulence.decay[component])
-        if turbulence.coherence == "davenport":
-            return coherence.davenport(f, distance, pair_speed)
-        return coherence.krenk(f, distance, np.linalg.norm(separation, axis=-1), pair_speed,
-                               turbulence.length_scale[component])
+    def _coherence(self, f, key):
+        """Coherence (n_f, n_p, n_p) of a component, or of the u-w cross coherence for ``key = "uw"``. It is
+        evaluated once per distinct pair geometry (on a uniform grid with a uniform speed, n_p values instead of
+        n_p^2) and gathered."""
+        pairs, inverse = self._pair_geometry[key]
+        if key == "uw" or self.turbulence.coherence == "davenport":
+            values = coherence.davenport(f, pairs[:, 0], pairs[:, 1])
+        else:
+            values = coherence.krenk(f, pairs[:, 0], pairs[:, 2], pairs[:, 1], self.turbulence.length_scale[key])
+        return values[:, inverse].reshape(f.size, self.n_points, self.n_points)
+
+    @cached_property
+    def _pair_geometry(self):
+        """Per coherence key: the distinct (decay distance, pair speed, separation length) rows and the index of
+        each pair of points into them."""
+        separation = coherence.separations(self.points)
+        speed = coherence.pair_mean_speed(self.mean_speed).ravel()
+        length = np.linalg.norm(separation, axis=-1).ravel()
+        decays = dict(self.turbulence.decay)
+        if self.turbulence.uw_coupled:
+            decays["uw"] = self.turbulence.uw_decay
+        geometry = {}
+        for key, decay in decays.items():
+            rows = np.column_stack([coherence.decay_distance(separation, decay).ravel(), speed, length])
+            geometry[key] = np.unique(rows, axis=0, return_inverse=True)
+        return geometry
