@@ -85,3 +85,15 @@ def test_pair_speed_convention_can_be_indefinite_and_the_error_says_where():
     S = field.cross_spectral_matrix(f, block=0)
     with pytest.raises(ValueError, match=r"not positive semi-definite at f = 0\.1 Hz \(index 1\).*process"):
         factorise(S, frequency=f)
+
+
+def test_single_threaded_blas_restores_the_thread_count():
+    from wind import _blas
+
+    if _blas._OPENBLAS is None:
+        pytest.skip("no thread control available: single_threaded() changes nothing")
+    get_threads, _ = _blas._OPENBLAS
+    before = get_threads()
+    with _blas.single_threaded():
+        assert get_threads() == 1
+    assert get_threads() == before
