@@ -88,12 +88,15 @@ def test_pair_speed_convention_can_be_indefinite_and_the_error_says_where():
 
 
 def test_single_threaded_blas_restores_the_thread_count():
+    import threadpoolctl
+
     from wind import _blas
 
-    if _blas._OPENBLAS is None:
-        pytest.skip("no thread control available: single_threaded() changes nothing")
-    get_threads, _ = _blas._OPENBLAS
-    before = get_threads()
+    def blas_threads():
+        return [pool["num_threads"] for pool in threadpoolctl.threadpool_info() if pool["user_api"] == "blas"]
+
+    before = blas_threads()
     with _blas.single_threaded():
-        assert get_threads() == 1
-    assert get_threads() == before
+        assert all(n == 1 for n in blas_threads())
+    assert blas_threads() == before
+
