@@ -44,15 +44,21 @@ def davenport(ic, freq, r, **kwargs):
     return np.exp(-decay[ic] * freq * r / U)
 
 
-results = {}
+results, failures, turb = {}, {}, None
 for chunk in job["chunks"]:
     start = time.perf_counter()
-    turb = gen_turb(spat_df, T=job["T"], nt=job["nt"], coh_model=davenport, spec_func=spec_func, sig_func=sig_func,
-                    wsp_func=wsp_func, seed=job["seed"], nf_chunk=chunk)
+    try:
+        turb = gen_turb(spat_df, T=job["T"], nt=job["nt"], coh_model=davenport, spec_func=spec_func,
+                        sig_func=sig_func, wsp_func=wsp_func, seed=job["seed"], nf_chunk=chunk)
+    except np.linalg.LinAlgError as error:  # Cholesky of the f = 0 coherence (all ones) in a multi-frequency chunk
+        failures[str(chunk)] = str(error)
+        continue
     results[chunk] = time.perf_counter() - start
+if turb is None:
+    raise SystemExit(f"pyconturb failed for every chunking: {failures}")
 best = min(results, key=results.get)
 values = turb.values - turb.values.mean(axis=0)
 std = values.std(axis=0)
-print(json.dumps({"times_s": {str(k): v for k, v in results.items()}, "best_chunk": best,
+print(json.dumps({"times_s": {str(k): v for k, v in results.items()}, "failures": failures, "best_chunk": best,
                   "best_time_s": results[best], "sample_std_u": float(std[0::2].mean()),
                   "sample_std_w": float(std[1::2].mean())}))

@@ -79,7 +79,7 @@ def main():
         ours, stats = run_buffet(field)
         theirs = run_pyconturb(args.pyconturb_python, field, chunks)
         print(f"{name}: buffet {ours:.2f} s, pyconturb {theirs['best_time_s']:.2f} s (nf_chunk "
-              f"{theirs['best_chunk']}; all {theirs['times_s']}), ratio {theirs['best_time_s'] / ours:.1f}")
+              f"{theirs['best_chunk']}; all {theirs['times_s']}; failed {theirs['failures']}), ratio {theirs['best_time_s'] / ours:.1f}")
         for c in ("u", "w"):
             target, sample = stats[c]
             print(f"   {c}: target std below 5 Hz {target:.3f} m/s; buffet sample {sample:.3f}; pyconturb sample "
