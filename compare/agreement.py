@@ -137,6 +137,36 @@ def band_energy(frequency_Hz, psd, f_low: float, f_high: float) -> np.ndarray:
     return np.trapezoid(values, grid, axis=0).reshape(psd.shape[1:])
 
 
+def hann_spectral_window(frequency_Hz, segment_duration_s: float) -> np.ndarray:
+    """Spectral window |W(f)|^2 / int w^2 dt of a Hann segment of length T [1/Hz]; it integrates to 1 over f.
+
+    w(t) = (1 - cos(2 pi t / T)) / 2 on [0, T] has W(f) = T exp(-i pi f T) [sinc(fT) / 2 + sinc(fT - 1) / 4 +
+    sinc(fT + 1) / 4] (sinc(x) = sin(pi x) / (pi x)) and int w^2 dt = 3 T / 8.
+    """
+    x = np.asarray(frequency_Hz, float) * segment_duration_s
+    amplitude = np.sinc(x) / 2 + np.sinc(x - 1) / 4 + np.sinc(x + 1) / 4
+    return segment_duration_s * amplitude**2 / (3.0 / 8.0)
+
+
+def expected_welch_psd(frequency_Hz, psd, segment_duration_s: float, at_frequency_Hz) -> np.ndarray:
+    """What a Hann-window Welch estimate with segments of length T returns on average for a one-sided PSD.
+
+    E[G_welch(f)] = int_0^inf G(nu) [K(f - nu) + K(f + nu)] d nu with K the Hann spectral window
+    (:func:`hann_spectral_window`; the second term is the image of the negative frequencies); Bendat & Piersol,
+    Random Data, 4th ed., section 11.5. The FD PSD is integrated by the trapezoidal rule on its own grid.
+
+    frequency_Hz (n_f,) [Hz], psd (n_f, ...) [unit^2/Hz], at_frequency_Hz (n_b,) [Hz] -> (n_b, ...) [unit^2/Hz].
+    """
+    frequency_Hz, psd = np.asarray(frequency_Hz, float), np.asarray(psd, float)
+    at = np.asarray(at_frequency_Hz, float)[:, np.newaxis]
+    weights = np.zeros_like(frequency_Hz)
+    weights[:-1] += np.diff(frequency_Hz) / 2
+    weights[1:] += np.diff(frequency_Hz) / 2
+    kernel = (hann_spectral_window(at - frequency_Hz, segment_duration_s)
+              + hann_spectral_window(at + frequency_Hz, segment_duration_s)) * weights
+    return np.tensordot(kernel, psd, axes=(1, 0))
+
+
 def display_scale(results: Results, output: str) -> tuple[float, str, str]:
     """(factor, label, units) to show an output: torsion as B/2 theta [m] where the case says so."""
     units = output_units(output)
@@ -232,7 +262,12 @@ def _segments_energy(frequency, psd, segments) -> np.ndarray:
 
 
 def psd_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
-    """Band-energy ratios TD/FD with their intervals, and peak frequencies, per output, speed and band."""
+    """Band-energy ratios TD/FD with their intervals, and peak frequencies, per output, speed and band.
+
+    The FD PSD is first passed through the Welch estimator's Hann window (:func:`expected_welch_psd`, segment
+    length 1 / TD bin width), and both energies are integrated on the TD bins: a Welch estimate fills an
+    anti-resonance notch and flattens a sharp peak, so the raw FD PSD is not what it should be compared with.
+    """
     checks = []
     for speed in results.speeds:
         seeds = results.td_at(speed)
@@ -243,7 +278,9 @@ def psd_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
         bin_width = float(seeds[0].frequency_Hz[1] - seeds[0].frequency_Hz[0])
         td_mean_psd = np.mean([seed.psd for seed in seeds], axis=0)
         for band in comparison_bands(results, speed):
-            fd_energy = _segments_energy(fd.frequency_Hz, fd.psd, band.segments)
+            td_frequency = seeds[0].frequency_Hz
+            fd_as_welch = expected_welch_psd(fd.frequency_Hz, fd.psd, 1.0 / bin_width, td_frequency)
+            fd_energy = _segments_energy(td_frequency, fd_as_welch, band.segments)
             td_energy = np.array([_segments_energy(seed.frequency_Hz, seed.psd, band.segments) for seed in seeds])
             for column, output in enumerate(results.case.outputs):
                 _, label, _ = display_scale(results, output)

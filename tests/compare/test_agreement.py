@@ -129,3 +129,48 @@ def test_published_rms_and_flutter_of_step_1_1a(rng):
     assert torsion.interval.high == pytest.approx(0.4792 * (1 + PUBLISHED_BAND_TORSIONAL))
     assert torsion.target == pytest.approx(results.fd[45.0].rms[1] * 31.0 / 2)
     assert len(checks) == 4  # two outputs x (FD, TD) at 45 m/s; no stability result, so no flutter row
+
+
+def test_hann_spectral_window_integrates_to_one_and_matches_the_fft_of_the_window():
+    from compare.agreement import hann_spectral_window
+
+    T, n = 50.0, 500
+    f = np.linspace(-40 / T, 40 / T, 40001)
+    assert np.trapezoid(hann_spectral_window(f, T), f) == pytest.approx(1.0, abs=2e-3)  # tails beyond 40/T: f^-6
+    # Independent: |DFT|^2 of the sampled window, zero-padded, normalised by sum w^2 dt.
+    dt = T / n
+    w = 0.5 * (1 - np.cos(2 * np.pi * np.arange(n) / n))
+    padded = np.fft.rfft(w, 64 * n) * dt
+    f_dft = np.fft.rfftfreq(64 * n, dt)[:200]
+    expected = np.abs(padded[:200]) ** 2 / (np.sum(w**2) * dt)
+    np.testing.assert_allclose(hann_spectral_window(f_dft, T), expected, rtol=2e-3, atol=1e-6 * expected.max())
+
+
+def test_expected_welch_psd_matches_the_average_of_many_welch_estimates():
+    """A resonant AR(2) process with its closed-form PSD: the mean of many scipy Welch estimates (Hann, 50 %
+    overlap) approaches expected_welch_psd and not the raw PSD at the sharp peak."""
+    import scipy.signal
+
+    from compare.agreement import expected_welch_psd
+
+    rng = np.random.default_rng(11)
+    dt, n_seg, records = 0.5, 128, 400
+    r, f0 = 0.97, 0.1
+    a = [1, -2 * r * np.cos(2 * np.pi * f0 * dt), r**2]
+    f_fine = np.linspace(0, 1 / (2 * dt), 20001)
+    _, h = scipy.signal.freqz([1], a, worN=f_fine, fs=1 / dt)
+    psd_true = 2 * dt * np.abs(h) ** 2  # unit-variance white input: one-sided PSD 2 dt |H|^2
+    x = scipy.signal.lfilter([1], a, rng.standard_normal((records, 8 * n_seg + 2000)), axis=1)[:, 2000:]
+    # No per-segment detrending: removing each segment's mean is not part of the window model (it takes ~15 %
+    # off the first bin of a flat spectrum).
+    f_w, p = scipy.signal.welch(x, fs=1 / dt, nperseg=n_seg, detrend=False, axis=1)
+    mean = p.mean(axis=0)
+    expected = expected_welch_psd(f_fine, psd_true, n_seg * dt, f_w)
+    # Each Welch estimate has a relative random error of about 1/sqrt(15 segments x 0.9); the mean of 400 records
+    # has 1/sqrt(400) of that: 0.7 %. Five standard errors; DC and Nyquist bins excluded (no image folding there).
+    sl = slice(1, -1)
+    np.testing.assert_allclose(mean[sl], expected[sl], rtol=5 * 0.28 / np.sqrt(records))
+    peak = np.argmax(psd_true)
+    at_peak = np.argmin(np.abs(f_w - f_fine[peak]))
+    # The raw PSD at the peak is 20 % above what Welch gives: far outside the 7 % tolerance above.
+    assert np.interp(f_w[at_peak], f_fine, psd_true) > 1.15 * mean[at_peak]
