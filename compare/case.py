@@ -37,6 +37,7 @@ from structure.modal_io import (
     read_modal_csv,
     read_modal_hdf5,
 )
+from freqdomain.static import LINEARISATIONS
 from structure.multisection import multisection_model
 from structure.section import SectionModel
 from wind.coherence import COHERENCE_MODELS
@@ -46,7 +47,6 @@ from wind.spectra import SPECTRUM_MODELS
 CASES_DIR = REFERENCE_DIR / "cases"
 BUNDLED_CASES = ("iabse-1.1a", "iabse-1.1c", "iabse-2a", "multisection")
 
-LINEARISATIONS = ("undeformed", "static_equilibrium")
 STRUCTURE_KINDS = ("section", "modal", "multisection")
 MODAL_FORMATS = ("iabse-tg31-json", "csv", "hdf5")
 GRID_KINDS = ("structural", "uniform")
