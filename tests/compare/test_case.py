@@ -260,7 +260,7 @@ def test_nan_in_a_derivative_table(tmp_path):
 @pytest.mark.parametrize("old, new, key, expected", [
     (r"^speeds_m_s = \[15.0, 30.0", "speeds_m_s = [30.0, 15.0", "analysis.speeds_m_s[1]", "strictly increasing"),
     (r'^linearisation = "undeformed"', 'linearisation = "deformed"', "analysis.linearisation",
-     "one of 'undeformed', 'static_equilibrium'"),
+     "one of 'static_equilibrium', 'undeformed'"),
     (r"^dt_s = 0.1", "dt_s = 0.9", "analysis.time_domain.dt_s", "at most 1 / (2 cutoff_Hz) = 0.5 s"),
     (r'^output_points = \["section"\]', 'output_points = ["midspan"]', "analysis.output_points[0]",
      "one of the output points of the model 'section'"),
