@@ -1,25 +1,25 @@
 """Runs of both solvers for a case over mean speeds and seeds, stored as they finish in one results file.
 
 Each task is a pure function of (case, speed[, seed]) and run settings that returns a result container of
-:mod:`compare.results`; tasks run serially or in worker processes (``concurrent.futures.ProcessPoolExecutor``), and
-the parent alone writes the file, one complete group per finished task. A re-run skips what the file holds. The
+:mod:`compare.results`; tasks run on an executor of :mod:`compare.executors` (in this process, a local process pool
+or a Dask cluster) through its engine :func:`compare.executors.run_tasks`, and the parent alone writes the file,
+one complete group per finished task. A re-run skips what the file holds. The
 physics is the solvers': this module only calls their public functions and reduces their results to the stored
 quantities.
 """
 from __future__ import annotations
 
 import functools
-import sys
 import time
 import warnings
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 import numpy as np
 
-from compare.case import Case, load_case
+from compare.case import BUNDLED_CASES, Case, load_case
+from compare.executors import Executor, Task, make_executor, run_tasks
 from compare.results import (
     CaseRecord, FDSpeedResult, ResultsFile, RunSettings, StabilityResult, TDSeedResult,
 )
@@ -201,111 +201,65 @@ class RunSummary:
     wall_time_s: float
 
 
-def _recording(function, *args):
-    """Run a task, returning its result and the warnings it raised as (category name, message) pairs, so the
-    parent can report each kind once instead of a flood from every speed, seed and process."""
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        result = function(*args)
-    return result, [(item.category.__name__, str(item.message)) for item in caught]
+def worker_case_reference(case_ref, case: Case) -> str:
+    """How workers find the case: a bundled case by its name (valid on every machine with buffet installed, also
+    the workers of a remote cluster), any other by its absolute path."""
+    text = str(case_ref)
+    return text if text in BUNDLED_CASES else str(case.path)
 
 
-def _summarise_warnings(recorded: list[tuple[str, str]]) -> None:
-    """Print each kind of warning once (first message, number of occurrences) on stderr."""
-    kinds: dict[tuple[str, str], list[str]] = {}
-    for category, message in recorded:
-        kinds.setdefault((category, message.split(":")[0]), []).append(message)
-    for (category, _), messages in kinds.items():
-        more = f" (and {len(messages) - 1} more like it)" if len(messages) > 1 else ""
-        print(f"warning: {category}: {messages[0]}{more}", file=sys.stderr)
+@dataclass(frozen=True)
+class ComparisonPlan:
+    """The tasks still to run for one case into one results file (what the file holds is skipped)."""
+
+    case: Case
+    store: ResultsFile
+    tasks: tuple[Task, ...]
+    skipped: int
 
 
-class _SerialExecutor:
-    """The executor interface run in the calling process (``--workers 1``)."""
-
-    def submit(self, function, *args):
-        from concurrent.futures import Future
-
-        future = Future()
-        try:
-            future.set_result(function(*args))
-        except BaseException as error:  # delivered to the caller through the future, as a pool would
-            future.set_exception(error)
-        return future
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
-
-
-def _progress(total: int, description: str, enabled: bool | None):
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc=description, unit="task", disable=not sys.stderr.isatty() if enabled is None
-                else not enabled)
-
-
-def run_comparison(case_ref: str, speeds, seeds, path, *, duration_s: float | None = None, workers: int = 1,
-                   progress: bool | None = None) -> RunSummary:
-    """Run FD and TD for a case at each speed [m/s] and seed, storing each result in ``path`` as it finishes.
-
-    case_ref : bundled case name or TOML path (workers load it themselves). duration_s : TD record length [s],
-    default the case's. workers : processes (1: in this process). progress : tqdm bar; None = when on a terminal.
-    A re-run skips what ``path`` holds; a file of another case or other settings is refused (before any work).
-    """
-    start = time.perf_counter()
-    case = load_case(case_ref)
-    case_ref = str(case.path)
+def plan_comparison(case_ref, speeds, seeds, path, *, duration_s: float | None = None,
+                    case: Case | None = None) -> ComparisonPlan:
+    """Open (or create) the results file of ``case_ref`` at ``path`` and list the tasks it does not hold yet:
+    the stability sweep, FD at each speed [m/s], TD at each (speed, seed). Refuses a file of another case or other
+    settings, and a corrupt one, before any work (:class:`compare.results.ResultsFileError`)."""
+    case = load_case(case_ref) if case is None else case
+    reference = worker_case_reference(case_ref, case)
     speeds = tuple(float(speed) for speed in speeds)
     seeds = tuple(int(seed) for seed in seeds)
     if not speeds or any(not speed > 0 for speed in speeds):
         raise ValueError(f"speeds = {speeds}: expected at least one positive mean speed [m/s]")
     if len(set(seeds)) != len(seeds) or any(seed < 0 for seed in seeds):
         raise ValueError(f"seeds = {seeds}: expected distinct non-negative integers")
-    if workers < 1:
-        raise ValueError(f"workers = {workers}: expected at least 1 process")
     settings = run_settings(case, duration_s)
     store = ResultsFile.open(path, case_record(case), settings)
     content_hash = case.content_hash
-
     tasks = []
     if not store.has_stability:
-        tasks.append(("stability", (stability_task, case_ref, content_hash, settings, speeds)))
-    tasks += [("fd", (fd_task, case_ref, content_hash, settings, speed)) for speed in speeds
+        tasks.append(Task(stability_task, (reference, content_hash, settings, speeds), store.write_stability))
+    tasks += [Task(fd_task, (reference, content_hash, settings, speed), store.write_fd) for speed in speeds
               if not store.has_fd(speed)]
-    tasks += [("td", (td_task, case_ref, content_hash, settings, speed, seed)) for speed in speeds for seed in seeds
-              if not store.has_td(speed, seed)]
+    tasks += [Task(td_task, (reference, content_hash, settings, speed, seed), store.write_td)
+              for speed in speeds for seed in seeds if not store.has_td(speed, seed)]
     skipped = 1 + len(speeds) * (1 + len(seeds)) - len(tasks)
-    writers = {"stability": store.write_stability, "fd": store.write_fd, "td": store.write_td}
+    return ComparisonPlan(case, store, tuple(tasks), skipped)
 
-    recorded: list[tuple[str, str]] = []
 
-    def store_result(kind, outcome):
-        result, caught = outcome
-        writers[kind](result)
-        recorded.extend(caught)
+def run_comparison(case_ref: str, speeds, seeds, path, *, duration_s: float | None = None, workers: int = 1,
+                   executor: Executor | None = None, progress: bool | None = None) -> RunSummary:
+    """Run FD and TD for a case at each speed [m/s] and seed, storing each result in ``path`` as it finishes.
 
-    executor = _SerialExecutor() if workers == 1 else ProcessPoolExecutor(max_workers=workers)
-    try:
-        with executor, _progress(len(tasks), f"{case.name}", progress) as bar:
-            if workers == 1:
-                for kind, task in tasks:
-                    store_result(kind, executor.submit(_recording, *task).result())
-                    bar.update()
-            else:
-                pending = {executor.submit(_recording, *task): kind for kind, task in tasks}
-                try:
-                    while pending:
-                        done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                        for future in done:
-                            store_result(pending.pop(future), future.result())
-                            bar.update()
-                except BaseException:
-                    for future in pending:
-                        future.cancel()
-                    raise
-    finally:
-        _summarise_warnings(recorded)
-    return RunSummary(Path(path), len(tasks), skipped, time.perf_counter() - start)
+    case_ref : bundled case name or TOML path (workers load it themselves). duration_s : TD record length [s],
+    default the case's. workers : local processes (1: in this process), used when no ``executor`` is given.
+    executor : any executor of :mod:`compare.executors` (e.g. a Dask cluster). progress : tqdm bar; None = when on
+    a terminal. A re-run skips what ``path`` holds; a file of another case or other settings is refused (before
+    any work).
+    """
+    start = time.perf_counter()
+    if executor is None:
+        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+            raise ValueError(f"workers = {workers!r}: expected at least 1 process")
+        executor = make_executor(workers=workers)
+    plan = plan_comparison(case_ref, speeds, seeds, path, duration_s=duration_s)
+    run_tasks(plan.tasks, executor, description=plan.case.name, progress=progress)
+    return RunSummary(Path(path), len(plan.tasks), plan.skipped, time.perf_counter() - start)

@@ -1,0 +1,59 @@
+"""``buffet sweep``: cases x mean speeds x seeds on an executor of the user's choice (in this process, a local
+process pool, or a Dask cluster), one resumable results file per case (:mod:`compare.sweep`)."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from compare.case import BUNDLED_CASES
+from compare.cli.run import _speeds
+from compare.cli.td import parse_seeds
+from compare.executors import add_arguments, executor_from_arguments
+
+
+def register(subparsers) -> None:
+    sweep = subparsers.add_parser(
+        "sweep",
+        help="FD and TD for several cases x speeds x seeds on a process pool or a Dask cluster, resumable",
+        description="Run the frequency-domain solver and the time-domain simulator for every CASE at every mean "
+        "speed [m/s] and seed, as in 'buffet compare', with all tasks on one executor: a local process pool "
+        "(default, one worker per core), this process (--workers 1), a Dask distributed cluster (--scheduler "
+        "tcp://HOST:PORT) or a Dask LocalCluster started for the run (--dask-local N). Each task is a pure function "
+        "of (case, speed, seed), so the numbers do not depend on the executor. Results go to DIR/<case name>.h5 "
+        "(the layout of 'buffet compare', readable by 'buffet report') as each task finishes; running the same "
+        "sweep again computes only what is missing, so an interrupted sweep resumes. Bundled cases: "
+        f"{', '.join(BUNDLED_CASES)}.",
+    )
+    sweep.add_argument("cases", metavar="CASE", nargs="+", help="bundled case names or TOML case files")
+    sweep.add_argument("--speeds", default=None, metavar="U1,U2,...",
+                       help="mean wind speeds [m/s], comma-separated (default: each case's analysis.speeds_m_s)")
+    sweep.add_argument("--seeds", default=None, metavar="1-8",
+                       help="TD seeds, e.g. 1-8 or 1,3,5 (default: each case's analysis.time_domain.seeds)")
+    sweep.add_argument("--duration", type=float, default=None, metavar="SECONDS",
+                       help="TD record length per seed [s] (default: each case's analysis.time_domain.duration_s)")
+    sweep.add_argument("-o", "--output", type=Path, default=Path("sweep"), metavar="DIR",
+                       help="folder of the results files, one per case (default: sweep)")
+    add_arguments(sweep)
+    sweep.add_argument("--json", action="store_true", help="print the summary as JSON")
+    sweep.set_defaults(handler=_sweep)
+
+
+def _sweep(args) -> int:
+    from compare.sweep import run_sweep
+
+    speeds = None if args.speeds is None else _speeds(args.speeds)
+    seeds = None if args.seeds is None else parse_seeds(args.seeds)
+    if args.duration is not None and not args.duration > 0:
+        raise ValueError(f"--duration {args.duration}: expected a positive record length in seconds")
+    summary = run_sweep(args.cases, args.output, speeds=speeds, seeds=seeds, duration_s=args.duration,
+                        executor=executor_from_arguments(args))
+    if args.json:
+        print(json.dumps({"files": {name: str(path) for name, path in summary.files.items()},
+                          "computed": summary.computed, "skipped": summary.skipped, "executor": summary.executor,
+                          "wall_time_s": summary.wall_time_s}, indent=1))
+        return 0
+    print(f"sweep: {summary.computed} task(s) computed, {summary.skipped} already done, on {summary.executor}, "
+          f"{summary.wall_time_s:.1f} s")
+    for name, path in summary.files.items():
+        print(f"  {name}: {path}")
+    return 0
