@@ -1,0 +1,139 @@
+"""Sweeps: the same numbers on every executor (in-process, process pool, Dask LocalCluster: bit-identical), one
+results file per case equal to what ``buffet compare`` writes, resumption after an interruption, and the engine's
+contract (results stored as they arrive, the first failure raised after the earlier results were stored)."""
+import subprocess
+import sys
+
+import pytest
+
+from compare.executors import (DaskExecutor, ProcessExecutor, SerialExecutor, Task, make_executor, run_tasks)
+from compare.results import read_results
+from compare.runner import run_comparison
+from compare.sweep import results_path, run_sweep
+from test_runner import assert_same_results
+
+CASES = ("iabse-1.1a", "iabse-1.1c")
+SPEEDS = (15.0, 45.0)
+SEEDS = (1, 2)
+DURATION_S = 200.0
+BUFFET = [sys.executable, "-c", "import sys; from compare.cli import main; sys.exit(main())"]
+
+
+@pytest.fixture(scope="module")
+def serial_sweep(tmp_path_factory):
+    directory = tmp_path_factory.mktemp("serial")
+    summary = run_sweep(CASES, directory, speeds=SPEEDS, seeds=SEEDS, duration_s=DURATION_S,
+                        executor=SerialExecutor(), progress=False)
+    assert summary.computed == len(CASES) * (1 + len(SPEEDS) * (1 + len(SEEDS)))
+    return summary
+
+
+def test_sweep_file_equals_the_compare_run_of_its_case(serial_sweep, tmp_path):
+    alone = tmp_path / "alone.h5"
+    run_comparison(CASES[1], SPEEDS, SEEDS, alone, duration_s=DURATION_S, progress=False)
+    assert_same_results(read_results(serial_sweep.files[CASES[1]]), read_results(alone))
+
+
+def test_process_pool_gives_the_serial_numbers(serial_sweep, tmp_path):
+    summary = run_sweep(CASES, tmp_path, speeds=SPEEDS, seeds=SEEDS, duration_s=DURATION_S,
+                        executor=ProcessExecutor(2), progress=False)
+    for name in CASES:
+        assert_same_results(read_results(summary.files[name]), read_results(serial_sweep.files[name]))
+
+
+def test_dask_local_cluster_gives_the_serial_numbers(serial_sweep, tmp_path):
+    pytest.importorskip("distributed")
+    summary = run_sweep(CASES, tmp_path, speeds=SPEEDS, seeds=SEEDS, duration_s=DURATION_S,
+                        executor=DaskExecutor(local_workers=2), progress=False)
+    assert summary.executor == "Dask LocalCluster of 2 worker process(es)"
+    for name in CASES:
+        assert_same_results(read_results(summary.files[name]), read_results(serial_sweep.files[name]))
+
+
+def test_interrupted_sweep_resumes_to_the_whole_sweep(serial_sweep, tmp_path, monkeypatch):
+    import compare.results
+
+    original, written = compare.results.ResultsFile.write_td, []
+
+    def write_then_interrupt(self, result):
+        if len(written) == 3:
+            raise KeyboardInterrupt
+        original(self, result)
+        written.append(result)
+
+    monkeypatch.setattr(compare.results.ResultsFile, "write_td", write_then_interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(CASES, tmp_path, speeds=SPEEDS, seeds=SEEDS, duration_s=DURATION_S, executor=ProcessExecutor(2),
+                  progress=False)
+    monkeypatch.setattr(compare.results.ResultsFile, "write_td", original)
+    partial = [read_results(results_path(tmp_path, name)) for name in CASES]
+    assert sum(len(results.td) for results in partial) == 3
+    held = sum((results.stability is not None) + len(results.fd) + len(results.td) for results in partial)
+    resumed = run_sweep(CASES, tmp_path, speeds=SPEEDS, seeds=SEEDS, duration_s=DURATION_S,
+                        executor=SerialExecutor(), progress=False)
+    assert (resumed.computed, resumed.skipped) == (serial_sweep.computed - held, held)
+    for name in CASES:
+        assert_same_results(read_results(resumed.files[name]), read_results(serial_sweep.files[name]))
+
+
+def test_corrupt_file_in_the_sweep_is_refused_before_any_work(tmp_path):
+    path = results_path(tmp_path, CASES[0])
+    path.write_bytes(b"\x89HDF\r\n\x1a\n" + bytes(600))
+    before = path.read_bytes()
+    run = subprocess.run(BUFFET + ["sweep", *CASES, "--speeds", "15", "--seeds", "1", "--duration", "100",
+                                   "-o", str(tmp_path), "--workers", "1"], capture_output=True, text=True)
+    assert run.returncode == 1 and "corrupt or truncated" in run.stderr and str(path) in run.stderr
+    assert path.read_bytes() == before
+    assert not results_path(tmp_path, CASES[1]).exists()
+
+
+def test_cases_of_the_same_name_are_refused(tmp_path):
+    with pytest.raises(ValueError, match="like another case of the sweep"):
+        run_sweep([CASES[0], CASES[0]], tmp_path, executor=SerialExecutor())
+
+
+# --- the engine and the executor choices ------------------------------------------------------------------------
+
+def _square_or_fail(x):
+    if x == 3:
+        raise ArithmeticError(f"task {x} fails")
+    return x * x
+
+
+@pytest.mark.parametrize("executor", [SerialExecutor(), ProcessExecutor(2)], ids=["serial", "processes"])
+def test_engine_stores_every_result_once(executor):
+    stored = {}
+    tasks = [Task(_square_or_fail, (x,), lambda result, x=x: stored.setdefault(x, result)) for x in (0, 1, 2, 4, 5)]
+    run_tasks(tasks, executor, progress=False)
+    assert stored == {x: x * x for x in (0, 1, 2, 4, 5)}
+
+
+def test_engine_stores_what_finished_before_a_failure_then_raises_it():
+    stored = []
+    tasks = [Task(_square_or_fail, (x,), stored.append) for x in range(6)]
+    with pytest.raises(ArithmeticError, match="task 3 fails"):
+        run_tasks(tasks, SerialExecutor(), progress=False)
+    assert stored == [0, 1, 4]
+
+
+def test_executor_choices():
+    assert isinstance(make_executor(workers=1), SerialExecutor)
+    assert make_executor(workers=3).n_workers == 3
+    assert make_executor().n_workers >= 1
+    assert make_executor(dask_local=2).description == "Dask LocalCluster of 2 worker process(es)"
+    assert make_executor(scheduler="tcp://127.0.0.1:8786").description == "Dask cluster at tcp://127.0.0.1:8786"
+    with pytest.raises(ValueError, match="exclude each other"):
+        make_executor(scheduler="tcp://127.0.0.1:8786", dask_local=2)
+    with pytest.raises(ValueError, match="--workers"):
+        make_executor(workers=2, dask_local=2)
+    with pytest.raises(ValueError, match="--workers 0"):
+        make_executor(workers=0)
+    with pytest.raises(ValueError, match="tcp://HOST:PORT"):
+        DaskExecutor(scheduler="localhost")
+
+
+def test_missing_dask_is_a_clear_error(monkeypatch):
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed now raises ImportError
+    with pytest.raises(RuntimeError, match=r"needs dask.distributed.*pip install"):
+        with DaskExecutor(local_workers=1):
+            pass
