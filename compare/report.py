@@ -170,6 +170,43 @@ def modes_figure(results: Results, directory: Path) -> Figure | None:
     return Figure(file_name, f"In-wind frequencies and damping ratios against mean speed.{flutter}")
 
 
+def same_seed_figure(results: Results, speed: float, seed: int, directory: Path) -> Figure:
+    """Overlay of the FD and TD histories of one realisation over a short window, one panel per output, with their
+    difference magnified to be seen (compare.same_seed)."""
+    result = results.same_seed[(speed, seed)]
+    outputs = results.case.outputs
+    figure, panels = plt.subplots(len(outputs), 1, figsize=(7.6, 1.9 * len(outputs) + 0.6), sharex=True,
+                                  squeeze=False)
+    for column, (output, axes) in enumerate(zip(outputs, panels[:, 0])):
+        scale, label, units = agreement.display_scale(results, output)
+        fd, td = result.window_fd[:, column] * scale, result.window_td[:, column] * scale
+        difference = td - fd
+        peak = np.max(np.abs(difference))
+        magnify = 10.0 ** np.floor(np.log10(0.5 * np.max(np.abs(fd)) / peak)) if peak > 0 else 1.0
+        axes.plot(result.window_time_s, fd, color="black", lw=1.4, label="FD (inverse transform of the lines)")
+        axes.plot(result.window_time_s, td, color="tab:red", lw=0.9, ls="--", label="TD (periodic steady state)")
+        axes.plot(result.window_time_s, magnify * difference, color="tab:blue", lw=0.7,
+                  label=f"(TD - FD) x {magnify:.0e}")
+        verdict = "pass" if result.passed[column] else "FAIL"
+        axes.set_title(f"{label}: TD - FD RMS {100 * result.relative_rms_difference[column]:.3g} % (bound "
+                       f"{100 * (result.hold_bound[column] + result.fit_bound[column]):.3g} %), {verdict}",
+                       fontsize=9)
+        axes.set_ylabel(f"[{units}]")
+        axes.grid(True, alpha=0.3)
+    panels[0, 0].legend(fontsize=7, ncol=3, loc="lower left", framealpha=0.7)
+    panels[-1, 0].set_xlabel("t [s]")
+    figure.suptitle(f"{results.case.name}: one realisation, U = {speed:g} m/s, seed {seed}, T0 = "
+                    f"{result.period_s:g} s, dt = {result.dt_s:g} s", fontsize=10)
+    file_name = f"same_seed_U{_slug(format(speed, 'g'))}_seed{seed}.png"
+    _save(figure, directory, file_name)
+    caption = (f"Same seed at U = {speed:g} m/s, seed {seed}, self-excited forces "
+               f"{'on' if result.self_excited else 'off'}: FD and TD histories of one realisation over a window "
+               "around the largest difference, and their difference magnified.")
+    if result.diagnosis:
+        caption += f" Where they differ: {result.diagnosis}"
+    return Figure(file_name, caption)
+
+
 def _format(value: float) -> str:
     return "n/a" if not np.isfinite(value) else f"{value:.4g}"
 
@@ -225,6 +262,9 @@ def write_report(results_path, directory) -> Path:
     modes = modes_figure(results, directory)
     if modes is not None:
         figures["In-wind modes and flutter"].append(modes)
+    if results.same_seed:
+        figures["One realisation through both solvers (same seed)"] = [
+            same_seed_figure(results, speed, seed, directory) for speed, seed in sorted(results.same_seed)]
     checks = agreement.all_checks(results)
     index = directory / INDEX
     index.write_text(_page(results, results_path, checks, figures, directory), encoding="utf-8")

@@ -64,6 +64,16 @@ MODE_FREQUENCY = "mode_frequency"
 MODE_DAMPING = "mode_damping_ratio"
 TD_DURATION = "duration"
 TD_SEGMENTS = "n_segments"
+# /speeds/<U>/same_seed/seed_<n>: both solvers on one realisation (compare.same_seed); per output datasets of
+# SAME_SEED_PER_OUTPUT, scalars of SAME_SEED_SCALARS, the overlay window and the diagnosis text.
+SAME_SEED_GROUP = "same_seed"
+SAME_SEED_PER_OUTPUT = {"rms": None, "relative_rms_difference": "1", "worst_difference": "1", "worst_time_s": "s",
+                        "hold_bound": "1", "fit_bound": "1", "passed": "1"}
+SAME_SEED_SCALARS = {"self_excited": "1", "dt_s": "s", "period_s": "s"}
+SAME_SEED_WINDOW_TIME = "window_time"
+SAME_SEED_WINDOW_TD = "window_td"
+SAME_SEED_WINDOW_FD = "window_fd"
+SAME_SEED_DIAGNOSIS = "diagnosis"
 
 # Run settings stored as datasets of /settings: field name -> units.
 SETTINGS_UNITS = {
@@ -275,6 +285,59 @@ def _check_spectrum(result, kind: str) -> None:
 
 
 @dataclass(frozen=True)
+class SameSeedResult:
+    """Both solvers on one realisation of the turbulence at one mean speed and seed (:mod:`compare.same_seed`).
+
+    self_excited : bool. dt_s : TD time step [s]. period_s : period of the lines = the record [s].
+    Per output (n_out,): rms of the FD response [m or rad]; relative_rms_difference = rms(TD - FD) / rms [1];
+    worst_difference = max |TD - FD| / rms [1] at worst_time_s [s]; hold_bound and fit_bound [1] (relative RMS of
+    the predicted first-order-hold and rheological-fit parts; their sum bounds the difference); passed (bool).
+    window_time_s (n_w,) [s], window_td and window_fd (n_w, n_out) [m or rad]: a short window of both histories.
+    diagnosis: where failing outputs differ (empty when all pass).
+    """
+
+    speed_m_s: float
+    seed: int
+    self_excited: bool
+    dt_s: float
+    period_s: float
+    rms: np.ndarray
+    relative_rms_difference: np.ndarray
+    worst_difference: np.ndarray
+    worst_time_s: np.ndarray
+    hold_bound: np.ndarray
+    fit_bound: np.ndarray
+    passed: np.ndarray
+    window_time_s: np.ndarray
+    window_td: np.ndarray
+    window_fd: np.ndarray
+    diagnosis: str = ""
+
+    def __post_init__(self):
+        _set_arrays(self, rms=1, relative_rms_difference=1, worst_difference=1, worst_time_s=1, hold_bound=1,
+                    fit_bound=1, window_time_s=1, window_td=2, window_fd=2)
+        passed = np.array(self.passed, dtype=bool)
+        passed.setflags(write=False)
+        object.__setattr__(self, "passed", passed)
+        n_out, n_w = self.rms.shape[0], self.window_time_s.shape[0]
+        for name in ("relative_rms_difference", "worst_difference", "worst_time_s", "hold_bound", "fit_bound",
+                     "passed"):
+            if getattr(self, name).shape != (n_out,):
+                raise ValueError(f"SameSeedResult.{name} shape {getattr(self, name).shape}; expected ({n_out},)")
+        for name in ("window_td", "window_fd"):
+            if getattr(self, name).shape != (n_w, n_out):
+                raise ValueError(f"SameSeedResult.{name} shape {getattr(self, name).shape}; expected "
+                                 f"({n_w}, {n_out})")
+        if not (self.dt_s > 0 and self.period_s > 0):
+            raise ValueError(f"SameSeedResult dt_s = {self.dt_s}, period_s = {self.period_s}; expected > 0")
+        object.__setattr__(self, "seed", int(self.seed))
+        object.__setattr__(self, "self_excited", bool(self.self_excited))
+        object.__setattr__(self, "dt_s", float(self.dt_s))
+        object.__setattr__(self, "period_s", float(self.period_s))
+        object.__setattr__(self, "diagnosis", str(self.diagnosis))
+
+
+@dataclass(frozen=True)
 class Results:
     """Everything in a results file. ``fd`` is keyed by speed [m/s], ``td`` by (speed [m/s], seed)."""
 
@@ -283,6 +346,7 @@ class Results:
     stability: StabilityResult | None = None
     fd: Mapping[float, FDSpeedResult] = field(default_factory=dict)
     td: Mapping[tuple[float, int], TDSeedResult] = field(default_factory=dict)
+    same_seed: Mapping[tuple[float, int], SameSeedResult] = field(default_factory=dict)
 
     @property
     def speeds(self) -> tuple[float, ...]:
@@ -372,6 +436,21 @@ def _write_td(handle: h5py.File, case: CaseRecord, result: TDSeedResult) -> None
     _write_dataset(group, TD_SEGMENTS, result.n_segments, "1", ())
 
 
+def _write_same_seed(handle: h5py.File, case: CaseRecord, result: SameSeedResult) -> None:
+    parent = _speed_group(handle, result.speed_m_s).require_group(SAME_SEED_GROUP)
+    group = parent.create_group(_td_name(result.seed))
+    group.attrs[ATTR_SEED] = result.seed
+    for name, units in SAME_SEED_SCALARS.items():
+        _write_dataset(group, name, getattr(result, name), units, ())
+    for name, units in SAME_SEED_PER_OUTPUT.items():
+        _write_per_output(group, name, case.outputs, getattr(result, name),
+                          output_units if units is None else (lambda _, units=units: units), ())
+    _write_dataset(group, SAME_SEED_WINDOW_TIME, result.window_time_s, "s", ("time",))
+    _write_per_output(group, SAME_SEED_WINDOW_TD, case.outputs, result.window_td, output_units, ("time",))
+    _write_per_output(group, SAME_SEED_WINDOW_FD, case.outputs, result.window_fd, output_units, ("time",))
+    _write_dataset(group, SAME_SEED_DIAGNOSIS, result.diagnosis, "", ())
+
+
 def _write_stability(handle: h5py.File, result: StabilityResult) -> None:
     group = handle.create_group(STABILITY_GROUP)
     _write_dataset(group, STABILITY_SPEED, result.speed_m_s, "m/s", ("speed",))
@@ -441,12 +520,14 @@ class ResultsFile:
     :class:`CaseMismatchError` or :class:`ResultsFileError` and leaves the file untouched.
     """
 
-    def __init__(self, path: Path, case: CaseRecord, settings: RunSettings, done_fd, done_td, has_stability):
+    def __init__(self, path: Path, case: CaseRecord, settings: RunSettings, done_fd, done_td, has_stability,
+                 done_same_seed=()):
         self.path = path
         self.case = case
         self.settings = settings
         self._done_fd = set(done_fd)
         self._done_td = set(done_td)
+        self._done_same_seed = set(done_same_seed)
         self._has_stability = has_stability
 
     @classmethod
@@ -473,7 +554,8 @@ class ResultsFile:
                 f"{path} was made with other run settings ({'; '.join(differences)}); refusing to mix them: "
                 "choose another output file"
             )
-        return cls(path, existing.case, settings, existing.fd, existing.td, existing.stability is not None)
+        return cls(path, existing.case, settings, existing.fd, existing.td, existing.stability is not None,
+                   existing.same_seed)
 
     def has_fd(self, speed_m_s: float) -> bool:
         return float(speed_m_s) in self._done_fd
@@ -489,6 +571,14 @@ class ResultsFile:
         self._check_outputs(result)
         _atomic_update(self.path, lambda handle: _write_fd(handle, self.case, result))
         self._done_fd.add(result.speed_m_s)
+
+    def has_same_seed(self, speed_m_s: float, seed: int) -> bool:
+        return (float(speed_m_s), int(seed)) in self._done_same_seed
+
+    def write_same_seed(self, result: SameSeedResult) -> None:
+        self._check_outputs(result)
+        _atomic_update(self.path, lambda handle: _write_same_seed(handle, self.case, result))
+        self._done_same_seed.add((result.speed_m_s, result.seed))
 
     def write_td(self, result: TDSeedResult) -> None:
         self._check_outputs(result)
@@ -580,6 +670,7 @@ def _read_all(handle: h5py.File, path: Path) -> Results:
         )
     fd: dict[float, FDSpeedResult] = {}
     td: dict[tuple[float, int], TDSeedResult] = {}
+    same_seed: dict[tuple[float, int], SameSeedResult] = {}
     for speed_group in handle.get(SPEEDS_GROUP, {}).values():
         speed = float(speed_group.attrs[ATTR_SPEED])
         if FD_GROUP in speed_group:
@@ -604,7 +695,18 @@ def _read_all(handle: h5py.File, path: Path) -> Results:
                 duration_s=float(_read(group, TD_DURATION, path)),
                 n_segments=int(_read(group, TD_SEGMENTS, path)),
             )
-    return Results(case=case, settings=settings, stability=stability, fd=fd, td=td)
+        for group in speed_group.get(SAME_SEED_GROUP, {}).values():
+            seed = int(group.attrs[ATTR_SEED])
+            same_seed[(speed, seed)] = SameSeedResult(
+                speed_m_s=speed, seed=seed,
+                **{name: _read(group, name, path) for name in SAME_SEED_SCALARS},
+                **{name: _read_per_output(group, name, case.outputs, path) for name in SAME_SEED_PER_OUTPUT},
+                window_time_s=_read(group, SAME_SEED_WINDOW_TIME, path),
+                window_td=_read_per_output(group, SAME_SEED_WINDOW_TD, case.outputs, path),
+                window_fd=_read_per_output(group, SAME_SEED_WINDOW_FD, case.outputs, path),
+                diagnosis=_read(group, SAME_SEED_DIAGNOSIS, path),
+            )
+    return Results(case=case, settings=settings, stability=stability, fd=fd, td=td, same_seed=same_seed)
 
 
 def _coerce(value, annotation: str):

@@ -47,6 +47,13 @@ def register(subparsers) -> None:
     compare.add_argument("--workers", type=int, default=1, metavar="N",
                          help="worker processes for speeds and seeds (default 1: in this process)")
     compare.add_argument("--json", action="store_true", help="print the agreement table as JSON when done")
+    compare.add_argument("--same-seed", action="store_true",
+                         help="instead: drive both solvers with one realisation (period of the lines = the record) "
+                         "and compare the TD steady state with the FD response sample by sample, per output: "
+                         "relative RMS of the difference, worst sample, and the bound from the time step and the "
+                         "rheological fit; a failure names the output and the frequency band where they differ. "
+                         "Seeds default to the case's first; runs in this process (--workers is not used); exit "
+                         "status 1 when an output fails")
     compare.set_defaults(handler=_compare)
 
     report = subparsers.add_parser(
@@ -91,10 +98,26 @@ def _compare(args) -> int:
         seeds = case.analysis.td_seeds
     if args.duration is not None and not args.duration > 0:
         raise ValueError(f"--duration {args.duration}: expected a positive record length in seconds")
+    if args.same_seed:
+        return _same_seed(args, speeds, seeds if args.seeds is not None else case.analysis.td_seeds[:1])
     summary = run_comparison(args.case, speeds, seeds, args.output, duration_s=args.duration, workers=args.workers)
     _print_outcome(args.output, args.json, f"{summary.computed} task(s) computed, {summary.skipped} already in "
                    f"{summary.path}, {summary.wall_time_s:.1f} s")
     return 0
+
+
+def _same_seed(args, speeds, seeds) -> int:
+    from compare.same_seed import agreements_as_json, run_same_seed
+
+    checked = run_same_seed(args.case, speeds, seeds, args.output, duration_s=args.duration)
+    if args.json:
+        print(agreements_as_json(checked))
+    else:
+        for item in checked:
+            print(item.message)
+        print(f"same seed: {sum(item.passed for item in checked)} of {len(checked)} realisation(s) agree; "
+              f"results in {args.output}")
+    return 0 if all(item.passed for item in checked) else 1
 
 
 def _print_outcome(results_path: Path, as_json: bool, headline: str) -> None:
