@@ -9,6 +9,7 @@ the same messages (naming that file and the key inside it).
 
 Bundled cases (reference/cases/<name>.toml) are found by name: :data:`BUNDLED_CASES`; any other argument is a path.
 """
+import contextlib
 import hashlib
 import json
 import math
@@ -57,6 +58,12 @@ ADMITTANCE_MODELS = ("unit", "davenport", "sears", "liepmann")
 WIND_COMPONENTS = ("u", "v", "w")
 CROSS_SPECTRUM_UW = ("none", "point_cospectrum")
 MEAN_SPEED_PROFILES = ("uniform", "linear")
+# Sizes past which a case is refused at load time rather than failing later deep inside numpy (memory): the wind
+# field holds n_w x n_w cross-spectra per component and frequency (10^4 nodes: 1.6 GB per frequency), the FD base
+# grid n_frequencies points, a TD record duration / dt samples per process.
+MAX_WIND_NODES = 10_000
+MAX_FREQUENCIES = 1_000_000
+MAX_TD_SAMPLES = 100_000_000
 
 
 class CaseError(ValueError):
@@ -276,9 +283,10 @@ class _Table:
             return None
         return self._check_number(name, value, expected, check)
 
-    def integer(self, name: str, expected: str, minimum: int):
+    def integer(self, name: str, expected: str, minimum: int, maximum: int | None = None):
         value = self.raw(name, expected)
-        if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        if isinstance(value, bool) or not isinstance(value, int) or value < minimum or (
+                maximum is not None and value > maximum):
             raise self.error(name, expected, value)
         return value
 
@@ -401,7 +409,7 @@ def _structure(case: _Table, name: str, files: list[Path]) -> ModalModel:
         except (ValueError, OSError) as error:
             raise _wrap(case.file, table.key("file"), error) from None
     span = table.number("span_m", "a positive length [m]", _positive)
-    n_sections = table.integer("n_sections", "an integer >= 1", 1)
+    n_sections = table.integer("n_sections", f"an integer in [1, {MAX_WIND_NODES}]", 1, MAX_WIND_NODES)
     elevation = table.number("elevation_m", "a height [m]")
     mass_table = table.table("mass", f"a table DOF -> mass per unit length, DOFs from {DOFS}")
     mass = {dof: mass_table.number(dof, "positive [kg/m for y and z, kg m^2/m for theta]", _positive,
@@ -445,7 +453,8 @@ def _grid(case: _Table, model: ModalModel) -> WindGrid:
     kind = table.string("kind", GRID_KINDS)
     x = None
     if kind == "uniform":
-        n_points = table.integer("n_points", "an integer >= 2 (wind nodes from the first to the last deck node)", 2)
+        n_points = table.integer("n_points", f"an integer in [2, {MAX_WIND_NODES}] (wind nodes from the first to "
+                                 "the last deck node)", 2, MAX_WIND_NODES)
         x = np.linspace(model.nodes[0, 0], model.nodes[-1, 0], n_points)
     rule = table.string("rule", RULES)
     table.finish()
@@ -539,7 +548,9 @@ def _wind(case: _Table, grid: WindGrid):
     spectrum_table = wind.table("spectrum", f"a table with exactly the keys {', '.join(components)}")
     spectrum = {c: spectrum_table.string(c, SPECTRUM_MODELS) for c in components}
     spectrum_table.finish()
-    intensity = wind.keyed_numbers("turbulence_intensity", components, "a non-negative intensity [-]", _nonnegative)
+    intensity = wind.keyed_numbers("turbulence_intensity", components, "an intensity in [0, 1] [-] (sigma = I U at "
+                                   "most the mean speed: buffeting theory linearises in small turbulence)",
+                                   lambda i: 0 <= i <= 1)
     length_scale = wind.keyed_numbers("length_scale_m", components, "a positive length [m]", _positive)
     coherence = wind.table("coherence", "a table with model and decay")
     coherence_model = coherence.string("model", COHERENCE_MODELS)
@@ -584,13 +595,14 @@ def _analysis(case: _Table, model: ModalModel) -> tuple[AnalysisSettings, tuple[
     f_min = table.number("frequency_min_Hz", "a positive frequency [Hz]", _positive)
     f_max = table.number("frequency_max_Hz", f"a frequency above frequency_min_Hz = {f_min} [Hz]",
                          lambda f: f > f_min)
-    n_frequencies = table.integer("n_frequencies", "an integer >= 2", 2)
+    n_frequencies = table.integer("n_frequencies", f"an integer in [2, {MAX_FREQUENCIES}]", 2, MAX_FREQUENCIES)
     points = table.strings("output_points", tuple(model.outputs), "output points of the model")
     td = table.table("time_domain", "a table with duration_s, dt_s, cutoff_Hz, seeds")
     duration = td.number("duration_s", "a positive duration [s]", _positive)
     cutoff = td.number("cutoff_Hz", "a positive frequency [Hz]", _positive)
-    dt = td.number("dt_s", f"a positive time step of at most 1 / (2 cutoff_Hz) = {0.5 / cutoff} s and below "
-                           f"duration_s", lambda v: 0 < v <= 0.5 / cutoff and v < duration)
+    dt = td.number("dt_s", f"a positive time step of at most 1 / (2 cutoff_Hz) = {0.5 / cutoff} s (Nyquist) and "
+                           f"at least duration_s / {MAX_TD_SAMPLES:.0e} = {duration / MAX_TD_SAMPLES:.3g} s",
+                   lambda v: 0 < v <= 0.5 / cutoff and v < duration and duration / v <= MAX_TD_SAMPLES)
     seeds = td.raw("seeds", "a non-empty list of distinct non-negative integers")
     if not isinstance(seeds, list) or not seeds or len(set(map(repr, seeds))) != len(seeds) or any(
             isinstance(s, bool) or not isinstance(s, int) or s < 0 for s in seeds):
@@ -601,6 +613,29 @@ def _analysis(case: _Table, model: ModalModel) -> tuple[AnalysisSettings, tuple[
                                 tuple(seeds), self_excited)
     outputs = tuple(f"{point}.{dof}" for point in points for dof in model.dofs)
     return settings, outputs
+
+
+@contextlib.contextmanager
+def _arithmetic(file: Path, key: str):
+    """Overflow, 0/0 or division by zero while building the objects of table ``key`` (numbers that pass every
+    check alone but not together, such as a mass of 1e308 squared into a stiffness): a CaseError naming the table
+    instead of a numpy warning and an infinite stiffness."""
+    try:
+        with np.errstate(over="raise", invalid="raise", divide="raise"):
+            yield
+    except FloatingPointError as error:
+        raise CaseError(f"{file}: {key}: the values of [{key}] give non-finite numbers ({error}); expected "
+                        "magnitudes a float can hold through the model's arithmetic") from None
+
+
+def _check_modal_values(file: Path, model: ModalModel) -> None:
+    """Modal stiffness and damping derived from the given masses and frequencies stay finite and the stiffness
+    positive (a frequency of 1e-300 Hz underflows it to zero)."""
+    for name, values, positive in (("modal stiffness M (2 pi f)^2", model.modal_stiffness, True),
+                                   ("modal damping 2 zeta omega M", model.modal_damping, False)):
+        if not np.all(np.isfinite(values)) or (positive and not np.all(values > 0)):
+            raise CaseError(f"{file}: structure: the {name} is {values.tolist()}; expected finite"
+                            f"{' positive' if positive else ''} values: masses [kg/m] or frequency_Hz out of range")
 
 
 def load_case(name_or_path) -> Case:
@@ -629,13 +664,18 @@ def load_case(name_or_path) -> Case:
     published = info.path_to("published", "an existing results file") if info.has("published") else None
     info.finish()
     files: list[Path] = []
-    model = _structure(root, name, files)
+    with _arithmetic(path, "structure"):
+        model = _structure(root, name, files)
+        _check_modal_values(path, model)
     try:
-        grid = _grid(root, model)
+        with _arithmetic(path, "grid"):
+            grid = _grid(root, model)
     except ValueError as error:
         raise _wrap(path, "grid", error) from None
-    deck = _deck(root, files)
-    turbulence, speed_factor = _wind(root, grid)
+    with _arithmetic(path, "deck"):
+        deck = _deck(root, files)
+    with _arithmetic(path, "wind"):
+        turbulence, speed_factor = _wind(root, grid)
     analysis, outputs = _analysis(root, model)
     root.finish()
     if published is not None:
