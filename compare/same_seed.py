@@ -196,6 +196,9 @@ def same_seed_run(case: Case | str, speed_m_s, seed, *, duration_s=None, dt_s=No
     output_matrix = simulation.output_matrix
     hold_lines = np.einsum("om,kmn,kn->ko", output_matrix, sampled - continuous, forces)
     if self_excited:
+        if np.ptp(field.mean_speed) > 0:
+            raise ValueError("self_excited: the fit part of the bound is derived for one rheological fit at a "
+                             "uniform mean speed; this case's speed varies along the deck: use self_excited=False")
         aero = modal_aero_matrices(case.grid, case.deck, state.node_speed, state.node_alpha, f)
         model = case.model
         fd_frf = frequency_response(f, model.modal_mass, model.modal_damping, model.modal_stiffness, aero.stiffness,
@@ -411,8 +414,8 @@ class TimeStepStudy:
     """Same-seed agreement of one realisation at several time steps.
 
     dt_s (n_dt,) [s]; relative_rms_difference, hold_bound, fit_bound (n_dt, n_out) [1];
-    observed_order (n_dt - 1, n_out): ``log(e_i / e_{i+1}) / log(dt_i / dt_{i+1})`` of the hold part
-    (``relative_rms_difference - fit_bound`` is not used: the parts need not add in RMS).
+    observed_order (n_dt - 1, n_out): ``log(e_i / e_{i+1}) / log(dt_i / dt_{i+1})`` of the hold part ``e`` (with
+    the self-excited forces on, the measured difference also holds the fit part, which does not fall with dt).
     """
 
     outputs: tuple
