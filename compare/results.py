@@ -512,6 +512,31 @@ def _atomic_update(path: Path, update) -> None:
         temporary.unlink(missing_ok=True)
 
 
+def write_group_atomically(path, name: str, datasets, attrs=None, root_attrs=None) -> None:
+    """Add one complete group to an HDF5 file (created if absent) by the atomic update of this module.
+
+    path : the file. name : '/'-separated path of the new group (an error if it exists). datasets : mapping
+    dataset name (may contain '/' for sub-groups) -> ``(data, units, dims)``, written with the ``units`` and
+    ``dims`` attributes of every dataset here. attrs : attributes of the new group. root_attrs : attributes set
+    on the file's root in the same update (e.g. a header on the first write). Other writers of study files
+    (compare.studies) use this instead of a writer of their own.
+    """
+    def update(handle: h5py.File) -> None:
+        for key, value in (root_attrs or {}).items():
+            handle.attrs[key] = value
+        group = handle.create_group(name)
+        for key, value in (attrs or {}).items():
+            group.attrs[key] = value
+        for dataset_name, (data, units, dims) in datasets.items():
+            parent_name, _, leaf = dataset_name.rpartition("/")
+            parent = group.require_group(parent_name) if parent_name else group
+            _write_dataset(parent, leaf, data, units, tuple(dims))
+
+    path = Path(path)
+    _remove_stale_temporaries(path)
+    _atomic_update(path, update)
+
+
 class ResultsFile:
     """A results file being filled by a run. Only the parent process of a run writes it.
 

@@ -4,7 +4,7 @@ import importlib
 import sys
 
 # Modules that contribute sub-commands; each defines register(subparsers) -> None.
-COMMAND_MODULES = ("cases", "fd", "td", "run", "sweep")
+COMMAND_MODULES = ("cases", "fd", "td", "run", "sweep", "study")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,249 @@
+"""Harmonic gusts: mono- and bi-harmonic vertical turbulence as a wind input of both solvers (thesis 5.2.2, figs.
+5.9-5.14, tables 5.3-5.4).
+
+An active turbulence generator (oscillating aerofoils upstream of a wind-tunnel model) makes a vertical gust
+``w(t) = sum_i a_i cos(2 pi f_i t + phi_i)`` that reaches the whole model span in phase; u is left undisturbed.
+Here it is one or two lines of a :class:`wind.amplitudes.LineAmplitudes` (the one input type of both solvers):
+lines at ``k / T0``, ``amplitude[k_i, j] = a_i exp(i phi_i)`` for every w process j, zero elsewhere, so that
+``w_j(t) = Re sum_k amplitude[k, j] exp(2 pi i f_k t)``. The gust frequencies are rounded to the nearest line of
+``T0 = lines_period_s`` (the report shows the values used).
+
+- FD: ``freqdomain.line_response``, the complex response ``X_k = T(f_k) a_k`` of every output at each line (the
+  transfer function of thesis eq. 1.64 times the buffeting matrix, with self-excited forces);
+- TD: the linear simulator's periodic steady state over one period T0 (no start-up transient) driven by the same
+  lines, and its Fourier coefficient at each gust line ``X_k = (2 / N) sum_n r(t_n) exp(-2 pi i k n / N)``.
+
+With no randomness, TD and FD must agree line by line in amplitude and phase: the check is deterministic (what is
+left is the first-order hold and the rheological fit of the self-excited forces). Defaults: ``mono`` at 0.9 f_1,
+``bi`` at 0.9 f_1 and 0.9 f_2 (f_1, f_2 the two lowest natural frequencies, so both lie near a resonance), a =
+1 m/s, phases 0 and pi/3, T0 = 200 s.
+"""
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import numpy as np
+
+from compare.studies.base import (
+    Parameter, Section, Table, configuration, fmt, make_tasks, parse_float, parse_floats, resolve_parameters,
+    study_module, timed,
+)
+
+NAME = "harmonic-gust"
+TITLE = "Mono- and bi-harmonic vertical gusts: FD transfer function against the TD steady state (thesis 5.2.2)"
+DEFAULT_CASE = "iabse-1.1a"
+MONO, BI = "mono", "bi"
+SECOND_PHASE_RAD = np.pi / 3
+DEFAULT_FRACTION = 0.9
+# Agreement required of TD against FD, amplitude (relative) and phase [rad], per line.
+AMPLITUDE_TOLERANCE = 0.005
+PHASE_TOLERANCE_RAD = 0.005
+PARAMETERS = {
+    "mono_Hz": Parameter(None, parse_floats, "frequency of the mono-harmonic gust [Hz] (default 0.9 f_1)"),
+    "bi_Hz": Parameter(None, parse_floats, "the two frequencies of the bi-harmonic gust [Hz] (default 0.9 f_1, "
+                       "0.9 f_2)"),
+    "amplitude_m_s": Parameter(1.0, parse_float, "amplitude a of each harmonic of w [m/s]"),
+    "lines_period_s": Parameter(200.0, parse_float, "period T0 of the lines [s]: gust frequencies are multiples of "
+                                "1 / T0; the TD record is one period"),
+}
+
+
+def gust_lines(field, frequencies_Hz, amplitude_m_s: float, period_s: float, cutoff_Hz: float):
+    """LineAmplitudes of a vertical gust uniform along the span (module docstring).
+
+    field : wind.WindField (needs w). frequencies_Hz : gust frequencies [Hz], rounded to lines k / period_s.
+    amplitude_m_s : a [m/s]. period_s : T0 [s]. cutoff_Hz : highest line frequency allowed [Hz].
+    Phases: 0 for the first harmonic, pi/3 for the second.
+    """
+    from wind.amplitudes import DEFAULT_FACTOR_AT, LineAmplitudes
+
+    if "w" not in field.turbulence.components:
+        raise ValueError(f"study {NAME}: the turbulence has components {field.turbulence.components}; a vertical "
+                         "gust needs w")
+    if not (np.isfinite(amplitude_m_s) and amplitude_m_s > 0):
+        raise ValueError(f"amplitude_m_s = {amplitude_m_s!r}: expected a positive gust amplitude [m/s]")
+    lines = np.rint(np.asarray(frequencies_Hz, float) * period_s).astype(int)
+    if lines.size not in (1, 2) or np.any(lines < 1) or len(set(lines.tolist())) != lines.size:
+        raise ValueError(f"gust frequencies {frequencies_Hz!r} Hz: expected one or two distinct frequencies of at "
+                         f"least 1 / T0 = {1 / period_s:g} Hz")
+    if lines.max() / period_s > cutoff_Hz:
+        raise ValueError(f"gust frequency {lines.max() / period_s:g} Hz is above the TD cut-off {cutoff_Hz:g} Hz")
+    K = max(int(lines.max()), max(len(b) for b in field.blocks()))
+    amplitude = np.zeros((K, field.n_processes), dtype=complex)
+    first = field.process_index("w", 0)
+    for i, k in enumerate(lines):
+        amplitude[k - 1, first:first + field.n_points] = amplitude_m_s * np.exp(1j * SECOND_PHASE_RAD * i)
+    blocks = field.blocks()
+    # No factor of a cross-spectral matrix is evaluated for prescribed lines; factor_at is only a label here.
+    return LineAmplitudes(frequency=np.arange(1, K + 1) / period_s, amplitude=amplitude, period=period_s,
+                          duration=period_s, blocks=blocks, interval_width=tuple(len(b) / period_s for b in blocks),
+                          factor_at=DEFAULT_FACTOR_AT)
+
+
+def default_frequencies(model) -> dict[str, tuple[float, ...]]:
+    natural = np.sort(model.frequency_Hz)
+    if natural.size < 2:
+        return {MONO: (DEFAULT_FRACTION * natural[0],)}
+    return {MONO: (DEFAULT_FRACTION * natural[0],), BI: (DEFAULT_FRACTION * natural[0], DEFAULT_FRACTION * natural[1])}
+
+
+def tasks(case, options):
+    study = study_module(NAME)
+    parameters = resolve_parameters(study, options.parameters)
+    period = parameters["lines_period_s"]
+    if not (np.isfinite(period) and period > 0):
+        raise ValueError(f"study {NAME}: lines_period_s = {period!r}: expected a positive period [s]")
+    frequencies = default_frequencies(case.model)
+    if parameters["mono_Hz"] is not None:
+        frequencies[MONO] = tuple(parameters["mono_Hz"])
+    if parameters["bi_Hz"] is not None:
+        frequencies[BI] = tuple(parameters["bi_Hz"])
+    for name, values in frequencies.items():
+        if len(values) != (1 if name == MONO else 2):
+            raise ValueError(f"study {NAME}: {name}_Hz = {values!r}: expected {1 if name == MONO else 2} "
+                             "frequency(ies)")
+        gust_lines(case.wind_field(case.analysis.speeds_m_s[0]), values, parameters["amplitude_m_s"], period,
+                   case.analysis.td_cutoff_Hz)
+    variants = [(name, {"frequencies_Hz": values, "amplitude_m_s": parameters["amplitude_m_s"],
+                        "lines_period_s": period}) for name, values in frequencies.items()]
+    return make_tasks(study, case, options, variants, td_seeded=False)
+
+
+def _inputs(task):
+    from freqdomain.static import mean_state
+
+    case = task.case
+    config = configuration(case)
+    state = mean_state(config.model, config.grid, config.deck, task.speed_m_s, config.speed_factor,
+                       task.settings.linearisation)
+    lines = gust_lines(case.wind_field(task.speed_m_s), task.parameter("frequencies_Hz"),
+                       task.parameter("amplitude_m_s"), task.parameter("lines_period_s"), task.settings.td_cutoff_Hz)
+    return config, state, lines
+
+
+def fd_lines(task) -> dict:
+    """FD complex response at the gust lines: line frequencies, amplitude and phase per output."""
+    from freqdomain import line_response
+
+    config, state, lines = _inputs(task)
+    result = line_response(config.model, config.grid, config.deck, config.turbulence, state, lines,
+                           config.outputs, self_excited=task.settings.self_excited)
+    return _line_datasets(lines, config.outputs, result.response_lines)
+
+
+def td_lines(task) -> dict:
+    """TD periodic steady state driven by the same lines, and its Fourier coefficients at the gust lines."""
+    from compare.studies.base import prepare_td, refusing
+
+    config, _, lines = _inputs(task)
+    period = task.parameter("lines_period_s")
+    settings = dataclasses.replace(task.settings, td_duration_s=period)
+    simulation = refusing(prepare_td, config, settings, period, task.speed_m_s)
+    responses = _steady_state(simulation, lines)
+    n = responses.shape[0]
+    coefficients = 2.0 / n * np.fft.rfft(responses, axis=0)[1:lines.frequency.size + 1]
+    data = _line_datasets(lines, config.outputs, coefficients)
+    data["time"] = (simulation.time_grid.time, "s", ("time",))
+    for k, output in enumerate(config.outputs):
+        data[f"history/{output}"] = (responses[:, k], _units(output), ("time",))
+    return data
+
+
+def _units(output):
+    from compare.results import output_units
+
+    return output_units(output)
+
+
+def _steady_state(simulation, lines) -> np.ndarray:
+    """Output histories (n_period, n_out) of the linear simulator's periodic steady state under given lines.
+
+    The simulator's public ``run_simulation`` draws its own lines from a seed; this study feeds prescribed ones,
+    through the same linear path (``timedomain.simulation._run_linear``: force lines, inverse FFT, exact hold
+    integration, periodic closure) until a public entry for given lines exists.
+    """
+    from timedomain import simulation as td
+
+    modal = td._run_linear(simulation, np.asarray(lines.frequency), np.asarray(lines.amplitude), {}, True)
+    return modal @ simulation.output_matrix.T
+
+
+def _line_datasets(lines, outputs, response_lines) -> dict:
+    used = np.flatnonzero(np.any(lines.amplitude != 0, axis=1))
+    data = {"line_frequency": (lines.frequency[used], "Hz", ("line",))}
+    for k, output in enumerate(outputs):
+        values = np.asarray(response_lines)[used, k]
+        data[f"amplitude/{output}"] = (np.abs(values), _units(output), ("line",))
+        data[f"phase/{output}"] = (np.angle(values), "rad", ("line",))
+    return data
+
+
+def run_task(task):
+    return timed(task, functools.partial(fd_lines if task.solver == "fd" else td_lines, task))
+
+
+def agreement_rows(stored):
+    """Per (variant, speed, output, line): FD and TD amplitude and phase, their differences and the verdict."""
+    rows = []
+    for variant in stored.variants:
+        for speed in stored.speeds:
+            fd, td = stored.get(variant, "fd", speed), stored.get(variant, "td", speed)
+            if fd is None:
+                continue
+            for output in stored.outputs:
+                scale, label, units = stored.display(output)
+                for i, f in enumerate(fd["line_frequency"]):
+                    a_fd, p_fd = float(fd[f"amplitude/{output}"][i]), float(fd[f"phase/{output}"][i])
+                    if td is None:
+                        refused = stored.refusal(variant, "td", speed)
+                        rows.append((variant, f"{speed:g}", label, fmt(f), fmt(a_fd * scale), fmt(p_fd), "n/a",
+                                     "n/a", "n/a", "n/a", "TD refused: " + refused if refused else "no TD"))
+                        continue
+                    a_td, p_td = float(td[f"amplitude/{output}"][i]), float(td[f"phase/{output}"][i])
+                    d_amp = a_td / a_fd - 1
+                    d_phase = float(np.angle(np.exp(1j * (p_td - p_fd))))
+                    ok = abs(d_amp) <= AMPLITUDE_TOLERANCE and abs(d_phase) <= PHASE_TOLERANCE_RAD
+                    rows.append((variant, f"{speed:g}", f"{label} [{units}]", f"{f:.5g}", fmt(a_fd * scale, 6),
+                                 f"{p_fd:+.5f}", fmt(a_td * scale, 6), f"{p_td:+.5f}", f"{100 * d_amp:+.3f} %",
+                                 f"{d_phase:+.2e}", "pass" if ok else "FAIL"))
+    return rows
+
+
+def section(stored, directory):
+    import matplotlib.pyplot as plt
+
+    from compare.report import Figure, _save
+
+    header = ("gust", "U [m/s]", "output", "f [Hz]", "FD amplitude", "FD phase [rad]", "TD amplitude",
+              "TD phase [rad]", "TD/FD - 1", "phase TD - FD [rad]", "verdict")
+    tables = [Table(f"Response at each gust line: FD transfer function against the TD steady state (required: "
+                    f"amplitude within {AMPLITUDE_TOLERANCE:.1%}, phase within {PHASE_TOLERANCE_RAD} rad).", header,
+                    tuple(agreement_rows(stored)))]
+    figures = []
+    speed = max(stored.speeds)
+    for variant in stored.variants:
+        td, fd = stored.get(variant, "td", speed), stored.get(variant, "fd", speed)
+        if td is None or fd is None:
+            continue
+        outputs = stored.outputs
+        figure, axes_list = plt.subplots(len(outputs), 1, figsize=(7.6, 2.4 * len(outputs)), sharex=True,
+                                         squeeze=False)
+        t = td["time"]
+        for axes, output in zip(axes_list[:, 0], outputs):
+            scale, label, units = stored.display(output)
+            rebuilt = sum(fd[f"amplitude/{output}"][i] * np.cos(2 * np.pi * f * t + fd[f"phase/{output}"][i])
+                          for i, f in enumerate(fd["line_frequency"]))
+            axes.plot(t, td[f"history/{output}"] * scale, color="tab:red", lw=1.6, label="TD steady state")
+            axes.plot(t, rebuilt * scale, color="black", lw=0.8, ls="--", label="FD lines")
+            axes.set_ylabel(f"{label} [{units}]")
+            axes.grid(True, alpha=0.3)
+        axes_list[0, 0].legend(fontsize=8, loc="upper right")
+        axes_list[-1, 0].set_xlabel("t [s] (one period T0)")
+        axes_list[0, 0].set_title(f"{stored.case_name}: {variant}-harmonic gust at "
+                                  f"{', '.join(f'{f:.4g}' for f in fd['line_frequency'])} Hz, U = {speed:g} m/s")
+        name = f"gust_{variant}_U{speed:g}.png"
+        _save(figure, directory, name)
+        figures.append(Figure(name, f"{variant}-harmonic gust: TD steady-state response over one period (red) and "
+                              "the FD line response rebuilt as cosines (dashed)."))
+    return Section(TITLE, (__doc__.split("\n\n", 1)[1].strip(),), tuple(tables), tuple(figures))

@@ -1,0 +1,267 @@
+"""Rigid against deformable multi-sectional model (thesis 5.3.2, figs. 5.20-5.23).
+
+The thesis text stops before 5.3, so the comparison is defined here from first principles. Take a deck of span L
+with mass m_d per unit length of DOF d (z: kg/m; theta: kg m^2/m) and one mode moving only that DOF, natural
+frequency f_n and damping ratio zeta, in a wind of uniform mean speed U with turbulence coherent along the span.
+
+- *deformable*: the mode of the multi-sectional model, shape ``phi(x) = sin(n pi x / L)`` (the lowest mode of the
+  DOF in the case; structure/multisection.py);
+- *rigid*: the whole deck moving as one rigid section, ``phi(x) = 1`` over the span, with the same f_n, zeta and
+  m_d: the sectional model stretched over the span.
+
+Generalised (Lagrangian) quantities of a mode of shape phi, integrated with the case's wind grid (so both models use
+the same rule; for the sine on equal intervals the trapezoidal sum of sin^2 is L/2 exactly):
+
+- mass ``M = m_d int phi^2 dx`` (m_d from the deformable mode: ``M_def / int sin^2``), stiffness ``K = (2 pi
+  f_n)^2 M`` and damping ``C = 2 zeta (2 pi f_n) M``: the ratio rigid / deformable is ``int 1 / int sin^2 = 2``;
+- self-excited stiffness and damping ``int phi^2 K_aero dx``, ``int phi^2 R_aero dx`` (uniform U, so the section
+  matrices are the same at every node): ratio 2 as well;
+- buffeting force ``S_Q(f) = int int phi(x) phi(x') A_m S_b(f) A_m^H coh(x - x', f) dx dx'`` (one-sided per Hz):
+  A_m and the point spectrum are the same everywhere, so the ratio is that of the coherence integrals
+  ``I_1 / I_sin`` with ``I_phi = int int phi phi' coh``; for the Davenport coherence ``exp(-c |x - x'|)``,
+  ``c = C_x f / U``, ``I_1 = 2 L / c - 2 (1 - exp(-c L)) / c^2`` and, with ``s = c - i k``, ``k = n pi / L``,
+  ``E = exp(-s L)``, ``I_sin = Re[(L s - 1 + E) / s^2] + Im[(1 - E) / s] / k``. The ratio falls from
+  ``(L / (2 L / pi))^2 = pi^2 / 4`` at f -> 0 (full coherence) to 2 when the coherence length is short;
+- response: with one mode, ``H_rigid = H_def / 2`` (every term of the impedance doubles), so at the point where
+  both shapes are 1 (midspan for n = 1) the response PSD ratio is ``S_Q ratio / 4``, between 0.5 and 0.62.
+
+The study runs FD and TD on both single-mode models (the same wind grid, nodes and outputs as the case) at each
+speed and reports every ratio next to its closed form.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from compare.studies.base import (
+    Parameter, Section, Table, configuration, fmt, make_tasks, parse_text, per_output, psd_figure,
+    resolve_parameters, rms_agreement_table, standard_run_task, study_module,
+)
+
+NAME = "rigid-deformable"
+TITLE = "Rigid against deformable multi-sectional model (thesis 5.3.2)"
+DEFAULT_CASE = "multisection"
+SHAPES = ("deformable", "rigid")
+PARAMETERS = {
+    "dofs": Parameter(("z", "theta"), lambda text: tuple(i.strip() for i in str(text).split(",") if i.strip()),
+                      "DOFs whose lowest mode is compared, comma-separated (z, theta, y)"),
+}
+
+
+def lowest_mode(model, dof: str) -> int:
+    """Index of the lowest-frequency mode that moves only ``dof`` (ValueError when there is none)."""
+    from structure.dofs import DOFS
+
+    row = DOFS.index(dof)
+    moving = np.any(model.shapes != 0.0, axis=0)  # (3, n_m)
+    only = [j for j in range(model.n_modes) if moving[row, j] and moving.sum(axis=0)[j] == 1]
+    if not only:
+        raise ValueError(f"study {NAME}: model {model.name!r} has no mode that moves only {dof!r}")
+    return min(only, key=lambda j: model.frequency_Hz[j])
+
+
+def single_mode_model(model, grid, mode: int, shape: str):
+    """The deformable (the model's mode alone) or rigid (uniform shape, same f_n, zeta, m_d) one-mode model, and
+    its wind grid (the same wind-node positions and rule as ``grid``)."""
+    from structure.dofs import DOFS
+    from structure.grids import wind_grid
+    from structure.modal import ModalModel
+
+    if shape not in SHAPES:
+        raise ValueError(f"shape = {shape!r}: expected one of {SHAPES}")
+    shapes = model.shapes[:, :, [mode]]
+    mass = model.modal_mass[[mode]]
+    if shape == "rigid":
+        row = int(np.flatnonzero(np.any(shapes[:, :, 0] != 0.0, axis=0))[0])
+        mass_per_length = mass[0] / grid.integrate(grid.shapes[:, row, mode] ** 2)
+        shapes = np.zeros_like(shapes)
+        shapes[:, row, 0] = 1.0
+        mass = np.array([mass_per_length * grid.integrate(np.ones(grid.n_points))])
+        label = f"{model.name} rigid {DOFS[row]}"
+    else:
+        label = f"{model.name} mode {mode + 1}"
+    single = ModalModel(name=label, nodes=model.nodes, frequency_Hz=model.frequency_Hz[[mode]],
+                        damping_ratio=model.damping_ratio[[mode]], modal_mass=mass, shapes=shapes,
+                        outputs=model.outputs, dofs=model.dofs)
+    return single, wind_grid(single, x=grid.x, rule=grid.rule)
+
+
+def generalised_force_psd(grid, deck, turbulence, node_speed, node_alpha, f) -> np.ndarray:
+    """One-sided PSD of the generalised buffeting force of each mode, (n_f, n_m) [N^2/Hz per unit coordinate^2]:
+    ``conj(B) S_x B^T`` with ``B = w_p Phi_p^T A_m,p`` (``freqdomain.modal_aero_matrices``) over each independent
+    block of turbulence processes."""
+    from freqdomain.modal_aero import BUFFETING_COMPONENTS, modal_aero_matrices
+    from wind.field import WindField
+    from wind.spectral import propagate_cross_spectrum
+
+    field = WindField(grid.points, node_speed, turbulence)
+    aero = modal_aero_matrices(grid, deck, node_speed, node_alpha, f)
+    n_p = field.n_points
+    forcing = np.zeros((f.size, grid.shapes.shape[2], field.n_processes), dtype=complex)
+    for c, name in enumerate(turbulence.components):
+        if name in BUFFETING_COMPONENTS:
+            forcing[:, :, c * n_p:(c + 1) * n_p] = aero.buffeting[:, :, :, BUFFETING_COMPONENTS.index(name)]
+    psd = np.zeros((f.size, forcing.shape[1], forcing.shape[1]), dtype=complex)
+    for b, processes in enumerate(field.blocks()):
+        block = forcing[:, :, list(processes)]
+        if np.any(block):
+            psd += propagate_cross_spectrum(block, field.cross_spectral_matrix(f, block=b))
+    return np.real(np.einsum("fii->fi", psd))
+
+
+def uniform_coherence_integral(c, length: float) -> np.ndarray:
+    """``int_0^L int_0^L exp(-c |x - x'|) dx dx'`` [m^2] for decay rates ``c`` [1/m] (module docstring)."""
+    c = np.asarray(c, float)
+    cl = c * length
+    small = cl < 1e-6
+    safe = np.where(small, 1.0, c)
+    exact = 2 * length / safe - 2 * (1 - np.exp(-safe * length)) / safe**2
+    return np.where(small, length**2 * (1 - cl / 3), exact)
+
+
+def sine_coherence_integral(c, length: float, half_waves: int = 1) -> np.ndarray:
+    """``int_0^L int_0^L sin(k x) sin(k x') exp(-c |x - x'|) dx dx'``, ``k = n pi / L`` [m^2] (module docstring)."""
+    c = np.asarray(c, float)
+    k = half_waves * np.pi / length
+    s = c - 1j * k
+    e = np.exp(-s * length)
+    return np.real((length * s - 1 + e) / s**2) + np.imag((1 - e) / s) / k
+
+
+def force_ratio_closed_form(f, speed: float, decay_x: float, length: float) -> np.ndarray:
+    """Rigid / deformable (n = 1) buffeting force PSD ratio of the Davenport coherence along x [-]."""
+    c = decay_x * np.asarray(f, float) / speed
+    return uniform_coherence_integral(c, length) / sine_coherence_integral(c, length, 1)
+
+
+def tasks(case, options):
+    study = study_module(NAME)
+    parameters = resolve_parameters(study, options.parameters)
+    if case.model.nodes.shape[0] == 1:
+        raise ValueError(f"study {NAME}: case {case.name!r} is a section; expected a multi-sectional model")
+    if np.ptp(case.speed_factor) > 0:
+        raise ValueError(f"study {NAME}: case {case.name!r} has a varying mean speed; the comparison needs a uniform "
+                         "one (the section matrices must be the same along the span)")
+    variants = []
+    for dof in parameters["dofs"]:
+        mode = lowest_mode(case.model, dof)
+        variants += [(f"{shape}-{dof}", {"mode": mode, "shape": shape, "dof": dof}) for shape in SHAPES]
+    return make_tasks(study, case, options, variants)
+
+
+def config_of(task):
+    case = task.case
+    model, grid = single_mode_model(case.model, case.grid, task.parameter("mode"), task.parameter("shape"))
+    dof = task.parameter("dof")
+    outputs = tuple(key for key in case.outputs if key.endswith(f".{dof}"))
+    return configuration(case, model=model, grid=grid, outputs=outputs)
+
+
+def run_task(task):
+    result = standard_run_task(task, config_of)
+    if task.solver == "fd" and "refused" not in result.attrs:
+        from freqdomain.static import mean_state
+
+        config = config_of(task)
+        dof = task.parameter("dof")
+        state = mean_state(config.model, config.grid, config.deck, task.speed_m_s, config.speed_factor,
+                           task.settings.linearisation)
+        f = result.datasets["frequency"][0]
+        natural = config.model.frequency_Hz
+        from freqdomain.modal_aero import modal_aero_matrices
+
+        aero = modal_aero_matrices(config.grid, config.deck, state.node_speed, state.node_alpha, natural)
+        # Per unit modal coordinate: [m] for a z mode, [rad] for a theta mode.
+        per = "m" if dof != "theta" else "rad"
+        result.datasets.update({
+            "modal_mass": (float(config.model.modal_mass[0]), "kg" if dof != "theta" else "kg m^2", ()),
+            "modal_stiffness": (float(config.model.modal_stiffness[0]), f"N m/{per}^2", ()),
+            "modal_damping": (float(config.model.modal_damping[0]), f"N m s/{per}^2", ()),
+            "aero_stiffness": (float(aero.stiffness[0, 0, 0].real), f"N m/{per}^2", ()),
+            "aero_damping": (float(aero.damping[0, 0, 0].real), f"N m s/{per}^2", ()),
+            "closed_form_decay_x": (_closed_form_decay(config), "1", ()),
+            "natural_frequency": (float(natural[0]), "Hz", ()),
+            "force_psd": (generalised_force_psd(config.grid, config.deck, config.turbulence, state.node_speed,
+                                                state.node_alpha, f)[:, 0], "N^2/Hz" if dof != "theta" else "N^2 m^2/Hz", ("frequency",)),
+            "span": (float(config.grid.length), "m", ()),
+        })
+    return result
+
+
+def _ratio_rows(stored, dof):
+    rows = []
+    rigid_name, deformable_name = f"rigid-{dof}", f"deformable-{dof}"
+    for speed in stored.speeds:
+        rigid, deformable = stored.get(rigid_name, "fd", speed), stored.get(deformable_name, "fd", speed)
+        if rigid is None or deformable is None:
+            continue
+        ratio = {name: float(rigid[name]) / float(deformable[name]) for name in
+                 ("modal_mass", "modal_damping", "modal_stiffness", "aero_stiffness", "aero_damping")}
+        f, natural = deformable["frequency"], float(deformable["natural_frequency"])
+        force = rigid["force_psd"] / deformable["force_psd"]
+        force_at = float(np.interp(natural, f, force))
+        force_variance = float(np.trapezoid(rigid["force_psd"], f) / np.trapezoid(deformable["force_psd"], f))
+        output = next(o for o in stored.outputs if o.startswith("midspan.") and o.endswith(f".{dof}"))
+        fd_rms = float(rigid[f"rms/{output}"]) / float(deformable[f"rms/{output}"])
+        td_rigid, td_def = stored.td_seeds(rigid_name, speed), stored.td_seeds(deformable_name, speed)
+        td_rms = (np.mean([float(s[f"rms/{output}"]) for s in td_rigid]) /
+                  np.mean([float(s[f"rms/{output}"]) for s in td_def])) if td_rigid and td_def else np.nan
+        rows.append((f"{speed:g}", fmt(ratio["modal_mass"]), fmt(ratio["modal_damping"]),
+                     fmt(ratio["modal_stiffness"]), fmt(ratio["aero_stiffness"]), fmt(ratio["aero_damping"]),
+                     fmt(force_at), fmt(force_variance), fmt(fd_rms), fmt(float(td_rms)),
+                     fmt(float(np.sqrt(force_at / 4)))))
+    return rows
+
+
+def section(stored, directory):
+    import matplotlib.pyplot as plt
+
+    from compare.report import Figure, _save
+
+    dofs = list(dict.fromkeys(v.split("-", 1)[1] for v in stored.variants))
+    header = ("U [m/s]", "M", "C", "K", "K_ae(f_n)", "C_ae(f_n)", "S_Q(f_n)", "var Q", "FD RMS midspan",
+              "TD RMS midspan", "sqrt(S_Q(f_n) / 4)")
+    tables = [Table(f"Ratios rigid / deformable for the lowest {dof} mode (closed forms: 2 for M, C, K, K_ae, "
+                    "C_ae; the force ratio of the coherence integrals; the response RMS ratio near sqrt(S_Q(f_n) / 4) "
+                    "for a resonant response).", header, tuple(_ratio_rows(stored, dof))) for dof in dofs]
+    tables.append(rms_agreement_table(stored, outputs=[o for o in stored.outputs if o.startswith("midspan.")]))
+    figures = []
+    figure, axes_list = plt.subplots(1, len(dofs), figsize=(5.6 * len(dofs), 4.2), squeeze=False)
+    for axes, dof in zip(axes_list[0], dofs):
+        for speed in stored.speeds:
+            rigid, deformable = stored.get(f"rigid-{dof}", "fd", speed), stored.get(f"deformable-{dof}", "fd", speed)
+            if rigid is None or deformable is None:
+                continue
+            f = deformable["frequency"]
+            line, = axes.semilogx(f, rigid["force_psd"] / deformable["force_psd"], lw=1.3,
+                                  label=f"{speed:g} m/s, wind grid")
+            decay = float(deformable["closed_form_decay_x"])
+            if np.isfinite(decay):
+                axes.semilogx(f, force_ratio_closed_form(f, speed, decay, float(deformable["span"])), ls="--",
+                              color=line.get_color(), lw=0.9, label=f"{speed:g} m/s, continuous closed form")
+        axes.axhline(2.0, color="grey", lw=0.7)
+        axes.axhline(np.pi**2 / 4, color="grey", lw=0.7, ls=":")
+        axes.set_xlabel("f [Hz]")
+        axes.set_ylabel("S_Q rigid / S_Q deformable [-]")
+        axes.set_title(f"generalised buffeting force, lowest {dof} mode", fontsize=10)
+        axes.grid(True, which="both", alpha=0.3)
+        axes.legend(fontsize=7)
+    _save(figure, directory, "rigid_force_ratio.png")
+    figures.append(Figure("rigid_force_ratio.png", "Ratio of the generalised buffeting force PSDs, rigid / deformable, "
+                          "on the wind grid (solid) and the continuous closed form (dashed); grey lines at 2 and "
+                          "pi^2/4 (the limits)."))
+    for speed in stored.speeds:
+        for dof in dofs:
+            output = [o for o in stored.outputs if o.startswith("midspan.") and o.endswith(f".{dof}")]
+            figures.append(psd_figure(stored, speed, output, [f"deformable-{dof}", f"rigid-{dof}"], directory,
+                                      f"rigid_psd_{dof}_U{speed:g}.png", f"{stored.case_name}: rigid and deformable"))
+    return Section(TITLE, (__doc__.split("\n\n", 1)[1].strip(),), tuple(tables), tuple(figures))
+
+
+def _closed_form_decay(config) -> float:
+    """C_x of the Davenport coherence when the closed-form force ratio applies (w only, decay along x only, a
+    straight level deck); NaN otherwise."""
+    turbulence, points = config.turbulence, config.grid.points
+    if (turbulence.coherence != "davenport" or turbulence.components != ("w",) or any(turbulence.decay["w"][1:])
+            or np.ptp(points[:, 1]) > 0 or np.ptp(points[:, 2]) > 0):
+        return float("nan")
+    return float(turbulence.decay["w"][0])
