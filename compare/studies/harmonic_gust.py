@@ -134,12 +134,9 @@ def fd_lines(task) -> dict:
 
 def td_lines(task) -> dict:
     """TD periodic steady state driven by the same lines, and its Fourier coefficients at the gust lines."""
-    from compare.studies.base import prepare_td, refusing
-
     config, _, lines = _inputs(task)
-    period = task.parameter("lines_period_s")
-    settings = dataclasses.replace(task.settings, td_duration_s=period)
-    simulation = refusing(prepare_td, config, settings, period, task.speed_m_s)
+    simulation = _simulation(task.case_ref, task.content_hash, task.settings, task.parameter("lines_period_s"),
+                             task.speed_m_s)
     responses = _steady_state(simulation, lines)
     n = responses.shape[0]
     coefficients = 2.0 / n * np.fft.rfft(responses, axis=0)[1:lines.frequency.size + 1]
@@ -148,6 +145,16 @@ def td_lines(task) -> dict:
     for k, output in enumerate(config.outputs):
         data[f"history/{output}"] = (responses[:, k], _units(output), ("time",))
     return data
+
+
+@functools.lru_cache(maxsize=2)
+def _simulation(case_ref, content_hash, settings, period, speed):
+    """The TD simulation over one period T0 of the lines, prepared once for all gusts at a speed."""
+    from compare.runner import _cached_case
+    from compare.studies.base import prepare_td, refusing
+
+    config = configuration(_cached_case(case_ref, content_hash))
+    return refusing(prepare_td, config, dataclasses.replace(settings, td_duration_s=period), period, speed)
 
 
 def _units(output):
