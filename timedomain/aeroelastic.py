@@ -1,22 +1,49 @@
 """The linear aeroelastic state space of a modal model with rheological self-excited forces.
 
-Modal equations ``M eta'' + C eta' + K eta = Q_se + Q_b`` (diagonal structural M, C, K). With a rheological fit
-(:mod:`timedomain.rheological`) and a uniform mean speed U the lag filter is the same at every wind node, so the
-lag states of the node motions ``Phi_i eta`` are ``Phi_i xi_j`` with modal lag states ``xi_j`` and the node sum folds
-into modal matrices
+Modal equations ``M eta'' + C eta' + K eta = Q_se + Q_b`` (diagonal structural M, C, K). The rheological model
+(:mod:`timedomain.rheological`) of wind node i, at mean speed U_i with its fit (its mean angle), gives per unit length
+``F_i = q_i B^p [A0 q + A1 (B/U_i) q' + A2 (B/U_i)^2 q'' + sum_j A_{j+2} x_ij]`` with lag states
+``x_ij' = q_i' - (U_i/B) d_j x_ij`` of the node motion ``q_i = Phi_i eta``. Nodes of equal speed and fit form a
+group g whose lag filters are equal, so the node lag states are ``Phi_i V_g^T z_gj`` with ``z_gj`` the lag states of
+``V_g eta``, ``V_g`` (r_g, n_m) an orthonormal basis of the row space of the group's stacked shapes (r_g <= n_m, and
+<= 3 per node: a single section needs no more states than its DOFs). The node sum folds into
 
-    M_b = sum_i w_i Phi_i^T (q_dyn B^p * A_b) Phi_i,        b = 0, 1, 2, 3, ...
+    M_b = sum_g sum_(i in g) w_i Phi_i^T (q_g B^p A_gb) Phi_i (B/U_g)^b,     b = 0, 1, 2,
+    C_gj = sum_(i in g) w_i Phi_i^T (q_g B^p A_g,j+2) Phi_i V_g^T,
 
-so that ``Q_se = M_0 eta + (B/U) M_1 eta' + (B/U)^2 M_2 eta'' + sum_j M_{j+3} xi_j`` and
-``xi_j' = eta' - (U/B) d_j xi_j``. State ``s = (eta, eta', xi_1, ..., xi_nL)``, input the modal buffeting force:
-
-    (M - (B/U)^2 M_2) eta'' = (M_0 - K) eta + ((B/U) M_1 - C) eta' + sum_j M_{j+3} xi_j + Q_b.
+so that ``(M - M_2) eta'' = (M_0 - K) eta + (M_1 - C) eta' + sum_gj C_gj z_gj + Q_b`` and
+``z_gj' = V_g eta' - (U_g/B) d_gj z_gj``. State ``s = (eta, eta', z_11, ..., z_g nL)``, input the modal buffeting
+force. A uniform speed and one fit make one group with ``V = I``: the modal form of thesis 3.4.2.
 """
 from dataclasses import dataclass
 
 import numpy as np
 
 from timedomain.rheological import RheologicalFit, dynamic_scale
+
+
+@dataclass(frozen=True)
+class LagGroup:
+    """Wind nodes that share a mean speed and a rheological fit, hence their lag filters.
+
+    Parameters
+    ----------
+    nodes : (n,) int array
+        Wind node indices.
+    mean_speed : float [m/s]
+    fit : RheologicalFit
+    basis : (r, n_m) array
+        Orthonormal rows spanning the group's mode shapes: the lag states are those of ``basis @ eta``.
+    """
+
+    nodes: np.ndarray
+    mean_speed: float
+    fit: RheologicalFit
+    basis: np.ndarray
+
+    @property
+    def n_states(self) -> int:
+        return self.fit.n_lags * self.basis.shape[0]
 
 
 @dataclass(frozen=True)
@@ -28,21 +55,50 @@ class AeroelasticSystem:
     state_matrix : (n_s, n_s) array [1/s]
     input_matrix : (n_s, n_m) array [per unit modal mass]
     n_modes : int
-        ``eta`` is ``s[:n_m]``, ``eta'`` is ``s[n_m:2 n_m]``, the lag states follow.
+        ``eta`` is ``s[:n_m]``, ``eta'`` is ``s[n_m:2 n_m]``, the lag states follow, group by group.
     mean_speed : float [m/s]
-    fit : RheologicalFit or None
-        None when the self-excited forces are off.
+        Reference mean speed.
+    groups : tuple of LagGroup
+        Empty when the self-excited forces are off.
     """
 
     state_matrix: np.ndarray
     input_matrix: np.ndarray
     n_modes: int
     mean_speed: float
-    fit: RheologicalFit | None
+    groups: tuple = ()
+
+    @property
+    def fits(self) -> tuple:
+        """The distinct fits of the groups, in group order."""
+        fits = []
+        for group in self.groups:
+            if not any(group.fit is fit for fit in fits):
+                fits.append(group.fit)
+        return tuple(fits)
+
+    @property
+    def fit(self) -> RheologicalFit | None:
+        """The fit when every node shares one (None with the self-excited forces off); error when several."""
+        fits = self.fits
+        if len(fits) > 1:
+            raise ValueError(f"the system has {len(fits)} rheological fits (one per mean angle); use .fits")
+        return fits[0] if fits else None
 
     @property
     def eigenvalues(self) -> np.ndarray:
         return np.linalg.eigvals(self.state_matrix)
+
+    def oscillatory_modes(self, max_damping_ratio=0.5):
+        """Frequencies [Hz] and damping ratios [-] of the eigenvalues with ``Im > 0`` and damping ratio below
+        ``max_damping_ratio``, by increasing frequency (the in-wind structural modes; lag states are real or
+        heavily damped)."""
+        values = self.eigenvalues
+        values = values[values.imag > 0]
+        ratio = -values.real / np.abs(values)
+        keep = ratio < max_damping_ratio
+        order = np.argsort(values.imag[keep])
+        return values.imag[keep][order] / (2 * np.pi), ratio[keep][order]
 
     def frequency_response(self, f) -> np.ndarray:
         """Modal FRF ``eta = H(f) Q_b`` of the state space, (n_f, n_m, n_m) complex [per N]."""
@@ -54,13 +110,49 @@ class AeroelasticSystem:
         return solved[:, :self.n_modes, :]
 
 
-def modal_rheological_matrices(grid, fit: RheologicalFit, U) -> np.ndarray:
-    """``M_b = sum_i w_i Phi_i^T (q_dyn B^p A_b) Phi_i``, (n_L + 3, n_m, n_m) [N per unit modal coordinate]."""
+def _row_space(shapes):
+    """Orthonormal rows spanning the rows of ``shapes`` (m, n_m)."""
+    _, singular, vt = np.linalg.svd(shapes, full_matrices=False)
+    rank = int(np.sum(singular > 1e-12 * max(singular.max(initial=0.0), 1e-300)))
+    return vt[:rank]
+
+
+def lag_groups(grid, node_speed, node_fit) -> tuple:
+    """Group the wind nodes by (mean speed, fit) (:class:`LagGroup`), in order of first appearance."""
+    keys = {}
+    for node, (speed, fit) in enumerate(zip(node_speed, node_fit)):
+        keys.setdefault((float(speed), id(fit)), (fit, []))[1].append(node)
+    groups = []
+    for (speed, _), (fit, nodes) in keys.items():
+        nodes = np.array(nodes)
+        stacked = grid.shapes[nodes].reshape(-1, grid.shapes.shape[2])
+        groups.append(LagGroup(nodes, speed, fit, _row_space(stacked)))
+    return tuple(groups)
+
+
+def _node_arrays(grid, U, fit):
+    n_w = grid.n_points
+    speed = np.broadcast_to(np.asarray(U, dtype=float), (n_w,)) if np.ndim(U) <= 1 else None
+    if speed is None or not np.all(np.isfinite(speed) & (speed > 0)):
+        raise ValueError(f"U: expected a mean speed > 0 [m/s], scalar or one per wind node ({n_w}), got {U!r}")
+    if fit is None or isinstance(fit, RheologicalFit):
+        fits = [fit] * n_w
+    else:
+        fits = list(fit)
+        if len(fits) != n_w or not all(isinstance(f, RheologicalFit) for f in fits):
+            raise ValueError(f"fit: expected None, a RheologicalFit or one per wind node ({n_w})")
+    return speed, fits
+
+
+def modal_rheological_matrices(grid, fit: RheologicalFit, U, nodes=None) -> np.ndarray:
+    """``M_b = sum_i w_i Phi_i^T (q_dyn B^p A_b) Phi_i`` over ``nodes`` (all by default), (n_L + 3, n_m, n_m)
+    [N per unit modal coordinate]."""
+    nodes = slice(None) if nodes is None else nodes
     scaled = fit.coefficients * dynamic_scale(U, fit.B, fit.air_density)[None]
-    return np.einsum("i,irm,brc,icn->bmn", grid.weights, grid.shapes, scaled, grid.shapes)
+    return np.einsum("i,irm,brc,icn->bmn", grid.weights[nodes], grid.shapes[nodes], scaled, grid.shapes[nodes])
 
 
-def aeroelastic_system(model, grid, U, fit: RheologicalFit | None = None) -> AeroelasticSystem:
+def aeroelastic_system(model, grid, U, fit=None) -> AeroelasticSystem:
     """State space of the modal equations, with the rheological self-excited forces when ``fit`` is given.
 
     Parameters
@@ -69,9 +161,11 @@ def aeroelastic_system(model, grid, U, fit: RheologicalFit | None = None) -> Aer
         Modal masses, frequencies and damping ratios.
     grid : structure.grids.WindGrid
         Wind nodes with weights [m] and mode shapes.
-    U : float [m/s]
-        Uniform mean speed at the wind nodes.
-    fit : RheologicalFit or None
+    U : float or (n_w,) array [m/s]
+        Mean speed at the wind nodes (a scalar: uniform); the system's reference speed is the largest.
+    fit : RheologicalFit, sequence of n_w of them, or None
+        The fit of every node, or of each node (nodes sharing a fit object share lag states when their speeds
+        are equal; fit per distinct mean angle).
 
     Raises
     ------
@@ -79,35 +173,40 @@ def aeroelastic_system(model, grid, U, fit: RheologicalFit | None = None) -> Aer
         When the aerodynamic added mass makes the effective mass matrix not positive definite.
     """
     n_m = model.n_modes
+    speed, fits = _node_arrays(grid, U, fit)
     mass = np.diag(model.modal_mass)
-    damping = np.diag(model.modal_damping)
-    stiffness = np.diag(model.modal_stiffness)
-    if fit is None:
-        blocks = {"stiffness": -stiffness, "damping": -damping, "lags": np.zeros((0, n_m, n_m))}
-        effective_mass = mass
-        lags = np.zeros(0)
-    else:
-        matrices = modal_rheological_matrices(grid, fit, U)
-        time_scale = fit.B / U
-        effective_mass = mass - time_scale**2 * matrices[2]
-        blocks = {"stiffness": matrices[0] - stiffness, "damping": time_scale * matrices[1] - damping,
-                  "lags": matrices[3:]}
-        lags = fit.lags / time_scale
-        if np.any(np.linalg.eigvalsh(0.5 * (effective_mass + effective_mass.T)) <= 0):
-            raise ValueError(f"at U = {U} m/s the fitted aerodynamic added mass (A2) makes the effective modal mass "
-                             "matrix not positive definite; refit with a narrower V* range or fewer lags")
-    n_lags = lags.size
-    n_s = (2 + n_lags) * n_m
+    stiffness_block = -np.diag(model.modal_stiffness)
+    damping_block = -np.diag(model.modal_damping)
+    effective_mass = mass.copy()
+    groups = () if fits[0] is None else lag_groups(grid, speed, fits)
+    if fits[0] is None and any(f is not None for f in fits):
+        raise ValueError("fit: expected a fit at every wind node or at none")
+    couplings, rates = [], []
+    for group in groups:
+        matrices = modal_rheological_matrices(grid, group.fit, group.mean_speed, group.nodes)
+        time_scale = group.fit.B / group.mean_speed
+        stiffness_block = stiffness_block + matrices[0]
+        damping_block = damping_block + time_scale * matrices[1]
+        effective_mass = effective_mass - time_scale**2 * matrices[2]
+        for j in range(group.fit.n_lags):
+            couplings.append(matrices[3 + j] @ group.basis.T)
+            rates.append((group.basis, group.fit.lags[j] / time_scale))
+    if groups and np.any(np.linalg.eigvalsh(0.5 * (effective_mass + effective_mass.T)) <= 0):
+        raise ValueError(f"at U = {speed.max()} m/s the fitted aerodynamic added mass (A2) makes the effective modal "
+                         "mass matrix not positive definite; refit with a narrower V* range or fewer lags")
+    n_s = 2 * n_m + sum(basis.shape[0] for basis, _ in rates)
     inverse_mass = np.linalg.inv(effective_mass)
     A = np.zeros((n_s, n_s))
     A[:n_m, n_m:2 * n_m] = np.eye(n_m)
-    A[n_m:2 * n_m, :n_m] = inverse_mass @ blocks["stiffness"]
-    A[n_m:2 * n_m, n_m:2 * n_m] = inverse_mass @ blocks["damping"]
-    for j in range(n_lags):
-        rows = slice((2 + j) * n_m, (3 + j) * n_m)
-        A[n_m:2 * n_m, rows] = inverse_mass @ blocks["lags"][j]
-        A[rows, n_m:2 * n_m] = np.eye(n_m)
-        A[rows, rows] = -lags[j] * np.eye(n_m)
+    A[n_m:2 * n_m, :n_m] = inverse_mass @ stiffness_block
+    A[n_m:2 * n_m, n_m:2 * n_m] = inverse_mass @ damping_block
+    row = 2 * n_m
+    for coupling, (basis, rate) in zip(couplings, rates):
+        rows = slice(row, row + basis.shape[0])
+        A[n_m:2 * n_m, rows] = inverse_mass @ coupling
+        A[rows, n_m:2 * n_m] = basis
+        A[rows, rows] = -rate * np.eye(basis.shape[0])
+        row += basis.shape[0]
     B = np.zeros((n_s, n_m))
     B[n_m:2 * n_m] = inverse_mass
-    return AeroelasticSystem(A, B, n_m, float(U), fit)
+    return AeroelasticSystem(A, B, n_m, float(speed.max()), groups)

@@ -22,6 +22,7 @@ import numpy as np
 import scipy.signal
 
 from aero.admittance import UnitAdmittance
+from aero.interpolation import ExtrapolationWarning
 from structure.dofs import DOFS
 from timedomain import _kernels
 from timedomain.aeroelastic import AeroelasticSystem, aeroelastic_system
@@ -35,12 +36,13 @@ from timedomain.histories import (
 )
 from timedomain.integration import DiscreteSystem, discretise_first_order_hold, propagate
 from timedomain.loads import buffeting_matrices, modal_buffeting_lines, turbulence_lines
-from timedomain.rheological import RheologicalFit, fit_rheological
+from timedomain.rheological import DEFAULT_N_LAGS, OutsideMeasuredRangeWarning, RheologicalFit, fit_rheological
 from wind.amplitudes import line_amplitudes
 from wind.field import WindField
 
 DEFAULT_REDUCED_VELOCITY_RANGE = (1.0, 30.0)
-"""V* range of the rheological fit unless the model's lowest mode needs more (see :func:`prepare_simulation`)."""
+"""V* range of the rheological fit of analytic derivatives unless the modes need more (:func:`prepare_simulation`);
+tabulated derivatives are fitted over their measured range."""
 
 
 @dataclass(frozen=True)
@@ -57,7 +59,7 @@ class Simulation:
     output_matrix: np.ndarray
     self_excited: bool
     nonlinear: bool
-    alpha: float
+    alpha: np.ndarray
     system: AeroelasticSystem | None
     discrete: DiscreteSystem | None
     periodic_closure: np.ndarray | None
@@ -66,7 +68,13 @@ class Simulation:
 
     @property
     def fit(self) -> RheologicalFit | None:
+        """The rheological fit (None without self-excited forces); error when the nodes have several."""
         return None if self.system is None else self.system.fit
+
+    @property
+    def fits(self) -> tuple:
+        """The distinct rheological fits (one per mean angle whose derivatives differ)."""
+        return () if self.system is None else self.system.fits
 
 
 @dataclass(frozen=True)
@@ -165,14 +173,56 @@ class SeedStatistics:
                         axis=1)
 
 
-def _default_fit_range(model, U, B):
-    lowest = float(np.min(model.frequency_Hz))
-    return (DEFAULT_REDUCED_VELOCITY_RANGE[0], max(DEFAULT_REDUCED_VELOCITY_RANGE[1], 1.5 * U / (lowest * B)))
+def _analytic_fit_range(model, node_speed, B):
+    """V* range for derivatives without a measured range: 1 to 30 widened to 0.8 and 1.5 times the modal V*."""
+    v_star = np.unique(node_speed)[:, None] / (np.asarray(model.frequency_Hz)[None, :] * B)
+    return (min(DEFAULT_REDUCED_VELOCITY_RANGE[0], 0.8 * v_star.min()),
+            max(DEFAULT_REDUCED_VELOCITY_RANGE[1], 1.5 * v_star.max()))
+
+
+def _modal_reduced_velocities(node_speed, frequency_Hz, B):
+    """``U_g / (f B)`` for every distinct node speed and frequency, (n,) [-]."""
+    return (np.unique(node_speed)[:, None] / (np.asarray(frequency_Hz)[None, :] * B)).reshape(-1)
+
+
+def _node_fits(deck, U, node_alpha, modal_reduced_velocity, n_lags, v_range):
+    """One fit per distinct mean angle, shared by the nodes at that angle (and by all angles whose derivatives are
+    the same, as a table without an angle axis gives); returns the per-node list."""
+    probe = np.geomspace(*(v_range or DEFAULT_REDUCED_VELOCITY_RANGE), 16)
+    fitted = []  # (derivatives at the probe, fit)
+    by_angle = {}
+    for angle in np.unique(node_alpha):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ExtrapolationWarning)
+            value = np.asarray(deck.derivatives.values(probe, float(angle)))
+        same = [fit for probed, fit in fitted if np.array_equal(probed, value)]
+        if not same:
+            same = [fit_rheological(deck, U, v_range, n_lags=n_lags, alpha=float(angle),
+                                    modal_reduced_velocity=modal_reduced_velocity)]
+            fitted.append((value, same[0]))
+        by_angle[float(angle)] = same[0]
+    return [by_angle[float(angle)] for angle in node_alpha]
+
+
+def _fit_at_in_wind_modes(model, grid, deck, U, node_speed, node_alpha, n_lags, v_range):
+    """Fit weighted at the dry modes' V*, then refit at the in-wind frequencies of that first system (the
+    oscillatory eigenvalues of the state space), so that the weights sit where the response is."""
+    with warnings.catch_warnings():
+        # The first pass only locates the in-wind modes; its warnings would repeat the second pass's.
+        warnings.simplefilter("ignore", OutsideMeasuredRangeWarning)
+        first = _node_fits(deck, U, node_alpha, _modal_reduced_velocities(node_speed, model.frequency_Hz, deck.B),
+                           n_lags, v_range)
+    frequency, _ = aeroelastic_system(model, grid, node_speed, first).oscillatory_modes()
+    if frequency.size == 0:
+        return first
+    return _node_fits(deck, U, node_alpha, _modal_reduced_velocities(node_speed, frequency, deck.B), n_lags,
+                      v_range)
 
 
 def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff_Hz, period=None,
-                       self_excited=True, nonlinear=False, alpha=0.0, speed_factor=None, fit=None, n_lags=3,
-                       reduced_velocity_range=None, rotation_arm=(0.0, 0.0, 0.0), keys=None) -> Simulation:
+                       self_excited=True, nonlinear=False, alpha=0.0, speed_factor=None, fit=None,
+                       n_lags=DEFAULT_N_LAGS, reduced_velocity_range=None, rotation_arm=(0.0, 0.0, 0.0),
+                       keys=None) -> Simulation:
     """Validate the inputs and build the seed-independent parts of a simulation.
 
     Parameters
@@ -189,14 +239,19 @@ def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff
         Rheological self-excited forces on the linear path.
     nonlinear : bool
         Nonlinear quasi-steady forces instead of the linear path.
-    alpha : float [rad]
-        Mean angle of attack of the linear coefficients and derivatives.
+    alpha : float or (n_w,) array [rad]
+        Mean angle of attack of the linear coefficients and derivatives, one for the deck or one per wind node:
+        ``freqdomain.mean_state(...).node_alpha`` linearises about the same static equilibrium as the frequency
+        domain (buffeting matrices and rheological fits at each node's angle).
     speed_factor : (n_w,) array or None [-]
-        Mean speed at each wind node as a multiple of U (uniform when None).
+        Mean speed at each wind node as a multiple of U (uniform when None); nodes of equal speed and angle share
+        lag states.
     fit : RheologicalFit or None
-        A fit to use; fitted with ``n_lags`` over ``reduced_velocity_range`` when None and self_excited.
+        A fit to use at every node; fitted when None and self_excited: with ``n_lags`` lags, over the measured
+        range of each derivative (or ``reduced_velocity_range``), weighted at the in-wind modal V*.
     reduced_velocity_range : (float, float) or None [-]
-        Default: V* from 1 to max(30, 1.5 U / (f_1 B)), f_1 the lowest natural frequency.
+        Narrows a table's measured ranges; for analytic derivatives the default is V* from min(1, 0.8 V*_min)
+        to max(30, 1.5 V*_max), V* over the modes and node speeds.
     rotation_arm : (3,) [m]
         ``(B1y, B1z, B1theta)`` of the nonlinear quasi-steady forces (thesis eq. 1.10); zero for QST.
     keys : sequence of str or None
@@ -205,14 +260,19 @@ def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff
     if not (np.ndim(U) == 0 and np.isfinite(U) and U > 0):
         raise ValueError(f"U: expected a mean speed > 0 [m/s], got {U!r}")
     U = float(U)
-    sampling = time_grid(duration, dt, cutoff_Hz, period)
     speed = np.full(grid.n_points, U) if speed_factor is None else U * np.asarray(speed_factor, dtype=float)
     if speed.shape != (grid.n_points,) or not np.all(np.isfinite(speed) & (speed > 0)):
         raise ValueError(f"speed_factor: expected {grid.n_points} positive factors (one per wind node), "
                          f"got {speed_factor!r}")
+    field_ = WindField(grid.points, speed, turbulence)
+    sampling = time_grid(duration, dt, cutoff_Hz, period, field=field_)
+    node_alpha = np.broadcast_to(np.asarray(alpha, dtype=float), (grid.n_points,)).copy() \
+        if np.ndim(alpha) == 0 or np.shape(alpha) == (grid.n_points,) else None
+    if node_alpha is None or not np.all(np.isfinite(node_alpha)):
+        raise ValueError(f"alpha: expected a finite mean angle [rad] or one per wind node ({grid.n_points}), "
+                         f"got {alpha!r}")
     if grid.shapes.shape[2] != model.n_modes:
         raise ValueError(f"grid.shapes has {grid.shapes.shape[2]} modes, the model {model.n_modes}")
-    field_ = WindField(grid.points, speed, turbulence)
     keys = tuple(model.output_keys if keys is None else keys)
     output_matrix = model.output_matrix(keys)
     arm = np.asarray(rotation_arm, dtype=float)
@@ -223,26 +283,29 @@ def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff
     if nonlinear:
         if fit is not None:
             raise ValueError("fit: the nonlinear quasi-steady path uses no rheological fit; pass fit=None")
+        if np.ptp(node_alpha) > 0 or node_alpha[0] != 0:
+            raise ValueError("alpha: the nonlinear quasi-steady path finds its own static equilibrium; pass alpha=0")
         if not isinstance(deck.admittance, UnitAdmittance):
             message = ("the nonlinear quasi-steady forces carry no frequency-dependent admittance: the deck's "
                        f"{type(deck.admittance).__name__} is not applied")
             warnings.warn(message, RuntimeWarning, stacklevel=2)
             notes.append(message)
     else:
+        node_fit = None
         if self_excited:
-            if np.ptp(speed) > 0:
-                raise ValueError("self-excited forces with a mean speed that varies along the span need lag states "
-                                 "per wind node, which this simulator does not implement; use a uniform speed or "
-                                 "self_excited=False")
             if fit is None:
-                v_range = _default_fit_range(model, U, deck.B) if reduced_velocity_range is None else \
-                    reduced_velocity_range
-                fit = fit_rheological(deck, U, v_range, n_lags=n_lags, alpha=alpha)
+                v_range = reduced_velocity_range
+                if v_range is None and not isinstance(getattr(deck.derivatives, "reduced_velocity", None), Mapping):
+                    v_range = _analytic_fit_range(model, speed, deck.B)
+                node_fit = _fit_at_in_wind_modes(model, grid, deck, U, speed, node_alpha, n_lags, v_range)
             elif not isinstance(fit, RheologicalFit):
                 raise ValueError(f"fit: expected a RheologicalFit, got {type(fit).__name__}")
-        else:
-            fit = None
-        system = aeroelastic_system(model, grid, U, fit)
+            else:
+                if np.ptp(node_alpha) > 0 or fit.alpha != node_alpha[0]:
+                    raise ValueError(f"fit: fitted at alpha = {fit.alpha} rad, but the nodes' mean angles are "
+                                     f"{np.unique(node_alpha).tolist()} rad; pass fit=None to fit at each angle")
+                node_fit = fit
+        system = aeroelastic_system(model, grid, speed, node_fit)
         unstable = system.eigenvalues.real >= 0
         if unstable.any():
             worst = system.eigenvalues[np.argmax(system.eigenvalues.real)]
@@ -252,7 +315,7 @@ def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff
         n_s = system.state_matrix.shape[0]
         closure = np.linalg.inv(np.eye(n_s) - np.linalg.matrix_power(discrete.transition, sampling.n_period))
     return Simulation(model, grid, deck, field_, U, sampling, keys, output_matrix, bool(self_excited and not nonlinear),
-                      bool(nonlinear), float(alpha), system, discrete, closure, arm, tuple(notes))
+                      bool(nonlinear), node_alpha, system, discrete, closure, arm, tuple(notes))
 
 
 def run_simulation(simulation: Simulation, seed, *, keep_wind=False, jit=True) -> TimeDomainResult:
@@ -273,7 +336,7 @@ def run_simulation(simulation: Simulation, seed, *, keep_wind=False, jit=True) -
     grid_t = simulation.time_grid
     timings = {}
     start = _time.perf_counter()
-    lines = line_amplitudes(simulation.field, grid_t.period, grid_t.cutoff_Hz, int(seed))
+    lines = line_amplitudes(simulation.field, grid_t.duration, grid_t.cutoff_Hz, int(seed), period=grid_t.period)
     frequency = np.asarray(lines.frequency)
     amplitude = np.asarray(lines.amplitude)
     timings["wind_lines_s"] = _time.perf_counter() - start
@@ -304,7 +367,7 @@ def run_simulation(simulation: Simulation, seed, *, keep_wind=False, jit=True) -
 def _run_linear(simulation, frequency, amplitude, timings, jit):
     grid_t = simulation.time_grid
     start = _time.perf_counter()
-    buffeting = buffeting_matrices(simulation.deck, simulation.field.mean_speed, frequency, simulation.alpha)
+    buffeting = _node_buffeting_matrices(simulation.deck, simulation.field.mean_speed, frequency, simulation.alpha)
     force_lines = modal_buffeting_lines(simulation.grid, buffeting, turbulence_lines(simulation.field, amplitude))
     forces = lines_to_histories(force_lines, grid_t.n_period)
     # One sample past the period (= the first, by periodicity) closes the last hold interval.
@@ -317,6 +380,18 @@ def _run_linear(simulation, frequency, amplitude, timings, jit):
     timings["integration_s"] = _time.perf_counter() - start
     n_m = simulation.system.n_modes
     return from_rest[:-1, :n_m] + free[:, :n_m]
+
+
+def _node_buffeting_matrices(deck, node_speed, frequency, node_alpha):
+    """:func:`timedomain.loads.buffeting_matrices` per distinct mean angle, (K, n_w, 3, 2)."""
+    out = None
+    for angle in np.unique(node_alpha):
+        nodes = node_alpha == angle
+        matrices = buffeting_matrices(deck, node_speed[nodes], frequency, float(angle))
+        if out is None:
+            out = np.empty((matrices.shape[0], node_alpha.size) + matrices.shape[2:], dtype=matrices.dtype)
+        out[:, nodes] = matrices
+    return out
 
 
 def _coefficient_table(static):
