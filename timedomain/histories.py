@@ -1,16 +1,26 @@
 """Turbulence histories from the Shinozuka-Deodatis line amplitudes (Deodatis 1996; METHODS.md).
 
-The only random input of the project is :func:`wind.amplitudes.line_amplitudes`: complex amplitudes ``a[k, j]`` of
-lines at ``f_k = k / T0`` so that process ``j`` is ``x_j(t) = Re sum_k a[k, j] exp(2 pi i f_k t)``. On the grid
-``t_n = n dt`` with ``N = T0 / dt`` samples this sum is exactly one inverse real FFT per process (the lines are integer
-multiples of ``1 / T0``): with ``a`` placed at bins 1..K of a spectrum of length N, ``x_j(t_n) = (N / 2) irfft``.
-The record is periodic with period T0 and ergodic over it (double indexing).
+The only random input of the project is :mod:`wind.amplitudes`: complex amplitudes ``a[k, j]`` of lines at
+``f_k = k / T0`` so that process ``j`` is ``x_j(t) = Re sum_k a[k, j] exp(2 pi i f_k t)``, periodic in T0 and ergodic
+over it (double indexing). The period is ``n_max`` times the record by default (:func:`wind.amplitudes.default_period`:
+each block's outer interval ``n_b / T0`` at most ``1 / duration``), and the record is the first ``duration`` seconds.
+On the grid ``t_p = p dt`` (``P = T0 / dt`` samples per period) the sum is evaluated exactly, two ways:
+
+- :func:`interval_histories`, the FFT form of Deodatis (METHODS.md): with the lines of interval ``l`` and column
+  ``m`` (``k = l n_b + m + 1``), ``g_jm(p) = sum_l a[l n_b + m + 1, j] exp(2 pi i l p / M)``, ``M = P / n_b``, one
+  FFT of length ``M`` per (process, column), and ``x_j(t_p) = Re sum_m exp(2 pi i (m + 1) p / P) g_jm(p mod M)``.
+  Only the record's samples are formed: with the default period ``M`` is the record length, so a block costs
+  ``n_b^2`` FFTs of the record length, and the lines stay in the interval layout the factorisation gives.
+- :func:`lines_to_histories`, one inverse real FFT of length ``P`` per process (any lines on the ``1 / T0`` grid:
+  used for modal forces, and for a block whose size does not divide ``P``).
 
 Checks (clear errors): the time step may not exceed the Nyquist limit ``1 / (2 f_cutoff)`` (at the limit the last
 line sits on the Nyquist bin, where only its cosine part is seen on the grid), the duration may not exceed the
-period, T0 must be a whole number of steps. A record that would exceed a memory budget is generated in chunks of processes and streamed
-to HDF5; processes are independent inverse FFTs of the same amplitudes, so the chunking never changes a sample.
+period, T0 must be a whole number of steps. The generator works one block at a time and, within it, on chunks of
+processes sized to a memory budget, streaming to HDF5 when the record itself does not fit; every process is computed
+from the same phases by the same operations whatever the chunk, so the chunking never changes a sample.
 """
+import contextlib
 import time
 import warnings
 from dataclasses import dataclass
@@ -18,7 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.fft
 
-from wind.amplitudes import line_amplitudes
+from wind.amplitudes import (DEFAULT_FACTOR_AT, DEFAULT_MAX_BYTES, default_period, draw_lines,
+                             warn_semi_definite_blocks)
 from wind.field import WindField
 
 DEFAULT_MEMORY_BUDGET_BYTES = 2 * 1024**3
@@ -70,7 +81,7 @@ def _whole_steps(name, value, dt):
     return int(round(steps))
 
 
-def time_grid(duration, dt, cutoff_Hz, period=None) -> TimeGrid:
+def time_grid(duration, dt, cutoff_Hz, period=None, *, field=None) -> TimeGrid:
     """Validate a simulation's sampling.
 
     Parameters
@@ -82,13 +93,20 @@ def time_grid(duration, dt, cutoff_Hz, period=None) -> TimeGrid:
     cutoff_Hz : float [Hz]
         Highest frequency of the lines.
     period : float or None [s]
-        Period T0 of the simulated process (the spacing of the lines is 1 / T0); the duration by default. A
-        duration longer than the period would repeat the record, so it is an error.
+        Period T0 of the simulated process (the spacing of the lines is 1 / T0), at least the duration (a longer
+        duration would repeat the record, so it is an error). When None, ``field`` must be given and the period is
+        :func:`wind.amplitudes.default_period` (``n_max duration``).
+    field : wind.field.WindField or None
+        The field whose default period is used when ``period`` is None.
     """
     for name, value, unit in (("duration", duration, "s"), ("dt", dt, "s"), ("cutoff_Hz", cutoff_Hz, "Hz")):
         if isinstance(value, bool) or np.ndim(value) != 0 or not np.isfinite(value) or value <= 0:
             raise ValueError(f"{name}: expected a finite number > 0 [{unit}], got {value!r}")
-    period = duration if period is None else period
+    if period is None:
+        if field is None:
+            raise ValueError("period: expected the period T0 [s] or the wind field whose default period "
+                             "(n_max duration, wind.amplitudes.default_period) applies; got neither")
+        period = default_period(field, duration)
     if isinstance(period, bool) or np.ndim(period) != 0 or not np.isfinite(period) or period <= 0:
         raise ValueError(f"period: expected a finite number > 0 [s], got {period!r}")
     if dt > (1.0 + 1e-12) / (2.0 * cutoff_Hz):
@@ -138,6 +156,67 @@ def lines_to_histories(amplitude, n_period, n_samples=None, *, workers=None) -> 
     histories = scipy.fft.irfft(spectrum, n=n_period, axis=0, workers=workers)
     histories *= n_period / 2.0
     return np.ascontiguousarray(histories[:n_samples])
+
+
+def interval_histories(lines, n_period, n_samples, *, workers=None) -> np.ndarray:
+    """The FFT form of Deodatis: ``x_j(t_p) = Re sum_k a[k, j] exp(2 pi i k p / P)`` for lines given per interval.
+
+    Parameters
+    ----------
+    lines : (N, n, n_b) complex array
+        ``lines[l, j, m]`` is the amplitude of process j on line ``k = l n_b + m + 1`` at ``f_k = k / T0``
+        (:meth:`wind.amplitudes.LineDraw.phased`); its units are those of the histories.
+    n_period : int
+        Samples of one period, P = T0 / dt; must be a multiple of ``n_b`` with ``N <= M = P / n_b``.
+    n_samples : int
+        Samples returned, ``p = 0..n_samples-1`` (any number: ``g_jm`` is periodic in ``M``).
+
+    Returns
+    -------
+    (n_samples, n) float array
+        The same sum as :func:`lines_to_histories` of the lines in ``(K, n)`` order, to rounding.
+
+    Notes
+    -----
+    ``g_jm(p) = M ifft_l(lines[:, j, m])(p mod M)``, ``n n_b`` FFTs of length ``M``, then the sum over the columns
+    with ``exp(2 pi i (m + 1) p / P)``, one process at a time, so that every sample of a process is formed by the
+    same operations whatever else is in ``lines``.
+    """
+    lines = np.asarray(lines)
+    if lines.ndim != 3:
+        raise ValueError(f"lines: expected shape (N, n, n_b), got {lines.shape}")
+    n_intervals, n, n_b = lines.shape
+    buffer = _interval_buffer(n, n_b, n_intervals, n_period)
+    buffer[:, :n_intervals, :] = lines.transpose(1, 0, 2)
+    return _interval_transform(buffer, n_intervals, n_period, n_samples, workers)
+
+
+def _interval_buffer(n, n_b, n_intervals, n_period):
+    """The FFT buffer (n, M, n_b) complex of :func:`interval_histories`, zero past the N intervals."""
+    if n_period % n_b:
+        raise ValueError(f"n_period = {n_period} is not a multiple of the {n_b} columns of an interval")
+    M = n_period // n_b
+    if n_intervals > M:
+        raise ValueError(f"{n_intervals} intervals do not fit the FFT length M = n_period / n_b = {M}")
+    return np.zeros((n, M, n_b), dtype=complex)
+
+
+def _interval_transform(buffer, n_intervals, n_period, n_samples, workers):
+    """Histories (n_samples, n) from a filled buffer (n, M, n_b); the buffer is overwritten."""
+    n, M, n_b = buffer.shape
+    if not 0 < n_samples:
+        raise ValueError(f"n_samples: expected at least 1, got {n_samples}")
+    transformed = scipy.fft.ifft(buffer, axis=1, overwrite_x=True, workers=workers)
+    p = np.arange(n_samples)
+    rows = slice(None, n_samples) if n_samples <= M else p % M
+    angle = (2.0 * np.pi / n_period) * (np.outer(p, np.arange(1, n_b + 1)) % n_period)
+    cos, sin = np.cos(angle), np.sin(angle)
+    histories = np.empty((n_samples, n))
+    for j in range(n):
+        g = transformed[j, rows]
+        histories[:, j] = np.einsum("pm,pm->p", g.real, cos) - np.einsum("pm,pm->p", g.imag, sin)
+    histories *= M
+    return histories
 
 
 @dataclass(frozen=True)
@@ -211,7 +290,7 @@ LINE_VARIANCE_TOLERANCE = 0.05
 
 def check_line_variance(amplitude, band_target_std, tolerance=LINE_VARIANCE_TOLERANCE, stacklevel=3):
     """Warn when the variance the lines carry over one period, ``sum_k |a_k|^2 / 2`` (exactly the record's, by
-    Parseval), misses the band-limited target by more than ``tolerance``.
+    Parseval), misses the band-limited target by more than ``tolerance``; ``amplitude`` is (K, n).
 
     Double indexing puts one column of the factor on each line of an interval ``n_b / T0`` wide, so with many
     processes and a short period the first lines carry the spectrum's low-frequency peak over a whole interval
@@ -219,6 +298,10 @@ def check_line_variance(amplitude, band_target_std, tolerance=LINE_VARIANCE_TOLE
     Returns the relative deviation of the standard deviation per process.
     """
     line_std = np.sqrt(0.5 * (np.abs(np.asarray(amplitude)) ** 2).sum(axis=0))
+    return _check_line_std(line_std, band_target_std, tolerance, stacklevel + 1)
+
+
+def _check_line_std(line_std, band_target_std, tolerance=LINE_VARIANCE_TOLERANCE, stacklevel=3):
     deviation = line_std / band_target_std - 1.0
     worst = int(np.argmax(np.abs(deviation)))
     if abs(deviation[worst]) > tolerance:
@@ -239,8 +322,8 @@ def band_limited_std(field: WindField, cutoff_Hz, n_frequencies=4000) -> np.ndar
     return np.sqrt(variance).reshape(-1)
 
 
-def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=None, hdf5_path=None,
-                  memory_budget_bytes=DEFAULT_MEMORY_BUDGET_BYTES, workers=None) -> WindHistories:
+def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=None, factor_at=DEFAULT_FACTOR_AT,
+                  hdf5_path=None, memory_budget_bytes=DEFAULT_MEMORY_BUDGET_BYTES, workers=None) -> WindHistories:
     """Turbulence histories of every process of ``field`` (Shinozuka-Deodatis, double indexing; Deodatis 1996).
 
     Parameters
@@ -248,76 +331,149 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
     field : wind.field.WindField
         Points, per-point mean speed, spectra and coherence (span-wise and between components).
     duration : float [s]
-        Record length.
+        Record length: the first ``duration`` seconds of the period.
     dt : float [s]
         Time step, at most ``1 / (2 cutoff_Hz)``.
     cutoff_Hz : float [Hz]
         Highest frequency of the lines.
     seed : int
-        Seed of :func:`wind.amplitudes.line_amplitudes`; the same seed gives the same record whatever the chunking.
+        Seed of :func:`wind.amplitudes.draw_lines`; the same seed gives the same record whatever the chunking, and
+        the lines of :func:`wind.amplitudes.line_amplitudes` with the same arguments.
     period : float or None [s]
-        Period T0 of the process (line spacing 1 / T0); the duration by default.
+        Period T0 of the process (line spacing 1 / T0), at least the duration; ``n_max duration`` by default
+        (:func:`wind.amplitudes.default_period`).
+    factor_at : str
+        ``"interval"`` or ``"line"``: where the cross-spectral matrix is factorised (:mod:`wind.amplitudes`).
     hdf5_path : str or None
         Write the record to this HDF5 file (group :data:`HDF5_GROUP`). Required when the record does not fit the
-        memory budget; it is then generated in chunks of processes and not kept in memory.
+        memory budget; it is then written chunk by chunk and not kept in memory.
     memory_budget_bytes : int
-        Memory allowed for the amplitudes and the histories [bytes].
+        Memory allowed for the factors, the lines, the FFTs and the record [bytes]. Each block's factor
+        (``8 n_b^2 N`` bytes) is kept while its processes are transformed in chunks when it fits, and recomputed for
+        each chunk of processes when it does not.
+    workers : int or None
+        Threads of scipy.fft.
 
     Returns
     -------
     WindHistories
     """
-    grid = time_grid(duration, dt, cutoff_Hz, period)
+    grid = time_grid(duration, dt, cutoff_Hz, period, field=field)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
-    n = field.n_processes
-    n_lines = int(np.floor(cutoff_Hz * grid.period + 1e-9))
-    amplitude_bytes = 16 * n_lines * n
-    history_bytes = 8 * grid.n_samples * n
-    # The inverse FFT of a chunk needs its complex spectrum and its real period besides the output.
-    fft_bytes_per_process = 16 * (grid.n_period // 2 + 1) + 8 * grid.n_period
-    if amplitude_bytes + fft_bytes_per_process > memory_budget_bytes:
-        raise ValueError(f"the line amplitudes alone need {amplitude_bytes / 2**20:.3g} MiB, above the memory budget "
-                         f"of {memory_budget_bytes / 2**20:.3g} MiB; raise memory_budget_bytes or lower the cut-off")
-    fits = amplitude_bytes + history_bytes + n * fft_bytes_per_process <= memory_budget_bytes
-    if not fits and hdf5_path is None:
-        raise ValueError(f"the record needs {(amplitude_bytes + history_bytes) / 2**20:.3g} MiB, above the memory "
-                         f"budget of {memory_budget_bytes / 2**20:.3g} MiB; give hdf5_path to stream it in chunks")
+    if isinstance(memory_budget_bytes, bool) or not np.isfinite(memory_budget_bytes) or memory_budget_bytes <= 0:
+        raise ValueError(f"memory_budget_bytes: expected a size > 0 [bytes], got {memory_budget_bytes!r}")
     start = time.perf_counter()
-    lines = line_amplitudes(field, grid.period, cutoff_Hz, seed)
-    amplitude = np.asarray(lines.amplitude)
-    if amplitude.shape != (n_lines, n):
-        raise RuntimeError(f"wind.amplitudes.line_amplitudes returned amplitudes of shape {amplitude.shape}, "
-                           f"expected ({n_lines}, {n}) for lines k/T0 up to {cutoff_Hz} Hz")
+    draw = draw_lines(field, grid.duration, cutoff_Hz, seed, period=grid.period, factor_at=factor_at)
+    n, K = field.n_processes, draw.frequency.size
+    plans = [_block_plan(len(b), K, grid) for b in draw.blocks]
+    record_bytes = 8 * grid.n_samples * n
+    least = DEFAULT_MAX_BYTES + max(plan.factor_bytes_per_row + plan.bytes_per_process for plan in plans)
+    if least > memory_budget_bytes:
+        raise ValueError(f"one process at a time needs {least / 2**20:.3g} MiB (its factor rows, lines and FFT), "
+                         f"above the memory budget of {memory_budget_bytes / 2**20:.3g} MiB; raise "
+                         "memory_budget_bytes, lower the cut-off or shorten the period")
+    in_memory = record_bytes + least <= memory_budget_bytes
+    if not in_memory and hdf5_path is None:
+        raise ValueError(f"the record needs {record_bytes / 2**20:.3g} MiB, above the memory budget of "
+                         f"{memory_budget_bytes / 2**20:.3g} MiB with its working memory; give hdf5_path to "
+                         "stream it in chunks")
+    available = memory_budget_bytes - DEFAULT_MAX_BYTES - (record_bytes if in_memory else 0)
+    values = np.empty((grid.n_samples, n)) if in_memory else None
+    line_std = np.empty(n)
+    sample_std = np.empty(n)
+    fallbacks, evaluated = [], []
+    with _record_writer(hdf5_path, field, grid, seed) as write:
+        for b, processes in enumerate(draw.blocks):
+            processes = np.asarray(processes)
+            plan = plans[b]
+            n_b = processes.size
+            keep_factor = plan.factor_bytes_per_row * n_b + plan.bytes_per_process <= available
+            if keep_factor:
+                factor, fallback, f = draw.block_factor(b)
+                chunk = (available - plan.factor_bytes_per_row * n_b) // plan.bytes_per_process
+            else:
+                factor = None
+                chunk = available // (plan.factor_bytes_per_row + plan.bytes_per_process)
+            buffer = _interval_buffer(min(chunk, n_b), n_b, plan.n_intervals, grid.n_period) \
+                if plan.interval_form else None
+            for first in range(0, n_b, chunk):
+                rows = slice(first, min(n_b, first + chunk))
+                if factor is None:
+                    W, fallback, f = draw.block_factor(b, rows)
+                else:
+                    W = factor[:, rows]
+                columns = processes[rows]
+                # sum_k |a_kj|^2 / 2 with |a_kj|^2 = 2 df_b |W_lj m|^2
+                line_std[columns] = np.sqrt(draw.interval_width[b] * _row_energy(W))
+                if plan.interval_form:
+                    used = buffer[: columns.size]
+                    used[:, plan.n_intervals:] = 0.0
+                    draw.phased(b, W, out=used[:, : plan.n_intervals].transpose(1, 0, 2))
+                    histories = _interval_transform(used, plan.n_intervals, grid.n_period, grid.n_samples, workers)
+                else:
+                    in_line_order = np.ascontiguousarray(draw.phased(b, W).transpose(0, 2, 1))
+                    in_line_order = in_line_order.reshape(-1, columns.size)[:K]
+                    histories = lines_to_histories(in_line_order, grid.n_period, grid.n_samples, workers=workers)
+                    del in_line_order
+                sample_std[columns] = _column_std(histories)
+                if values is not None:
+                    values[:, columns] = histories
+                write(columns, histories)
+            del buffer
+            del factor
+            fallbacks.append(fallback)
+            evaluated.append(f)
+    warn_semi_definite_blocks(fallbacks, evaluated)
     band_target_std = band_limited_std(field, cutoff_Hz)
-    check_line_variance(amplitude, band_target_std)
-    if fits:
-        values = lines_to_histories(amplitude, grid.n_period, grid.n_samples, workers=workers)
-        sample_std = values.std(axis=0)
-        if hdf5_path is not None:
-            _write(hdf5_path, field, grid, seed, lambda chunk: values[:, chunk], n)
-    else:
-        values = None
-        chunk = max(1, (memory_budget_bytes - amplitude_bytes) // (fft_bytes_per_process + 8 * grid.n_samples))
-        sample_std = np.empty(n)
-
-        def chunk_histories(columns):
-            histories = lines_to_histories(amplitude[:, columns], grid.n_period, grid.n_samples, workers=workers)
-            sample_std[columns] = histories.std(axis=0)
-            return histories
-
-        _write(hdf5_path, field, grid, seed, chunk_histories, n, chunk)
+    _check_line_std(line_std, band_target_std)
     elapsed = time.perf_counter() - start
     return WindHistories(grid.time, tuple(field.turbulence.components), np.array(field.points),
                          np.array(field.mean_speed), values, None if hdf5_path is None else str(hdf5_path),
                          field.sigma.reshape(-1), band_target_std, sample_std, int(seed), elapsed)
 
 
-def _write(path, field, grid, seed, histories_of, n, chunk=None):
-    """Write the record component by component, ``chunk`` processes at a time (all at once when None)."""
+def _column_std(histories):
+    """Standard deviation of each column, one contiguous column at a time (the same rounding whatever the chunk)."""
+    return np.array([np.std(np.ascontiguousarray(column)) for column in histories.T])
+
+
+def _row_energy(W):
+    """``sum_{l, m} |W[l, j, m]|^2`` per process j, without temporaries the size of W."""
+    if np.iscomplexobj(W):
+        return np.einsum("ljm,ljm->j", W.real, W.real) + np.einsum("ljm,ljm->j", W.imag, W.imag)
+    return np.einsum("ljm,ljm->j", W, W)
+
+
+@dataclass(frozen=True)
+class _BlockPlan:
+    interval_form: bool
+    n_intervals: int
+    factor_bytes_per_row: int
+    bytes_per_process: int
+
+
+def _block_plan(n_b, n_lines, grid) -> _BlockPlan:
+    """Memory per process of one block: its factor row (``W[:, j]``, N x n_b float64), and its lines and FFT work."""
+    n_intervals = -(-n_lines // n_b)
+    interval_form = grid.n_period % n_b == 0
+    out = 2 * 8 * grid.n_samples  # the history and its copy into the record
+    if interval_form:
+        work = 16 * grid.n_period  # the buffer of n_b transforms of length M = P / n_b, transformed in place
+    else:
+        work = 2 * 16 * n_lines + 16 * (grid.n_period // 2 + 1) + 8 * grid.n_period
+    return _BlockPlan(interval_form, n_intervals, 8 * n_b * n_intervals, work + out)
+
+
+@contextlib.contextmanager
+def _record_writer(path, field, grid, seed):
+    """Yields ``write(columns, histories)`` putting the histories (n_t, len(columns)) of processes ``columns``
+    (increasing) into the HDF5 file at ``path``, one dataset per component; a no-op when ``path`` is None."""
+    if path is None:
+        yield lambda columns, histories: None
+        return
     import h5py
     n_p = field.n_points
-    chunk = n if chunk is None else int(chunk)
     with h5py.File(path, "w") as file:
         group = file.create_group(HDF5_GROUP)
         group.attrs["seed"] = int(seed)
@@ -331,15 +487,16 @@ def _write(path, field, grid, seed, histories_of, n, chunk=None):
         speed = group.create_dataset("mean_speed", data=np.asarray(field.mean_speed))
         speed.attrs["units"] = "m/s"
         datasets = {}
-        for c, name in enumerate(field.turbulence.components):
+        for name in field.turbulence.components:
             datasets[name] = group.create_dataset(name, shape=(grid.n_samples, n_p), dtype="f8")
             datasets[name].attrs["units"] = "m/s"
             datasets[name].attrs["dims"] = ("time", "point")
-        for first in range(0, n, chunk):
-            columns = np.arange(first, min(n, first + chunk))
-            histories = histories_of(columns)
+
+        def write(columns, histories):
             for c, name in enumerate(field.turbulence.components):
                 inside = (columns >= c * n_p) & (columns < (c + 1) * n_p)
                 if inside.any():
-                    points_here = columns[inside] - c * n_p
+                    points_here = columns[inside] - c * n_p  # contiguous: a block's processes of one component
                     datasets[name][:, points_here[0]:points_here[-1] + 1] = histories[:, inside]
+
+        yield write

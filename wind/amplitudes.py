@@ -5,17 +5,43 @@ the double-indexed frequencies, written as one-sided complex lines per Hz (METHO
 
 For a period ``T0`` [s] the lines sit at ``f_k = k / T0``, ``k = 1..K``, ``K = floor(f_max T0)``. The processes of a
 block (:meth:`wind.field.WindField.blocks`, ``n_b`` of them) share outer intervals of width ``df_b = n_b / T0``;
-within one, line ``k`` carries column ``m = (k - 1) mod n_b`` of the factor ``L(f_k)`` of the block's
-cross-spectral matrix (``S = L L^H``, :func:`wind.decomposition.factorise`) with its own phase
+within interval ``l`` (lines ``k = l n_b + m + 1``, ``m = 0..n_b-1``), line ``k`` carries column ``m`` of a factor
+``L`` of the block's cross-spectral matrix (``S = L L^H``, :func:`wind.decomposition.factorise`) with its own phase
 ``Phi_k ~ U(0, 2 pi)``::
 
-    amplitude[k, j] = sqrt(2 df_b) conj(L_jm(f_k)) exp(i Phi_k),     x_j(t) = Re sum_k amplitude[k, j] exp(2 pi i f_k t)
+    amplitude[k, j] = sqrt(2 df_b) conj(L_jm(f)) exp(i Phi_k),     x_j(t) = Re sum_k amplitude[k, j] exp(2 pi i f_k t)
 
 This is Deodatis's ``2 |H_jm(w_ml)| sqrt(dw) cos(w_ml t - theta_jm + Phi_ml)`` with ``w_ml = (l-1) dw + m dw / n``
-(G = 4 pi S0 and dw = 2 pi df_b turn ``2 |H| sqrt(dw)`` into ``|L| sqrt(2 df_b)``). Over the lines of one interval,
-``sum conj(a_i) a_j / 2 / df_b = sum_m L_im conj(L_jm) = S_ij`` (csd convention) whatever the phases, with each
-column taken at its own line's frequency: the deterministic estimate :meth:`LineAmplitudes.spectral_estimate`.
-Different blocks draw independent phases.
+(G = 4 pi S0 and dw = 2 pi df_b turn ``2 |H| sqrt(dw)`` into ``|L| sqrt(2 df_b)``).
+
+The period and the record. Deodatis's period is ``T0 = n 2 pi / dw = n_b / df_b``: each process is resolved at the
+outer interval ``df_b``, not at ``1 / T0``. A record of duration ``T`` resolves a spectrum at ``1 / T``, so the
+default period is ``T0 = n_max T`` (``n_max`` the largest block; its ``df_b = 1 / T``) and the record is the first
+``T`` seconds of the period. ``T0 = T`` (what a period equal to the record gives) makes ``df_b = n_b / T``: for the
+71 points of IABSE step 2a over 600 s, 0.118 Hz, far coarser than the spectra and the coherence at low frequency,
+and the first lines then carry nearly coherent low-frequency energy over a whole interval (std 30 % high).
+
+Where the factor is evaluated (``factor_at``):
+
+- ``"interval"`` (default): once per outer interval, at the mean frequency of its lines
+  ``f_l = (l n_b + (n_b + 1) / 2) / T0``, for all its columns. Then ``sum_m |L_jm(f_l)|^2 = S_jj(f_l)`` exactly, the
+  one-realisation estimate of the interval is ``S(f_l)`` exactly, and the variance is the midpoint-rule integral
+  ``sum_l S_jj(f_l) df_b`` of the target. Cost ``N`` factorisations of ``n_b x n_b`` for ``N = K / n_b`` intervals.
+- ``"line"``: each column at its own line's frequency (Deodatis exactly). ``n_b`` times more factorisations
+  (``N n_b^4 / 3`` flops); the interval's estimate is ``sum_m L_m(f_m) L_m(f_m)^H``, equal to the target only to
+  its variation over the interval.
+
+Measured on IABSE step 2a (71 points, u and w blocks, U = 30 m/s, T0 = 71 x 600 s, lines to 1 Hz: 42 600 per
+block) on the 2-core development machine, 2026-12-12, shared with other jobs: ``"interval"`` 0.76 s, ``"line"``
+8.8 s. Std carried by the lines against the band-limited target: ``"interval"`` -0.017 % (u) and -0.002 % (w) at
+every point; ``"line"`` +1.1 to +1.6 % (u) and +0.13 to +0.18 % (w): at df_b = 1/600 Hz the Davenport coherence of
+points 2.7 km apart still falls from 1 to 0.2 across the first interval (C_u f r / U = 1.5 at its end), and the
+columns taken at their own frequencies there no longer add up to S_jj. Cheaper and closer: ``"interval"`` is the
+default. A partial last interval (``K`` not a multiple of
+``n_b``) keeps the factor of its complete interval for the lines it has.
+
+Different blocks draw independent phases. The phases are drawn first, ``(n_blocks, K)`` at once, so a realisation
+does not depend on how it is evaluated (chunks of frequencies, of processes, one block at a time).
 """
 
 from dataclasses import dataclass
@@ -26,6 +52,11 @@ from wind import _checks
 from wind.decomposition import factorise_quietly, warn_semi_definite
 from wind.field import WindField
 
+FACTOR_AT = ("interval", "line")
+"""Where the factor of the cross-spectral matrix is evaluated: once per outer interval, or at every line."""
+
+DEFAULT_FACTOR_AT = "interval"
+
 DEFAULT_MAX_BYTES = 32 * 2**20
 """Default bound on the working memory of the chunked factorisation [bytes]: small chunks stay in cache (measured
 on 201 points x 2 blocks x 3000 lines: 6.8 s with 16 MiB, 8.7 s with 256 MiB, on a loaded machine)."""
@@ -33,6 +64,39 @@ on 201 points x 2 blocks x 3000 lines: 6.8 s with 16 MiB, 8.7 s with 256 MiB, on
 _WORK_ARRAYS = 4
 """Arrays of n_b x n_b float64 alive per frequency while a chunk is built and factorised (matrix, coherence
 temporary, Cholesky factor and its workspace)."""
+
+_LINE_ROUNDING = 1e-9
+"""Absorbs rounding in f_max * T0 when it is meant to be an integer (5 Hz x 600 s = 3000 lines)."""
+
+
+def default_period(field, duration):
+    """Default period ``T0 = n_max duration`` [s]: the largest block's outer interval is ``1 / duration``.
+
+    Parameters
+    ----------
+    field : WindField
+    duration : float
+        Record length [s], > 0.
+    """
+    if not isinstance(field, WindField):
+        raise ValueError(f"field must be a WindField; got {type(field).__name__}")
+    duration = float(_checks.positive("duration", duration))
+    return max(len(b) for b in field.blocks()) * duration
+
+
+def _check_factor_at(factor_at):
+    if factor_at not in FACTOR_AT:
+        raise ValueError(f"factor_at must be one of {FACTOR_AT}; got {factor_at!r}")
+    return factor_at
+
+
+def _check_period(duration, period):
+    duration = float(_checks.positive("duration", duration))
+    period = float(_checks.positive("period", period))
+    if duration > period * (1 + 1e-12):
+        raise ValueError(f"duration = {duration!r} s is longer than the period T0 = {period!r} s of the simulated "
+                         "process, so the record would repeat itself; use a period of at least the duration")
+    return duration, period
 
 
 @dataclass(frozen=True)
@@ -48,20 +112,27 @@ class LineAmplitudes:
         ``x_j(t) = Re sum_k amplitude[k, j] exp(2 pi i frequency[k] t)``.
     period : float
         T0 [s]: every process is periodic in T0.
+    duration : float
+        Record length the lines were drawn for [s], at most the period (the record is the first part of it).
     blocks : tuple of tuple of int
         Process indices of each independent block.
     interval_width : tuple of float
         Outer interval width ``n_b / period`` of each block [Hz].
+    factor_at : str
+        ``"interval"`` or ``"line"`` (module docstring).
     """
 
     frequency: np.ndarray
     amplitude: np.ndarray
     period: float
+    duration: float
     blocks: tuple
     interval_width: tuple
+    factor_at: str
 
     def __post_init__(self):
-        period = float(_checks.positive("period", self.period))
+        duration, period = _check_period(self.duration, self.period)
+        _check_factor_at(self.factor_at)
         frequency = _checks.float_array("frequency", self.frequency, ndim=1)
         K = frequency.size
         if not np.allclose(frequency, np.arange(1, K + 1) / period, rtol=1e-12, atol=0):
@@ -82,6 +153,7 @@ class LineAmplitudes:
             value.setflags(write=False)
             object.__setattr__(self, name, value)
         object.__setattr__(self, "period", period)
+        object.__setattr__(self, "duration", duration)
         object.__setattr__(self, "blocks", blocks)
         object.__setattr__(self, "interval_width", width)
 
@@ -90,8 +162,9 @@ class LineAmplitudes:
 
         ``S_est[l, i, j] = sum_{k in interval l} conj(a_ki) a_kj / 2 / df_b``: each line carries one column of
         the factor with one phase shared by all processes, so the phases cancel and
-        ``S_est = sum_m L_im(f_m) conj(L_jm(f_m))``, the target to within its variation over the interval. Lines
-        after the last complete interval are left out.
+        ``S_est = sum_m L_im conj(L_jm)``: the target at the interval's mean frequency exactly with
+        ``factor_at="interval"``, to within its variation over the interval with ``"line"``. Lines after the last
+        complete interval are left out.
 
         Parameters
         ----------
@@ -105,8 +178,7 @@ class LineAmplitudes:
         S : numpy.ndarray, complex, shape (N, n_b, n_b)
             [m^2/s^2/Hz], processes in the block's order.
         """
-        if not (isinstance(block, (int, np.integer)) and 0 <= block < len(self.blocks)):
-            raise ValueError(f"block must be an index in [0, {len(self.blocks)}); got {block!r}")
+        _check_block(block, self.blocks)
         processes = self.blocks[block]
         n_b = len(processes)
         intervals = self.frequency.size // n_b
@@ -115,7 +187,196 @@ class LineAmplitudes:
         return self.frequency[: intervals * n_b].reshape(intervals, n_b).mean(axis=1), S
 
 
-def line_amplitudes(field, duration, f_max, seed, max_bytes=DEFAULT_MAX_BYTES):
+def _check_block(block, blocks):
+    if isinstance(block, bool) or not (isinstance(block, (int, np.integer)) and 0 <= block < len(blocks)):
+        raise ValueError(f"block must be an index in [0, {len(blocks)}); got {block!r}")
+
+
+@dataclass(frozen=True)
+class LineDraw:
+    """One realisation before its amplitudes are evaluated: the line grid and the phases of every block.
+
+    Built by :func:`draw_lines`. :meth:`block_lines` evaluates the amplitudes of one block, or of some of its
+    processes, bit for bit the columns of :meth:`amplitudes` (the realisation does not depend on the chunking).
+
+    Parameters
+    ----------
+    field : WindField
+    duration, period : float
+        Record length and period T0 [s], duration <= period.
+    frequency : numpy.ndarray, shape (K,)
+        Line frequencies ``k / period`` [Hz].
+    phases : numpy.ndarray, shape (n_blocks, K)
+        ``Phi_k`` of each block [rad].
+    factor_at : str
+        ``"interval"`` or ``"line"``.
+    """
+
+    field: WindField
+    duration: float
+    period: float
+    frequency: np.ndarray
+    phases: np.ndarray
+    factor_at: str
+
+    def __post_init__(self):
+        if not isinstance(self.field, WindField):
+            raise ValueError(f"field must be a WindField; got {type(self.field).__name__}")
+        duration, period = _check_period(self.duration, self.period)
+        _check_factor_at(self.factor_at)
+        frequency = _checks.float_array("frequency", self.frequency, ndim=1)
+        if not np.allclose(frequency, np.arange(1, frequency.size + 1) / period, rtol=1e-12, atol=0):
+            raise ValueError(f"frequency must be k / period for k = 1..{frequency.size} with period {period!r} s")
+        phases = _checks.float_array("phases", self.phases, shape=(len(self.field.blocks()), frequency.size))
+        largest = max(len(b) for b in self.field.blocks())
+        if frequency.size < largest:
+            raise ValueError(f"{frequency.size} lines are fewer than the {largest} processes of a block: raise "
+                             "f_max or the period")
+        for name, value in (("frequency", frequency), ("phases", phases)):
+            value = np.array(value)
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "duration", duration)
+        object.__setattr__(self, "period", period)
+
+    @property
+    def blocks(self):
+        return self.field.blocks()
+
+    @property
+    def interval_width(self):
+        """Outer interval width ``n_b / period`` of each block [Hz]."""
+        return tuple(len(b) / self.period for b in self.blocks)
+
+    def block_factor(self, block, rows=None, max_bytes=DEFAULT_MAX_BYTES):
+        """The factor columns of one block's lines, interval by interval, without phases or the semi-definite
+        warning.
+
+        ``W[l, j, m] = conj(L_jm)`` of line ``k = l n_b + m + 1`` (zero past line K), the factor evaluated per
+        :attr:`factor_at`: ``amplitude[k, j] = sqrt(2 df_b) W[l, j, m] exp(i Phi_k)`` (:meth:`phased`). With
+        ``factor_at="interval"`` ``W[l]`` is the conjugate of the factor at interval l itself, so no copy is
+        reordered; it is also the layout the FFT form of the histories transforms (Deodatis's ``B_jm(l)``).
+
+        Parameters
+        ----------
+        block : int
+            Index into :attr:`blocks`.
+        rows : slice, sequence of int or None
+            Positions within the block of the processes wanted (all when None). The whole matrix is factorised
+            whatever ``rows`` is, so asking for rows in several calls costs the factorisation each time.
+        max_bytes : int
+            Bound on the working memory of the factorisation [bytes]: frequencies are processed in chunks of
+            ``max_bytes // (4 * 8 * n_b^2)``.
+
+        Returns
+        -------
+        W : numpy.ndarray, shape (N, n_rows, n_b), dtype of the cross-spectral matrix
+            ``N = ceil(K / n_b)`` intervals.
+        fallback : numpy.ndarray, bool
+            Where the factorisation needed the eigen-decomposition, per evaluation frequency.
+        evaluated : numpy.ndarray
+            The evaluation frequencies [Hz]: the lines, or the intervals' mean frequencies.
+        """
+        _check_block(block, self.blocks)
+        processes = self.blocks[block]
+        max_bytes = int(_checks.positive("max_bytes", max_bytes))
+        return _block_factor(lambda f: self.field._cospectral_matrix(f, processes), len(processes),
+                             self.frequency, self.factor_at, rows, max_bytes)
+
+    def unit_phasors(self, block):
+        """``sqrt(2 df_b) exp(i Phi_k)`` of a block's lines in the interval layout, (N, 1, n_b) complex (zero past
+        line K): :meth:`block_factor`'s ``W`` times these are the amplitudes."""
+        _check_block(block, self.blocks)
+        n_b = len(self.blocks[block])
+        K = self.frequency.size
+        intervals = -(-K // n_b)
+        phasor = np.zeros(intervals * n_b, dtype=complex)
+        phasor[:K] = np.sqrt(2.0 * self.interval_width[block]) * np.exp(1j * self.phases[block])
+        return phasor.reshape(intervals, 1, n_b)
+
+    def phased(self, block, W, out=None):
+        """The amplitudes ``W * unit_phasors(block)`` of :meth:`block_factor`'s ``W`` (N, n_rows, n_b), in the
+        same layout, complex; into ``out`` (any array of that shape, e.g. a view of an FFT buffer) when given."""
+        phasor = self.unit_phasors(block)
+        if W.ndim != 3 or W.shape[0] != phasor.shape[0] or W.shape[2] != phasor.shape[2]:
+            raise ValueError(f"W must have shape ({phasor.shape[0]}, n_rows, {phasor.shape[2]}); got {W.shape}")
+        return np.multiply(W, phasor, out=out)
+
+    def block_lines(self, block, rows=None, max_bytes=DEFAULT_MAX_BYTES):
+        """Line amplitudes of one block (or of some of its processes), without the semi-definite warning.
+
+        Parameters and the returned ``fallback`` and ``evaluated`` as for :meth:`block_factor`.
+
+        Returns
+        -------
+        amplitude : numpy.ndarray, complex, shape (K, n_rows)
+        fallback, evaluated : numpy.ndarray
+        """
+        W, fallback, evaluated = self.block_factor(block, rows, max_bytes)
+        lines = np.ascontiguousarray(self.phased(block, W).transpose(0, 2, 1))
+        return lines.reshape(-1, W.shape[1])[: self.frequency.size], fallback, evaluated
+
+    def amplitudes(self, max_bytes=DEFAULT_MAX_BYTES):
+        """Every line amplitude, :class:`LineAmplitudes` (takes ``16 K n`` bytes); one
+        :class:`wind.decomposition.SemiDefiniteWarning` when some matrices were only semi-definite."""
+        amplitude = np.empty((self.frequency.size, self.field.n_processes), dtype=complex)
+        fallbacks, evaluated = [], []
+        for b, processes in enumerate(self.blocks):
+            amplitude[:, processes], fallback, f = self.block_lines(b, max_bytes=max_bytes)
+            fallbacks.append(fallback)
+            evaluated.append(f)
+        warn_semi_definite_blocks(fallbacks, evaluated)
+        return LineAmplitudes(frequency=self.frequency, amplitude=amplitude, period=self.period,
+                              duration=self.duration, blocks=self.blocks, interval_width=self.interval_width,
+                              factor_at=self.factor_at)
+
+
+def warn_semi_definite_blocks(fallbacks, evaluated):
+    """The one :class:`wind.decomposition.SemiDefiniteWarning` for the blocks' ``(fallback, evaluated)`` masks and
+    evaluation frequencies of :meth:`LineDraw.block_factor`, counted over the distinct frequencies."""
+    frequency, index = np.unique(np.concatenate(evaluated), return_inverse=True)
+    fallback = np.zeros(frequency.size, dtype=bool)
+    np.logical_or.at(fallback, index, np.concatenate(fallbacks))
+    warn_semi_definite(fallback, frequency)
+
+
+def draw_lines(field, duration, f_max, seed, *, period=None, factor_at=DEFAULT_FACTOR_AT):
+    """The line grid and phases of one realisation (:class:`LineDraw`), amplitudes not yet evaluated.
+
+    Parameters
+    ----------
+    field : WindField
+        The wind field.
+    duration : float
+        Record length [s], > 0.
+    f_max : float
+        Highest frequency simulated [Hz]; K = floor(f_max T0) lines (at least the largest block size).
+    seed : int or None
+        Seed of ``numpy.random.default_rng``; the phases ``(n_blocks, K)`` are drawn at once.
+    period : float or None
+        T0 [s], at least ``duration``; :func:`default_period` (``n_max duration``) when None.
+    factor_at : str
+        ``"interval"`` (default) or ``"line"``: see the module docstring (cost and accuracy measured there).
+    """
+    if not isinstance(field, WindField):
+        raise ValueError(f"field must be a WindField; got {type(field).__name__}")
+    duration = float(_checks.positive("duration", duration))
+    period = default_period(field, duration) if period is None else period
+    duration, period = _check_period(duration, period)
+    f_max = float(_checks.positive("f_max", f_max))
+    _check_factor_at(factor_at)
+    K = int(np.floor(f_max * period + _LINE_ROUNDING))
+    largest = max(len(b) for b in field.blocks())
+    if K < largest:
+        raise ValueError(f"f_max * period = {f_max * period:g} gives K = {K} lines, fewer than the {largest} "
+                         "processes of a block: raise f_max or the period")
+    phases = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, size=(len(field.blocks()), K))
+    return LineDraw(field=field, duration=duration, period=period, frequency=np.arange(1, K + 1) / period,
+                    phases=phases, factor_at=factor_at)
+
+
+def line_amplitudes(field, duration, f_max, seed, *, period=None, factor_at=DEFAULT_FACTOR_AT,
+                    max_bytes=DEFAULT_MAX_BYTES):
     """Draw the line amplitudes of one realisation of a wind field.
 
     Parameters
@@ -123,12 +384,18 @@ def line_amplitudes(field, duration, f_max, seed, max_bytes=DEFAULT_MAX_BYTES):
     field : WindField
         The wind field.
     duration : float
-        Period T0 of the realisation [s], > 0.
+        Record length [s], > 0: the record is the first ``duration`` seconds of the period.
     f_max : float
         Highest frequency simulated [Hz]; K = floor(f_max T0) lines (at least the largest block size).
     seed : int or None
         Seed of ``numpy.random.default_rng``: the phases are drawn first, ``(n_blocks, K)`` at once, so the result
         does not depend on ``max_bytes``.
+    period : float or None
+        T0 [s], at least ``duration`` (an error otherwise); :func:`default_period`, ``n_max duration``, when None,
+        so that every block's outer interval ``n_b / T0`` is at most ``1 / duration``.
+    factor_at : str
+        ``"interval"`` (default; one factorisation per outer interval) or ``"line"`` (one per line, Deodatis
+        exactly): see the module docstring for the measured cost and accuracy.
     max_bytes : int
         Bound on the working memory of the factorisation [bytes]: frequencies are processed in chunks of
         ``max_bytes // (4 * 8 * n_b^2)`` (about four float64 n_b x n_b arrays per frequency). The result itself
@@ -143,47 +410,39 @@ def line_amplitudes(field, duration, f_max, seed, max_bytes=DEFAULT_MAX_BYTES):
     wind.decomposition.SemiDefiniteWarning
         Once, when some of the matrices were only semi-definite.
     """
-    if not isinstance(field, WindField):
-        raise ValueError(f"field must be a WindField; got {type(field).__name__}")
-    period = float(_checks.positive("duration", duration))
-    f_max = float(_checks.positive("f_max", f_max))
     max_bytes = int(_checks.positive("max_bytes", max_bytes))
-    # The 1e-9 absorbs rounding in f_max * T0 when it is meant to be an integer (5 Hz x 600 s = 3000 lines).
-    K = int(np.floor(f_max * period + 1e-9))
-    blocks = field.blocks()
-    largest = max(len(b) for b in blocks)
-    if K < largest:
-        raise ValueError(f"f_max * duration = {f_max * period:g} gives K = {K} lines, fewer than the {largest} "
-                         "processes of a block: raise f_max or duration")
-    rng = np.random.default_rng(seed)
-    phases = rng.uniform(0.0, 2.0 * np.pi, size=(len(blocks), K))
-    frequency = np.arange(1, K + 1) / period
-    amplitude = np.empty((K, field.n_processes), dtype=complex)
-    fallback = np.zeros(K, dtype=bool)
-    for b, processes in enumerate(blocks):
-        amplitude[:, processes], used_eigen = _block_lines(
-            lambda f, processes=processes: field._cospectral_matrix(f, processes),
-            len(processes), frequency, phases[b], max_bytes)
-        fallback |= used_eigen
-    warn_semi_definite(fallback, frequency)
-    return LineAmplitudes(frequency=frequency, amplitude=amplitude, period=period, blocks=blocks,
-                          interval_width=tuple(len(b) / period for b in blocks))
+    return draw_lines(field, duration, f_max, seed, period=period, factor_at=factor_at).amplitudes(max_bytes)
 
 
-def _block_lines(cross_spectrum, n_b, frequency, phases, max_bytes):
-    """Lines of one block: ``cross_spectrum(f) -> (n_f, n_b, n_b)`` the block's matrix (csd convention),
-    ``frequency`` the K line frequencies k / T0 and ``phases`` their K phases. Returns (amplitude (K, n_b), the
-    bool mask of frequencies factorised by eigen-decomposition)."""
+def _block_factor(cross_spectrum, n_b, frequency, factor_at, rows, max_bytes):
+    """``W[l, j, m] = conj(L_jm)`` of line ``l n_b + m + 1`` for the ``rows`` (positions in the block; all when
+    None), zero past the K lines; ``cross_spectrum(f) -> (n_f, n_b, n_b)`` the block's matrix (csd convention) and
+    ``frequency`` the K line frequencies k / T0. Returns (W (N, n_rows, n_b), the bool mask of evaluation
+    frequencies factorised by eigen-decomposition, the evaluation frequencies)."""
     K = frequency.size
-    df_b = n_b * frequency[0]
+    rows = np.arange(n_b)[slice(None) if rows is None else rows]
+    every_row = rows.size == n_b and np.array_equal(rows, np.arange(n_b))
+    intervals = -(-K // n_b)
     chunk = max(1, max_bytes // (_WORK_ARRAYS * 8 * n_b * n_b))
-    column = np.arange(K) % n_b
-    amplitude = np.empty((K, n_b), dtype=complex)
-    fallback = np.zeros(K, dtype=bool)
-    for start in range(0, K, chunk):
-        lines = slice(start, min(start + chunk, K))
-        L, fallback[lines] = factorise_quietly(cross_spectrum(frequency[lines]), frequency[lines],
-                                                     check_hermitian=False)
-        selected = L[np.arange(L.shape[0]), :, column[lines]]
-        amplitude[lines] = np.sqrt(2.0 * df_b) * np.conj(selected) * np.exp(1j * phases[lines])[:, np.newaxis]
-    return amplitude, fallback
+    if factor_at == "line":
+        evaluated = frequency
+    else:
+        evaluated = frequency[0] * (np.arange(intervals) * n_b + 0.5 * (n_b + 1))
+    W = None
+    fallback = np.zeros(evaluated.size, dtype=bool)
+    for start in range(0, evaluated.size, chunk):
+        part = slice(start, min(start + chunk, evaluated.size))
+        L, fallback[part] = factorise_quietly(cross_spectrum(evaluated[part]), evaluated[part], check_hermitian=False)
+        if W is None:
+            W = np.zeros((intervals, rows.size, n_b), dtype=L.dtype)
+        if not every_row:
+            L = L[:, rows, :]
+        if factor_at == "line":
+            interval, column = np.divmod(np.arange(part.start, part.stop), n_b)
+            W[interval, :, column] = L[np.arange(L.shape[0]), :, column]
+        else:
+            W[part] = L
+    W[-1, :, K - (intervals - 1) * n_b:] = 0.0  # the columns of a partial last interval past line K
+    if np.iscomplexobj(W):
+        np.conj(W, out=W)
+    return W, fallback, evaluated

@@ -50,10 +50,10 @@ def _common(parser):
     parser.add_argument("case", metavar="CASE", help=CASE_HELP)
     parser.add_argument("--speed", type=float, required=True, metavar="U", help="reference mean wind speed [m/s]")
     parser.add_argument("--duration", type=float, metavar="T",
-                        help="record length [s], also the period of the simulated process (default: the case's)")
+                        help="record length [s], the first part of the period (default: the case's)")
     parser.add_argument("--period", type=float, metavar="T0",
-                        help="period of the simulated process [s], at least the duration (default: the duration); "
-                        "the lines are 1 / T0 apart, so a longer period refines the spectra of many-point fields")
+                        help="period of the simulated process [s], at least the duration (default: the largest block "
+                        "of correlated processes times the duration, so that each is resolved at 1 / duration)")
     parser.add_argument("--dt", type=float, metavar="DT", help="time step [s], at most 1 / (2 cutoff) "
                         "(default: the case's)")
     parser.add_argument("--cutoff", type=float, metavar="FC", help="highest turbulence frequency [Hz] "

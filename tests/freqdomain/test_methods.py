@@ -27,7 +27,7 @@ def coarse_bridge():
 def _lines(case, grid, state, period, seed):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # derivative tables held beyond their V* range: the case's choice
-        amplitudes = line_amplitudes(wind_field(grid, case.turbulence, state), period, 0.4, seed=seed)
+        amplitudes = line_amplitudes(wind_field(grid, case.turbulence, state), period, 0.4, seed=seed, period=period)
         return line_response(case.model, grid, case.deck, case.turbulence, state, amplitudes, KEYS)
 
 

@@ -1,14 +1,18 @@
-"""Wind histories from the Shinozuka-Deodatis lines: the FFT convention, the checks, the statistics of generated
-fields against the targets of :mod:`wind` (tolerances from the estimators' variance, fixed seeds), and chunking."""
+"""Wind histories from the Shinozuka-Deodatis lines: the FFT forms against the direct sum, the checks, the
+statistics of the IABSE step 2a field against the targets of :mod:`wind` (tolerances from the estimators'
+variance, fixed seeds), and the independence of the record from the chunking."""
+import h5py
 import numpy as np
 import pytest
 import scipy.signal
 import scipy.stats
 
-from wind.amplitudes import line_amplitudes
+from compare.case import load_case
+from wind.amplitudes import default_period, line_amplitudes
 from wind.field import Turbulence, WindField
 
-from timedomain.histories import generate_wind, lines_to_histories, time_grid
+import timedomain.histories as histories_module
+from timedomain.histories import generate_wind, interval_histories, lines_to_histories, time_grid
 
 U = 30.0
 
@@ -26,62 +30,121 @@ def line_of_points(n, spacing):
     return np.column_stack([spacing * np.arange(n), np.zeros(n), np.zeros(n)])
 
 
+def direct_sum(amplitude, n_period, n_samples):
+    """x_j(t_p) = Re sum_k a[k, j] exp(2 pi i k p / P), k = 1..K, term by term."""
+    k = np.arange(1, amplitude.shape[0] + 1)
+    p = np.arange(n_samples)
+    return np.real(np.exp(2j * np.pi * np.outer(p, k) / n_period) @ amplitude)
+
+
 def test_histories_equal_the_direct_cosine_sum_including_a_nyquist_line():
     rng = np.random.default_rng(0)
     for n_lines, n_period in ((5, 32), (16, 32)):
         amplitude = rng.normal(size=(n_lines, 3)) + 1j * rng.normal(size=(n_lines, 3))
-        t = np.arange(n_period) / n_period  # T0 = 1
-        k = np.arange(1, n_lines + 1)
-        direct = np.real(np.einsum("kj,tk->tj", amplitude, np.exp(2j * np.pi * np.outer(t, k))))
-        np.testing.assert_allclose(lines_to_histories(amplitude, n_period), direct, atol=1e-12)
+        np.testing.assert_allclose(lines_to_histories(amplitude, n_period), direct_sum(amplitude, n_period, n_period),
+                                   atol=1e-12)
+
+
+@pytest.mark.parametrize("n_lines, n_period, n_samples", [(30, 60, 12), (29, 60, 12), (13, 60, 45), (8, 60, 7)])
+def test_the_fft_form_of_deodatis_is_the_direct_sum(n_lines, n_period, n_samples):
+    """Blocks of n_b = 3 lines per interval, M = P / 3 = 20: a record shorter and longer than M (g periodic in M),
+    a partial last interval (29, 13 and 8 lines), a Nyquist line (30 lines in 60 samples)."""
+    n_b = 3
+    rng = np.random.default_rng(1)
+    amplitude = rng.normal(size=(n_lines, 4)) + 1j * rng.normal(size=(n_lines, 4))
+    intervals = -(-n_lines // n_b)
+    padded = np.zeros((intervals * n_b, 4), dtype=complex)
+    padded[:n_lines] = amplitude
+    per_interval = padded.reshape(intervals, n_b, 4).transpose(0, 2, 1)  # [l, j, m]
+    np.testing.assert_allclose(interval_histories(per_interval, n_period, n_samples),
+                               direct_sum(amplitude, n_period, n_samples), atol=1e-12)
+    with pytest.raises(ValueError, match="not a multiple of the 3 columns"):
+        interval_histories(per_interval, 61, n_samples)
+
+
+def test_time_grid_defaults_the_period_to_n_max_durations_of_the_field():
+    field = WindField(line_of_points(4, 30.0), U, turbulence())  # blocks of 4 processes
+    assert default_period(field, 600.0) == 2400.0
+    assert time_grid(600.0, 0.1, 1.0, field=field).n_period == 24000
+    assert time_grid(600.0, 0.1, 1.0, 900.0).n_period == 9000
+    with pytest.raises(ValueError, match="period: expected the period T0 .* or the wind field"):
+        time_grid(600.0, 0.1, 1.0)
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    (dict(duration=600.0, dt=0.6, cutoff_Hz=1.0), "Nyquist"),
+    (dict(duration=600.0, dt=0.6, cutoff_Hz=1.0, period=600.0), "Nyquist"),
     (dict(duration=600.0, dt=0.1, cutoff_Hz=1.0, period=300.0), "longer than the period"),
-    (dict(duration=600.0, dt=0.7, cutoff_Hz=0.5), "whole number of time steps"),
-    (dict(duration=-1.0, dt=0.1, cutoff_Hz=1.0), "duration"),
+    (dict(duration=600.0, dt=0.7, cutoff_Hz=0.5, period=600.0), "whole number of time steps"),
+    (dict(duration=-1.0, dt=0.1, cutoff_Hz=1.0, period=600.0), "duration"),
+    (dict(duration=600.0, dt=0.1, cutoff_Hz=1.0, period=float("nan")), "period"),
 ])
 def test_time_grid_refuses_bad_sampling_with_the_field_named(kwargs, message):
     with pytest.raises(ValueError, match=message):
         time_grid(**kwargs)
 
 
-def test_sample_variance_psd_and_coherence_match_the_targets():
-    """Three points 20 m apart, u and w, 1200 s at dt = 0.25 s.
+@pytest.fixture(scope="module")
+def step_2a_wind():
+    """The IABSE step 2a field (71 deck nodes, u and w, U = 30 m/s), 3600 s at dt = 0.5 s up to 1 Hz, seed 7."""
+    field = load_case("iabse-2a").wind_field(U)
+    return field, generate_wind(field, duration=3600.0, dt=0.5, cutoff_Hz=1.0, seed=7)
 
-    Over one period of a double-indexed record each process's variance is the sum of its line energies, a
-    Riemann sum of the target spectrum (METHODS.md): it matches the band-limited target to the frequency step, 1 %.
-    The Welch PSD from n_d segments has a normalised random error 1 / sqrt(n_d) per bin; over a band of b bins the
-    error of the band energy is about 1 / sqrt(n_d b): 4 of those. The co-coherence estimate's standard deviation
-    is about (1 - gamma^2) / sqrt(n_d b) (Bendat & Piersol 9.3): 4 of those.
-    """
-    field = WindField(line_of_points(3, 20.0), U, turbulence())
-    wind = generate_wind(field, duration=1200.0, dt=0.25, cutoff_Hz=2.0, seed=11)
-    np.testing.assert_allclose(wind.sample_std, wind.band_target_std, rtol=0.01)
-    assert np.all(wind.band_target_std < wind.target_std) and np.all(wind.band_target_std > 0.9 * wind.target_std)
 
-    segment = 512  # 128 s: 18 segments with 50 % overlap, about 9.4 independent
+def test_step_2a_lines_carry_the_band_limited_variance(step_2a_wind):
+    """Deterministic: by Parseval over one period the variance is the lines' energy, the midpoint-rule integral of
+    each spectrum over intervals of 1 / 600 Hz for the benchmark's 600 s record (factor per interval): within
+    0.1 % of the band-limited target (a period equal to the record gave +30 % in u here, the fault this guards
+    against)."""
+    field, wind = step_2a_wind
+    lines = line_amplitudes(field, 600.0, 1.0, 7)
+    line_std = np.sqrt(0.5 * (np.abs(lines.amplitude) ** 2).sum(axis=0))
+    np.testing.assert_allclose(line_std, wind.band_target_std, rtol=1e-3)
+    assert lines.period == 71 * 600.0 and lines.interval_width == (1 / 600.0, 1 / 600.0)
+
+
+def test_step_2a_sample_std_matches_the_target_within_its_sampling_error(step_2a_wind):
+    """The sample variance of a record of length T of a Gaussian process has variance (1 / T) int_0^fc G(f)^2 df
+    (G one-sided; Bendat & Piersol), so the relative standard error of the std is half its square root over
+    sigma^2: 3.0 % for u and 1.2 % for w over 3600 s. Every point within 4 of those."""
+    field, wind = step_2a_wind
+    T = wind.time.size * (wind.time[1] - wind.time[0])
+    f = np.linspace(0.0, 1.0, 20001)
+    spectra = field.point_spectra(f).reshape(f.size, -1)  # (n_f, n), component-major like the processes
+    relative_error = 0.5 * np.sqrt(np.trapezoid(spectra**2, f, axis=0) / T) / wind.band_target_std**2
+    assert np.all(relative_error < 0.031)
+    deviation = wind.sample_std / wind.band_target_std - 1.0
+    assert np.all(np.abs(deviation) < 4.0 * relative_error), np.abs(deviation / relative_error).max()
+
+
+def test_step_2a_welch_psd_and_co_coherence_match_the_targets(step_2a_wind):
+    """Welch PSD from n_d independent segments: normalised random error 1 / sqrt(n_d) per bin, about
+    1 / sqrt(n_d b) over a band of b bins; 4 of those. Co-coherence of neighbouring nodes (24 to 52 m apart):
+    standard deviation about (1 - gamma^2) / sqrt(n_d b) (Bendat & Piersol 9.3); 4 of those, against the same
+    ratio of band sums formed from the target (the estimator's own smoothing over the band)."""
+    field, wind = step_2a_wind
+    fs, segment = 2.0, 256  # 128 s segments: 56 with 50 % overlap, about 28 independent
     n_independent = wind.time.size / segment
+    points = [0, 1, 35, 36, 69, 70]
     for name in ("u", "w"):
-        x = wind.component(name)
-        f, psd = scipy.signal.welch(x, fs=4.0, nperseg=segment, axis=0)
-        target = field.point_spectra(f)[:, field.turbulence.components.index(name), :]
-        for low, high in ((0.02, 0.1), (0.1, 0.5), (0.5, 1.5)):
+        c = field.turbulence.components.index(name)
+        x = wind.component(name)[:, points]
+        f, psd = scipy.signal.welch(x, fs=fs, nperseg=segment, axis=0)
+        target = field.point_spectra(f)[:, c, points]
+        for low, high in ((0.01, 0.05), (0.05, 0.2), (0.2, 0.8)):
             band = (f >= low) & (f < high)
             ratio = psd[band].sum(axis=0) / target[band].sum(axis=0)
             tolerance = 4.0 / np.sqrt(n_independent * band.sum())
             assert np.all(np.abs(ratio - 1) < tolerance), (name, low, high, ratio, tolerance)
-        f, cross = scipy.signal.csd(x[:, 0], x[:, 1], fs=4.0, nperseg=segment)
-        _, p0 = scipy.signal.welch(x[:, 0], fs=4.0, nperseg=segment)
-        _, p1 = scipy.signal.welch(x[:, 1], fs=4.0, nperseg=segment)
-        decay = field.turbulence.decay[name][0]
-        for low, high in ((0.02, 0.06), (0.06, 0.15)):
-            band = (f >= low) & (f < high)
-            estimate = cross[band].real.sum() / np.sqrt(p0[band].sum() * p1[band].sum())
-            expected = np.mean(np.exp(-decay * f[band] * 20.0 / U))
-            tolerance = 4.0 * (1 - expected**2) / np.sqrt(n_independent * band.sum()) + 0.02
-            assert abs(estimate - expected) < tolerance, (name, low, high, estimate, expected, tolerance)
+        S = field.cross_spectral_matrix(f, block=c)
+        for a, b in ((0, 1), (2, 3), (4, 5)):
+            _, cross = scipy.signal.csd(x[:, a], x[:, b], fs=fs, nperseg=segment)
+            i, j = points[a], points[b]
+            for low, high in ((0.01, 0.04), (0.04, 0.12)):
+                band = (f >= low) & (f < high)
+                estimate = cross[band].real.sum() / np.sqrt(psd[band, a].sum() * psd[band, b].sum())
+                expected = S[band, i, j].real.sum() / np.sqrt(S[band, i, i].real.sum() * S[band, j, j].real.sum())
+                tolerance = 4.0 * (1 - expected**2) / np.sqrt(n_independent * band.sum())
+                assert abs(estimate - expected) < tolerance, (name, i, j, low, high, estimate, expected, tolerance)
 
 
 def test_a_long_record_is_gaussian():
@@ -95,24 +158,54 @@ def test_a_long_record_is_gaussian():
     assert abs(scipy.stats.kurtosis(x)) < 4 * np.sqrt(24 / n_independent)
 
 
-def test_the_same_seed_gives_the_same_field_whatever_the_chunking(tmp_path):
-    field = WindField(line_of_points(4, 30.0), U, turbulence())
-    in_memory = generate_wind(field, duration=200.0, dt=0.25, cutoff_Hz=1.0, seed=3)
-    amplitude_bytes = 16 * 200 * field.n_processes  # 200 lines up to 1 Hz over 200 s
-    budget = amplitude_bytes + in_memory.values.nbytes // 2
-    streamed = generate_wind(field, duration=200.0, dt=0.25, cutoff_Hz=1.0, seed=3, hdf5_path=tmp_path / "w.h5",
-                             memory_budget_bytes=budget)
-    assert streamed.values is None
-    for name in ("u", "w"):
-        np.testing.assert_array_equal(streamed.component(name), in_memory.component(name))
-    np.testing.assert_allclose(streamed.sample_std, in_memory.sample_std, rtol=1e-12)
+def test_the_same_seed_gives_the_same_field_whatever_the_chunking(tmp_path, monkeypatch):
+    """From everything at once down to one process per chunk with the factor recomputed for each chunk, in
+    memory or streamed to HDF5: the same samples, bit for bit."""
+    field = WindField(line_of_points(5, 30.0), U, turbulence())
+    chunks = []
+    transform = histories_module._interval_transform
+
+    def spy(buffer, *args):
+        chunks.append(buffer.shape[0])
+        return transform(buffer, *args)
+
+    monkeypatch.setattr(histories_module, "_interval_transform", spy)
+    reference = generate_wind(field, duration=200.0, dt=0.25, cutoff_Hz=1.0, seed=3)
+    assert chunks == [5, 5]
+    plan = histories_module._block_plan(5, 1000, time_grid(200.0, 0.25, 1.0, 1000.0))
+    base = histories_module.DEFAULT_MAX_BYTES
+    one_at_a_time = base + plan.factor_bytes_per_row + plan.bytes_per_process  # no room for the record
+    factor_kept = base + reference.values.nbytes + 5 * plan.factor_bytes_per_row + 2 * plan.bytes_per_process
+    for budget, expected, in_memory in ((one_at_a_time, [1] * 10, False), (factor_kept, [2, 2, 1] * 2, True)):
+        chunks.clear()
+        streamed = generate_wind(field, duration=200.0, dt=0.25, cutoff_Hz=1.0, seed=3, memory_budget_bytes=budget,
+                                 hdf5_path=tmp_path / f"{budget}.h5")
+        assert chunks == expected and (streamed.values is not None) == in_memory
+        with h5py.File(tmp_path / f"{budget}.h5", "r") as file:
+            for name in ("u", "w"):
+                np.testing.assert_array_equal(file[f"wind/{name}"][...], reference.component(name))
+                np.testing.assert_array_equal(streamed.component(name), reference.component(name))
+        np.testing.assert_array_equal(streamed.sample_std, reference.sample_std)
     with pytest.raises(ValueError, match="hdf5_path"):
-        generate_wind(field, duration=200.0, dt=0.25, cutoff_Hz=1.0, seed=3, memory_budget_bytes=budget)
+        generate_wind(field, duration=200.0, dt=0.25, cutoff_Hz=1.0, seed=3, memory_budget_bytes=one_at_a_time)
+    with pytest.raises(ValueError, match="one process at a time needs"):
+        generate_wind(field, duration=200.0, dt=0.25, cutoff_Hz=1.0, seed=3, memory_budget_bytes=base)
 
 
-def test_histories_are_the_lines_of_wind_line_amplitudes():
-    """The generator adds only the inverse FFT: at t = 0 every process is Re sum_k a[k, j]."""
-    field = WindField(line_of_points(2, 30.0), U, turbulence())
-    wind = generate_wind(field, duration=100.0, dt=0.5, cutoff_Hz=0.5, seed=8)
-    lines = line_amplitudes(field, 100.0, 0.5, 8)
-    np.testing.assert_allclose(wind.values[0], lines.amplitude.sum(axis=0).real, atol=1e-12)
+@pytest.mark.parametrize("period", [None, 130.0])
+def test_histories_are_the_lines_of_wind_line_amplitudes(period):
+    """The generator adds only an FFT form to the lines of wind.line_amplitudes (the one random input of both
+    solvers): the same sum as one inverse FFT per process of those lines. Blocks of 3 processes: the default
+    period 300 s (600 samples, the FFT form of Deodatis) and 130 s (260 samples, no multiple of 3: one inverse FFT
+    per process), so coarse that it warns."""
+    field = WindField(line_of_points(3, 30.0), U, turbulence())
+    if period is None:
+        wind = generate_wind(field, duration=100.0, dt=0.5, cutoff_Hz=0.5, seed=8)
+    else:
+        with pytest.warns(RuntimeWarning, match="use a longer period"):
+            wind = generate_wind(field, duration=100.0, dt=0.5, cutoff_Hz=0.5, seed=8, period=period)
+    lines = line_amplitudes(field, 100.0, 0.5, 8, period=period)
+    n_period = int(round(lines.period / 0.5))
+    scale = np.abs(wind.values).max()
+    np.testing.assert_allclose(wind.values, lines_to_histories(lines.amplitude, n_period, 200), rtol=0,
+                               atol=1e-12 * scale)

@@ -1,12 +1,13 @@
-"""Shinozuka-Deodatis line amplitudes: the grid, the deterministic one-realisation spectral estimate, seeding and
-chunking, and the csd convention of the generated histories (scipy.signal.csd)."""
+"""Shinozuka-Deodatis line amplitudes: the grid and its default period, the deterministic one-realisation spectral
+estimate with the factor per interval and per line, seeding and chunking (frequencies, processes), and the csd
+convention of the generated histories (scipy.signal.csd)."""
 
 import numpy as np
 import pytest
 from scipy import signal
 
 from wind import LineAmplitudes, SemiDefiniteWarning, Turbulence, WindField, factorise, line_amplitudes
-from wind.amplitudes import _block_lines
+from wind.amplitudes import _block_factor, default_period, draw_lines
 from wind_fields import deck_points, uw_turbulence
 
 
@@ -20,27 +21,49 @@ def histories(amplitude, period):
 
 
 def test_grid_shapes_and_blocks(coupled_field, uncoupled_field):
-    lines = line_amplitudes(coupled_field, duration=200.0, f_max=0.5, seed=1)
+    lines = line_amplitudes(coupled_field, duration=200.0, f_max=0.5, seed=1, period=200.0)
     assert lines.frequency.shape == (100,) and lines.amplitude.shape == (100, 8)
     np.testing.assert_allclose(lines.frequency, np.arange(1, 101) / 200.0, rtol=1e-15)
-    assert lines.period == 200.0 and lines.blocks == (tuple(range(8)),)
-    assert lines.interval_width == (8 / 200.0,)
-    lines = line_amplitudes(uncoupled_field, duration=200.0, f_max=0.5, seed=1)
+    assert lines.period == 200.0 and lines.duration == 200.0 and lines.blocks == (tuple(range(8)),)
+    assert lines.interval_width == (8 / 200.0,) and lines.factor_at == "interval"
+    lines = line_amplitudes(uncoupled_field, duration=200.0, f_max=0.5, seed=1, period=200.0)
     assert lines.blocks == ((0, 1, 2), (3, 4, 5)) and lines.interval_width == (3 / 200.0, 3 / 200.0)
+
+
+def test_the_default_period_resolves_the_largest_block_at_one_over_the_duration(coupled_field, uncoupled_field):
+    lines = line_amplitudes(coupled_field, duration=50.0, f_max=0.5, seed=1)
+    assert lines.period == 8 * 50.0 == default_period(coupled_field, 50.0) and lines.duration == 50.0
+    assert lines.interval_width == (1 / 50.0,) and lines.frequency.size == 200
+    lines = line_amplitudes(uncoupled_field, duration=50.0, f_max=0.5, seed=1)
+    assert lines.period == 150.0 and lines.interval_width == (1 / 50.0, 1 / 50.0)
 
 
 def test_bad_arguments(coupled_field):
     with pytest.raises(ValueError, match="gives K = 7 lines, fewer than the 8 processes of a block"):
-        line_amplitudes(coupled_field, duration=10.0, f_max=0.75, seed=1)
+        line_amplitudes(coupled_field, duration=10.0, f_max=0.75, seed=1, period=10.0)
     with pytest.raises(ValueError, match="duration must be > 0"):
         line_amplitudes(coupled_field, duration=0.0, f_max=0.5, seed=1)
     with pytest.raises(ValueError, match="field must be a WindField"):
         line_amplitudes("field", duration=100.0, f_max=0.5, seed=1)
+    with pytest.raises(ValueError, match=r"duration = 100.0 s is longer than the period T0 = 99.0 s"):
+        line_amplitudes(coupled_field, duration=100.0, f_max=0.5, seed=1, period=99.0)
+    with pytest.raises(ValueError, match=r"factor_at must be one of \('interval', 'line'\); got 'lines'"):
+        line_amplitudes(coupled_field, duration=100.0, f_max=0.5, seed=1, factor_at="lines")
+
+
+def test_with_the_factor_per_interval_the_estimate_is_the_target_at_the_interval_exactly(coupled_field):
+    """sum_m L_im conj(L_jm) = S_ij at the mean frequency of the interval's lines, whatever the phases; so the
+    discrete energy is the midpoint rule of the target."""
+    lines = line_amplitudes(coupled_field, duration=40.0, f_max=0.5, seed=3)
+    centre, estimate = lines.spectral_estimate(0)
+    target = coupled_field.cross_spectral_matrix(centre)
+    np.testing.assert_allclose(estimate, target, rtol=0, atol=1e-12 * np.abs(target).max())
+    np.testing.assert_allclose(centre, (np.arange(centre.size) + 0.5) / 40.0 + 0.5 / lines.period, rtol=1e-12)
 
 
 def test_spectral_estimate_is_the_factor_columns_at_their_own_lines_whatever_the_phases(coupled_field):
     field = coupled_field
-    lines = line_amplitudes(field, duration=160.0, f_max=0.5, seed=3)
+    lines = line_amplitudes(field, duration=160.0, f_max=0.5, seed=3, period=160.0, factor_at="line")
     n_b = 8
     centre, estimate = lines.spectral_estimate(0)
     assert estimate.shape == (10, n_b, n_b)
@@ -51,7 +74,7 @@ def test_spectral_estimate_is_the_factor_columns_at_their_own_lines_whatever_the
         column = L[k, :, k % n_b]
         expected[k // n_b] += np.outer(column, np.conj(column))
     np.testing.assert_allclose(estimate, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
-    other = line_amplitudes(field, duration=160.0, f_max=0.5, seed=4)
+    other = line_amplitudes(field, duration=160.0, f_max=0.5, seed=4, period=160.0, factor_at="line")
     assert not np.allclose(other.amplitude, lines.amplitude)
     np.testing.assert_allclose(other.spectral_estimate(0)[1], estimate, rtol=1e-12,
                                atol=1e-12 * np.abs(expected).max())
@@ -59,10 +82,11 @@ def test_spectral_estimate_is_the_factor_columns_at_their_own_lines_whatever_the
 
 
 def test_spectral_estimate_converges_to_the_target_with_the_interval_width(coupled_field):
-    """Over a fixed band the error is first order in df_b = n_b / T0: about halved when T0 doubles."""
+    """Factor per line: over a fixed band the error is first order in df_b = n_b / T0, about halved when T0
+    doubles."""
     errors = []
     for duration in (200.0, 400.0, 800.0):
-        lines = line_amplitudes(coupled_field, duration=duration, f_max=0.4, seed=2)
+        lines = line_amplitudes(coupled_field, duration=duration, f_max=0.4, seed=2, period=duration, factor_at="line")
         centre, estimate = lines.spectral_estimate(0)
         band = (centre > 0.1) & (centre < 0.3)
         target = coupled_field.cross_spectral_matrix(centre[band])
@@ -72,17 +96,25 @@ def test_spectral_estimate_converges_to_the_target_with_the_interval_width(coupl
     assert errors[-1] < 0.06
 
 
-def test_same_seed_same_amplitudes_whatever_the_chunking(uncoupled_field):
-    whole = line_amplitudes(uncoupled_field, duration=300.0, f_max=0.5, seed=11)
-    chunked = line_amplitudes(uncoupled_field, duration=300.0, f_max=0.5, seed=11, max_bytes=4 * 8 * 9 * 7)
+@pytest.mark.parametrize("factor_at", ["interval", "line"])
+def test_same_seed_same_amplitudes_whatever_the_chunking(uncoupled_field, factor_at):
+    """Chunks of frequencies (max_bytes) and of processes (block_lines rows): the same amplitudes bit for bit."""
+    whole = line_amplitudes(uncoupled_field, duration=100.0, f_max=0.5, seed=11, factor_at=factor_at)
+    chunked = line_amplitudes(uncoupled_field, duration=100.0, f_max=0.5, seed=11, factor_at=factor_at,
+                              max_bytes=4 * 8 * 9 * 7)
     np.testing.assert_array_equal(whole.amplitude, chunked.amplitude)
+    draw = draw_lines(uncoupled_field, 100.0, 0.5, 11, factor_at=factor_at)
+    for b, processes in enumerate(draw.blocks):
+        for rows in (slice(0, 1), slice(1, 3), [0, 2]):
+            part, _, _ = draw.block_lines(b, rows, max_bytes=4 * 8 * 9 * 5)
+            np.testing.assert_array_equal(part, whole.amplitude[:, np.asarray(processes)[rows]])
 
 
 def test_blocks_draw_independent_phases(uncoupled_field):
     """u_0 and w_0 are the first rows of lower-triangular factors: non-zero only on the lines of column 0, with
     positive L_00. Shared phases would make sum conj(u_0) w_0 = sqrt(sum |u_0|^2 sum |w_0|^2) exactly; with
     independent phases the normalised sum of the N = K / n_b unit phasors has RMS 1 / sqrt(N)."""
-    lines = line_amplitudes(uncoupled_field, duration=300.0, f_max=0.5, seed=5)
+    lines = line_amplitudes(uncoupled_field, duration=300.0, f_max=0.5, seed=5, period=300.0)
     u, w = lines.amplitude[:, 0], lines.amplitude[:, 3]
     normalised = np.abs(np.sum(np.conj(u) * w)) / np.sqrt(np.sum(np.abs(u) ** 2) * np.sum(np.abs(w) ** 2))
     assert normalised < 4.0 / np.sqrt(150 / 3)
@@ -93,7 +125,8 @@ def test_one_warning_for_all_chunks_when_semi_definite():
     fully_coherent = Turbulence(**{**vars(fully_coherent), "decay": {"u": (0.0, 0.0, 0.0), "w": (0.0, 0.0, 0.0)}})
     field = WindField(deck_points(5), 40.0, fully_coherent)  # coherence 1 everywhere: rank one
     with pytest.warns(SemiDefiniteWarning) as record:
-        lines = line_amplitudes(field, duration=100.0, f_max=0.5, seed=1, max_bytes=4 * 8 * 25 * 10)
+        lines = line_amplitudes(field, duration=100.0, f_max=0.5, seed=1, period=100.0, factor_at="line",
+                                max_bytes=4 * 8 * 25 * 10)
     assert len(record) == 1
     assert "at 50 of 50 frequencies, the lowest f = 0.01 Hz (index 0)" in str(record[0].message)
     # rank one: the triangular factor has one non-zero column, m = 0, so each interval's estimate is the target
@@ -120,7 +153,8 @@ def test_histories_have_the_target_csd_including_the_sign_of_the_quad_spectrum()
 
     frequency = np.arange(1, 401) / period
     phases = np.random.default_rng(9).uniform(0, 2 * np.pi, frequency.size)
-    amplitude, _ = _block_lines(target, n_b, frequency, phases, max_bytes=2**20)
+    W, _, _ = _block_factor(target, n_b, frequency, "line", None, max_bytes=2**20)  # W[l, j, m] = conj(L_jm)
+    amplitude = np.sqrt(2 * n_b / period) * W.transpose(0, 2, 1).reshape(-1, n_b) * np.exp(1j * phases)[:, None]
     x, fs = histories(amplitude, period)
     f, S12 = signal.csd(x[:, 0], x[:, 1], fs=fs, window="boxcar", nperseg=x.shape[0], detrend=False)
     per_interval = S12[1 : 401].reshape(200, n_b).mean(axis=1)
@@ -132,15 +166,20 @@ def test_histories_have_the_target_csd_including_the_sign_of_the_quad_spectrum()
 
 
 def test_histories_variance_is_the_discrete_energy(coupled_field):
-    lines = line_amplitudes(coupled_field, duration=200.0, f_max=1.0, seed=8)
+    lines = line_amplitudes(coupled_field, duration=25.0, f_max=1.0, seed=8)
     x, _ = histories(lines.amplitude, lines.period)
     np.testing.assert_allclose(np.mean(x**2, axis=0), np.sum(np.abs(lines.amplitude) ** 2, axis=0) / 2, rtol=1e-10)
 
 
 def test_line_amplitudes_validation():
+    valid = dict(frequency=np.array([0.1, 0.2]), amplitude=np.zeros((2, 1)), period=10.0, duration=10.0,
+                 blocks=((0,),), interval_width=(0.1,), factor_at="interval")
+    LineAmplitudes(**valid)
     with pytest.raises(ValueError, match="frequency must be k / period"):
-        LineAmplitudes(frequency=np.array([0.1, 0.3]), amplitude=np.zeros((2, 1)), period=10.0, blocks=((0,),),
-                       interval_width=(0.1,))
+        LineAmplitudes(**{**valid, "frequency": np.array([0.1, 0.3])})
     with pytest.raises(ValueError, match="blocks must partition the 2 processes"):
-        LineAmplitudes(frequency=np.array([0.1, 0.2]), amplitude=np.zeros((2, 2)), period=10.0, blocks=((0,),),
-                       interval_width=(0.1,))
+        LineAmplitudes(**{**valid, "amplitude": np.zeros((2, 2))})
+    with pytest.raises(ValueError, match="longer than the period"):
+        LineAmplitudes(**{**valid, "duration": 11.0})
+    with pytest.raises(ValueError, match="factor_at must be one of"):
+        LineAmplitudes(**{**valid, "factor_at": "midpoint"})
