@@ -14,7 +14,9 @@ lines at ``k / T0``, ``amplitude[k_i, j] = a_i exp(i phi_i)`` for every w proces
   lines, and its Fourier coefficient at each gust line ``X_k = (2 / N) sum_n r(t_n) exp(-2 pi i k n / N)``.
 
 With no randomness, TD and FD must agree line by line in amplitude and phase: the check is deterministic (what is
-left is the first-order hold and the rheological fit of the self-excited forces). Defaults: ``mono`` at 0.9 f_1,
+left is the first-order hold and the rheological fit of the self-excited forces). The hold interpolates the sampled
+force linearly, which multiplies a line's amplitude by ``sinc^2(f dt)`` without shifting its phase; the report shows
+that factor beside the measured TD/FD ratio. Defaults: ``mono`` at 0.9 f_1,
 ``bi`` at 0.9 f_1 and 0.9 f_2 (f_1, f_2 the two lowest natural frequencies, so both lie near a resonance), a =
 1 m/s, phases 0 and pi/3, T0 = 200 s.
 """
@@ -190,6 +192,12 @@ def run_task(task):
     return timed(task, functools.partial(fd_lines if task.solver == "fd" else td_lines, task))
 
 
+def hold_amplitude_factor(f, dt):
+    """Amplitude factor of the first-order hold at frequency f [Hz] for step dt [s]: ``sinc^2(f dt)``, the
+    transform of the triangle that linearly interpolates the sampled force (no phase: the triangle is centred)."""
+    return float(np.sinc(f * dt) ** 2)
+
+
 def agreement_rows(stored):
     """Per (variant, speed, output, line): FD and TD amplitude and phase, their differences and the verdict."""
     rows = []
@@ -205,15 +213,16 @@ def agreement_rows(stored):
                     if td is None:
                         refused = stored.refusal(variant, "td", speed)
                         rows.append((variant, f"{speed:g}", label, fmt(f), fmt(a_fd * scale), fmt(p_fd), "n/a",
-                                     "n/a", "n/a", "n/a", "TD refused: " + refused if refused else "no TD"))
+                                     "n/a", "n/a", "n/a", "n/a", "TD refused: " + refused if refused else "no TD"))
                         continue
                     a_td, p_td = float(td[f"amplitude/{output}"][i]), float(td[f"phase/{output}"][i])
                     d_amp = a_td / a_fd - 1
                     d_phase = float(np.angle(np.exp(1j * (p_td - p_fd))))
                     ok = abs(d_amp) <= AMPLITUDE_TOLERANCE and abs(d_phase) <= PHASE_TOLERANCE_RAD
+                    hold = hold_amplitude_factor(f, stored.options["settings"]["td_dt_s"]) - 1
                     rows.append((variant, f"{speed:g}", f"{label} [{units}]", f"{f:.5g}", fmt(a_fd * scale, 6),
                                  f"{p_fd:+.5f}", fmt(a_td * scale, 6), f"{p_td:+.5f}", f"{100 * d_amp:+.3f} %",
-                                 f"{d_phase:+.2e}", "pass" if ok else "FAIL"))
+                                 f"{100 * hold:+.3f} %", f"{d_phase:+.2e}", "pass" if ok else "FAIL"))
     return rows
 
 
@@ -223,7 +232,7 @@ def section(stored, directory):
     from compare.report import Figure, _save
 
     header = ("gust", "U [m/s]", "output", "f [Hz]", "FD amplitude", "FD phase [rad]", "TD amplitude",
-              "TD phase [rad]", "TD/FD - 1", "phase TD - FD [rad]", "verdict")
+              "TD phase [rad]", "TD/FD - 1", "hold: sinc^2(f dt) - 1", "phase TD - FD [rad]", "verdict")
     tables = [Table(f"Response at each gust line: FD transfer function against the TD steady state (required: "
                     f"amplitude within {AMPLITUDE_TOLERANCE:.1%}, phase within {PHASE_TOLERANCE_RAD} rad).", header,
                     tuple(agreement_rows(stored)))]

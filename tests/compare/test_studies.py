@@ -33,6 +33,9 @@ def test_harmonic_gust_td_steady_state_equals_fd_transfer(case_name):
             a_fd, a_td = fd[f"amplitude/{output}"], td[f"amplitude/{output}"]
             assert np.all(a_fd > 0)
             np.testing.assert_allclose(a_td, a_fd, rtol=harmonic_gust.AMPLITUDE_TOLERANCE)
+            # What is left is the first-order hold's sinc^2(f dt) (closed form), to the rheological fit's 0.1 %.
+            hold = np.sinc(fd["line_frequency"] * case.analysis.td_dt_s) ** 2
+            np.testing.assert_allclose(a_td / a_fd, hold, atol=1e-3)
             phase = np.angle(np.exp(1j * (td[f"phase/{output}"] - fd[f"phase/{output}"])))
             assert np.all(np.abs(phase) <= harmonic_gust.PHASE_TOLERANCE_RAD)
             compared += a_fd.size
