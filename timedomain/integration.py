@@ -112,3 +112,55 @@ def propagate(system: DiscreteSystem, forces, initial_state=None, *, jit=True) -
     if not jit:
         kernel = kernel.py_func
     return kernel(system.transition, system.gain_now, system.gain_next, forces, state)
+
+
+@dataclass(frozen=True)
+class PeriodicSolver:
+    """Start of the periodic solution of a discretised system under periodic line input, without integrating a
+    period.
+
+    For ``u[n] = Re sum_k U_k z_k^n`` with ``z_k = exp(2 pi i f_k dt)`` the recursion ``x[n+1] = Phi x[n] +
+    G_now u[n] + G_next u[n+1]`` has the periodic solution ``x[n] = Re sum_k X_k z_k^n`` with
+
+        X_k = (z_k I - Phi)^-1 (G_now + z_k G_next) U_k,
+
+    exactly (no truncation: the same state as integrating from rest over a period and closing it with
+    ``(I - Phi^N)^-1``). ``Phi = Q T Q^H`` (complex Schur) turns each solve into one back-substitution, done for all
+    lines at once.
+
+    Parameters
+    ----------
+    system : DiscreteSystem
+    unitary, triangular : (n_s, n_s) complex arrays
+        ``Q`` and ``T`` of the Schur form of ``system.transition``.
+    """
+
+    system: DiscreteSystem
+    unitary: np.ndarray
+    triangular: np.ndarray
+
+    @classmethod
+    def of(cls, system: DiscreteSystem) -> "PeriodicSolver":
+        triangular, unitary = scipy.linalg.schur(system.transition, output="complex")
+        if np.any(np.abs(np.diag(triangular)) >= 1.0):
+            raise ValueError("the discretised system is not stable (an eigenvalue of exp(A dt) on or outside the unit "
+                             "circle): it has no periodic steady state")
+        return cls(system, unitary, triangular)
+
+    def initial_state(self, frequency, lines) -> np.ndarray:
+        """``x[0] = Re sum_k X_k`` (n_s,) for line frequencies ``frequency`` (K,) [Hz] and input lines (K, n_in)."""
+        frequency = np.asarray(frequency, dtype=float)
+        lines = np.asarray(lines, dtype=complex)
+        if lines.shape != (frequency.size, self.system.gain_now.shape[1]):
+            raise ValueError(f"lines: expected shape ({frequency.size}, {self.system.gain_now.shape[1]}), "
+                             f"got {lines.shape}")
+        z = np.exp(2j * np.pi * frequency * self.system.dt)
+        forcing = lines @ self.system.gain_now.T + z[:, None] * (lines @ self.system.gain_next.T)  # (K, n_s)
+        rotated = forcing @ self.unitary.conj()  # rows Q^H b_k
+        T = self.triangular
+        n_s = T.shape[0]
+        solution = np.zeros_like(rotated)
+        for i in range(n_s - 1, -1, -1):
+            coupled = solution[:, i + 1:] @ T[i, i + 1:] if i + 1 < n_s else 0.0
+            solution[:, i] = (rotated[:, i] + coupled) / (z - T[i, i])
+        return np.real(self.unitary @ solution.sum(axis=0))

@@ -3,9 +3,10 @@
 Linear path (default): modal buffeting force lines with the admittance (:mod:`timedomain.loads`), one inverse FFT
 per mode, the modal equations with rheological self-excited forces (:mod:`timedomain.aeroelastic`) integrated exactly
 with a first-order hold (:mod:`timedomain.integration`). The forces are periodic with the period T0 of the lines, so
-the simulator returns the periodic steady state: the response from rest plus the free response from the state
-``x0 = (I - Phi^N)^-1 x_N`` that closes the period. No start-up transient, and over one period the response is the
-inverse transform of the frequency-domain response of the same realisation, up to the hold and the fit.
+the simulator returns the periodic steady state, integrated over the record only from its exact start
+(:class:`timedomain.integration.PeriodicSolver`, the line sum of the discrete steady state). No start-up transient,
+and over one period the response is the inverse transform of the frequency-domain response of the same
+realisation, up to the hold and the fit.
 
 Nonlinear quasi-steady path (``nonlinear=True``; thesis eqs. 1.4, 1.10, 1.12-1.14): forces from the static
 coefficients at the instantaneous angle of attack with the relative velocity of u, w and the deck motion, Newmark
@@ -34,7 +35,7 @@ from timedomain.histories import (
     lines_to_histories,
     time_grid,
 )
-from timedomain.integration import DiscreteSystem, discretise_first_order_hold, propagate
+from timedomain.integration import DiscreteSystem, PeriodicSolver, discretise_first_order_hold, propagate
 from timedomain.loads import buffeting_matrices, modal_buffeting_lines, turbulence_lines
 from timedomain.rheological import DEFAULT_N_LAGS, OutsideMeasuredRangeWarning, RheologicalFit, fit_rheological
 from wind.amplitudes import line_amplitudes
@@ -62,7 +63,7 @@ class Simulation:
     alpha: np.ndarray
     system: AeroelasticSystem | None
     discrete: DiscreteSystem | None
-    periodic_closure: np.ndarray | None
+    periodic_closure: PeriodicSolver | None
     rotation_arm: np.ndarray
     notes: tuple
 
@@ -312,8 +313,7 @@ def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff
             raise ValueError(f"the aeroelastic system at U = {U} m/s is unstable (eigenvalue {worst:.4g} 1/s with "
                              "a non-negative real part): beyond the flutter speed there is no stationary response")
         discrete = discretise_first_order_hold(system.state_matrix, system.input_matrix, sampling.dt)
-        n_s = system.state_matrix.shape[0]
-        closure = np.linalg.inv(np.eye(n_s) - np.linalg.matrix_power(discrete.transition, sampling.n_period))
+        closure = PeriodicSolver.of(discrete)
     return Simulation(model, grid, deck, field_, U, sampling, keys, output_matrix, bool(self_excited and not nonlinear),
                       bool(nonlinear), node_alpha, system, discrete, closure, arm, tuple(notes))
 
@@ -369,17 +369,17 @@ def _run_linear(simulation, frequency, amplitude, timings, jit):
     start = _time.perf_counter()
     buffeting = _node_buffeting_matrices(simulation.deck, simulation.field.mean_speed, frequency, simulation.alpha)
     force_lines = modal_buffeting_lines(simulation.grid, buffeting, turbulence_lines(simulation.field, amplitude))
-    forces = lines_to_histories(force_lines, grid_t.n_period)
-    # One sample past the period (= the first, by periodicity) closes the last hold interval.
-    forces = np.vstack([forces, forces[:1]])
+    forces = lines_to_histories(force_lines, grid_t.n_period, min(grid_t.n_samples + 1, grid_t.n_period))
+    if forces.shape[0] == grid_t.n_samples:
+        # The record is the whole period: the sample past it is the first, by periodicity.
+        forces = np.vstack([forces, forces[:1]])
     timings["forces_s"] = _time.perf_counter() - start
     start = _time.perf_counter()
-    from_rest = propagate(simulation.discrete, forces, jit=jit)
-    initial = simulation.periodic_closure @ from_rest[-1]
-    free = propagate(simulation.discrete, np.zeros_like(forces[:-1]), initial, jit=jit)
+    # The periodic steady state from its exact start: no period to integrate, no start-up transient.
+    initial = simulation.periodic_closure.initial_state(frequency, force_lines)
+    states = propagate(simulation.discrete, forces, initial, jit=jit)
     timings["integration_s"] = _time.perf_counter() - start
-    n_m = simulation.system.n_modes
-    return from_rest[:-1, :n_m] + free[:, :n_m]
+    return states[:grid_t.n_samples, :simulation.system.n_modes]
 
 
 def _node_buffeting_matrices(deck, node_speed, frequency, node_alpha):
