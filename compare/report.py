@@ -177,12 +177,15 @@ def same_seed_figure(results: Results, speed: float, seed: int, directory: Path)
     outputs = results.case.outputs
     figure, panels = plt.subplots(len(outputs), 1, figsize=(7.6, 1.9 * len(outputs) + 0.6), sharex=True,
                                   squeeze=False)
+    # One magnification for every panel (a power of ten), so that the one legend holds for all of them.
+    peaks = np.max(np.abs(result.window_td - result.window_fd), axis=0)
+    sizes = np.max(np.abs(result.window_fd), axis=0)
+    seen = peaks > 0
+    magnify = 10.0 ** np.floor(np.log10(0.5 * np.min(sizes[seen] / peaks[seen]))) if seen.any() else 1.0
     for column, (output, axes) in enumerate(zip(outputs, panels[:, 0])):
         scale, label, units = agreement.display_scale(results, output)
         fd, td = result.window_fd[:, column] * scale, result.window_td[:, column] * scale
         difference = td - fd
-        peak = np.max(np.abs(difference))
-        magnify = 10.0 ** np.floor(np.log10(0.5 * np.max(np.abs(fd)) / peak)) if peak > 0 else 1.0
         axes.plot(result.window_time_s, fd, color="black", lw=1.4, label="FD (inverse transform of the lines)")
         axes.plot(result.window_time_s, td, color="tab:red", lw=0.9, ls="--", label="TD (periodic steady state)")
         axes.plot(result.window_time_s, magnify * difference, color="tab:blue", lw=0.7,
