@@ -21,7 +21,7 @@ import numpy as np
 from compare.case import BUNDLED_CASES, Case, load_case
 from compare.executors import Executor, Task, make_executor, run_tasks
 from compare.results import (
-    CaseRecord, FDSpeedResult, ResultsFile, RunSettings, StabilityResult, TDSeedResult,
+    CaseRecord, FDSpeedResult, ResultsFile, ResultsFileError, RunSettings, StabilityResult, TDSeedResult,
 )
 
 # The stability sweep: in-wind modes at this many speeds from 0 to STABILITY_SPAN times the highest of the run
@@ -208,6 +208,19 @@ def worker_case_reference(case_ref, case: Case) -> str:
     return text if text in BUNDLED_CASES else str(case.path)
 
 
+def open_results(path, record: CaseRecord, settings: RunSettings) -> ResultsFile:
+    """``ResultsFile.open``, with any failure to read an existing file (HDF5 errors of a damaged structure, text
+    that does not decode, values that fail validation, groups that vanished) reported as a
+    :class:`compare.results.ResultsFileError` that says the file is corrupt and leaves it untouched."""
+    try:
+        return ResultsFile.open(path, record, settings)
+    except ResultsFileError:
+        raise
+    except (OSError, RuntimeError, ValueError, KeyError, AttributeError, TypeError) as error:
+        raise ResultsFileError(f"{path} cannot be read as a buffet results file ({type(error).__name__}: {error}); "
+                               "it is corrupt or truncated and will not be appended to") from None
+
+
 @dataclass(frozen=True)
 class ComparisonPlan:
     """The tasks still to run for one case into one results file (what the file holds is skipped)."""
@@ -232,7 +245,7 @@ def plan_comparison(case_ref, speeds, seeds, path, *, duration_s: float | None =
     if len(set(seeds)) != len(seeds) or any(seed < 0 for seed in seeds):
         raise ValueError(f"seeds = {seeds}: expected distinct non-negative integers")
     settings = run_settings(case, duration_s)
-    store = ResultsFile.open(path, case_record(case), settings)
+    store = open_results(path, case_record(case), settings)
     content_hash = case.content_hash
     tasks = []
     if not store.has_stability:

@@ -7,6 +7,8 @@ frequency, points spaced a fraction of ``zeta f`` near the peak and a fixed frac
 out. The trapezoidal rule on that grid
 converges to 0.1 % for damping down to 0.1 % (tests/freqdomain/test_statistics.py).
 """
+import warnings
+
 import numpy as np
 
 EULER_GAMMA = 0.5772156649015329
@@ -70,13 +72,65 @@ def variance(f, psd, axis=0):
         Increasing frequencies, f[0] > 0.
     psd : array [unit^2/Hz]
         One-sided PSDs, frequency along ``axis``.
+
+    Warns
+    -----
+    UnresolvedPeakWarning
+        When a PSD sample is more than twice both its neighbours (a resonance narrower than the grid), with the
+        estimated half-power bandwidth and a spacing that resolves it.
     """
     f = np.asarray(f, dtype=float)
     psd = np.moveaxis(np.asarray(psd), axis, 0)
     if f.ndim != 1 or psd.shape[0] != f.size or f.size < 2 or np.any(np.diff(f) <= 0) or f[0] <= 0:
         raise ValueError(f"f: expected >= 2 strictly increasing positive frequencies [Hz] matching psd's "
                          f"frequency axis, got f of shape {f.shape} and psd of shape {psd.shape}")
+    _warn_unresolved_peaks(f, psd)
     return np.trapezoid(psd, f, axis=0) + psd[0] * f[0]
+
+
+class UnresolvedPeakWarning(UserWarning):
+    """A PSD integrated on a grid too coarse for one of its resonance peaks."""
+
+
+# Points per half-power bandwidth suggested for a peak the grid misses (trapezoidal rule on a Lorentzian peak:
+# relative error about 2 exp(-pi n), below 1e-5 for 4 points; resonance_grid lays 16).
+SUGGESTED_POINTS_PER_BANDWIDTH = 4
+
+
+def _warn_unresolved_peaks(f, psd) -> None:
+    """Warn when a sample of the PSD is a peak more than twice its neighbours: the half-power band of that
+    resonance then lies between the neighbouring grid points, and the integral may be off by a large factor.
+
+    The half-power bandwidth B is estimated from the larger neighbour ratio r at distance d, taking the peak as
+    Lorentzian ``1 / (1 + (2 x / B)^2)`` about the sample: ``B = 2 d sqrt(r / (1 - r))``; the suggested spacing is
+    B / SUGGESTED_POINTS_PER_BANDWIDTH.
+    """
+    if f.size < 3:
+        return
+    auto = np.abs(np.real(psd)).reshape(f.size, -1)
+    middle, below, above = auto[1:-1], auto[:-2], auto[2:]
+    peaks = (middle > 2.0 * below) & (middle > 2.0 * above)
+    if not np.any(peaks):
+        return
+    rows, columns = np.nonzero(peaks)
+    index = rows + 1
+    ratio_below = below[rows, columns] / middle[rows, columns]
+    ratio_above = above[rows, columns] / middle[rows, columns]
+    use_below = ratio_below >= ratio_above
+    ratio = np.where(use_below, ratio_below, ratio_above)
+    distance = np.where(use_below, f[index] - f[index - 1], f[index + 1] - f[index])
+    bandwidth = 2.0 * distance * np.sqrt(ratio / (1.0 - ratio))
+    worst = int(np.argmin(bandwidth / distance))
+    at = f[index[worst]]
+    spacing = max(f[index[worst]] - f[index[worst] - 1], f[index[worst] + 1] - f[index[worst]])
+    suggested = bandwidth[worst] / SUGGESTED_POINTS_PER_BANDWIDTH
+    others = len(set(index.tolist())) - 1
+    warnings.warn(
+        f"variance: the frequency grid does not resolve the resonance peak at {at:.6g} Hz (grid spacing "
+        f"{spacing:.3g} Hz there, the neighbouring values below half the peak: half-power bandwidth about "
+        f"{bandwidth[worst]:.3g} Hz){f' and {others} other peak(s)' if others else ''}; the integral may be far off: "
+        f"use a spacing of at most {suggested:.3g} Hz around it, or freqdomain.statistics.resonance_grid",
+        UnresolvedPeakWarning, stacklevel=3)
 
 
 def acceleration_psd(f, psd, axis=0):
