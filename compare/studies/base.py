@@ -594,7 +594,7 @@ def rms_agreement_table(stored: StoredStudy, outputs=None, variants=None) -> Tab
             refused = stored.refusal(variant, "td", speed, stored.seeds[0]) if stored.seeds else None
             for output in outputs:
                 scale, label, units = stored.display(output)
-                if fd is None:
+                if fd is None or f"rms/{output}" not in fd:  # a variant may have fewer outputs (one-mode models)
                     continue
                 fd_rms = float(fd[f"rms/{output}"]) * scale
                 if not seeds:

@@ -21,9 +21,11 @@ the same rule; for the sine on equal intervals the trapezoidal sum of sin^2 is L
   ``I_1 / I_sin`` with ``I_phi = int int phi phi' coh``; for the Davenport coherence ``exp(-c |x - x'|)``,
   ``c = C_x f / U``, ``I_1 = 2 L / c - 2 (1 - exp(-c L)) / c^2`` and, with ``s = c - i k``, ``k = n pi / L``,
   ``E = exp(-s L)``, ``I_sin = Re[(L s - 1 + E) / s^2] + Im[(1 - E) / s] / k``. The ratio falls from
-  ``(L / (2 L / pi))^2 = pi^2 / 4`` at f -> 0 (full coherence) to 2 when the coherence length is short;
+  ``(L / (2 L / pi))^2 = pi^2 / 4`` at f -> 0 (full coherence), dips below 2 and tends to 2 from below when the
+  coherence length is short, ``2 (1 - 1 / (c L) + pi^2 / (c L)^2 + ...)``;
 - response: with one mode, ``H_rigid = H_def / 2`` (every term of the impedance doubles), so at the point where
-  both shapes are 1 (midspan for n = 1) the response PSD ratio is ``S_Q ratio / 4``, between 0.5 and 0.62.
+  both shapes are 1 (midspan for n = 1) the response PSD ratio is ``S_Q ratio / 4`` at every frequency, and a
+  resonant response has an RMS ratio near ``sqrt(S_Q(f_n) / 4)``, about 0.7.
 
 The study runs FD and TD on both single-mode models (the same wind grid, nodes and outputs as the case) at each
 speed and reports every ratio next to its closed form.
@@ -33,7 +35,7 @@ from __future__ import annotations
 import numpy as np
 
 from compare.studies.base import (
-    Parameter, Section, Table, configuration, fmt, make_tasks, parse_text, per_output, psd_figure,
+    Parameter, Section, Table, configuration, fmt, make_tasks, psd_figure,
     resolve_parameters, rms_agreement_table, standard_run_task, study_module,
 )
 
@@ -181,7 +183,8 @@ def run_task(task):
             "closed_form_decay_x": (_closed_form_decay(config), "1", ()),
             "natural_frequency": (float(natural[0]), "Hz", ()),
             "force_psd": (generalised_force_psd(config.grid, config.deck, config.turbulence, state.node_speed,
-                                                state.node_alpha, f)[:, 0], "N^2/Hz" if dof != "theta" else "N^2 m^2/Hz", ("frequency",)),
+                                                state.node_alpha, f)[:, 0],
+                          "N^2/Hz" if dof != "theta" else "N^2 m^2/Hz", ("frequency",)),
             "span": (float(config.grid.length), "m", ()),
         })
     return result
@@ -205,9 +208,12 @@ def _ratio_rows(stored, dof):
         td_rigid, td_def = stored.td_seeds(rigid_name, speed), stored.td_seeds(deformable_name, speed)
         td_rms = (np.mean([float(s[f"rms/{output}"]) for s in td_rigid]) /
                   np.mean([float(s[f"rms/{output}"]) for s in td_def])) if td_rigid and td_def else np.nan
+        decay = float(deformable["closed_form_decay_x"])
+        continuous = float(force_ratio_closed_form(natural, speed, decay, float(deformable["span"]))) \
+            if np.isfinite(decay) else np.nan
         rows.append((f"{speed:g}", fmt(ratio["modal_mass"]), fmt(ratio["modal_damping"]),
                      fmt(ratio["modal_stiffness"]), fmt(ratio["aero_stiffness"]), fmt(ratio["aero_damping"]),
-                     fmt(force_at), fmt(force_variance), fmt(fd_rms), fmt(float(td_rms)),
+                     fmt(force_at), fmt(continuous), fmt(force_variance), fmt(fd_rms), fmt(float(td_rms)),
                      fmt(float(np.sqrt(force_at / 4)))))
     return rows
 
@@ -218,7 +224,8 @@ def section(stored, directory):
     from compare.report import Figure, _save
 
     dofs = list(dict.fromkeys(v.split("-", 1)[1] for v in stored.variants))
-    header = ("U [m/s]", "M", "C", "K", "K_ae(f_n)", "C_ae(f_n)", "S_Q(f_n)", "var Q", "FD RMS midspan",
+    header = ("U [m/s]", "M", "C", "K", "K_ae(f_n)", "C_ae(f_n)", "S_Q(f_n)", "S_Q(f_n), continuous closed form",
+              "var Q", "FD RMS midspan",
               "TD RMS midspan", "sqrt(S_Q(f_n) / 4)")
     tables = [Table(f"Ratios rigid / deformable for the lowest {dof} mode (closed forms: 2 for M, C, K, K_ae, "
                     "C_ae; the force ratio of the coherence integrals; the response RMS ratio near sqrt(S_Q(f_n) / 4) "

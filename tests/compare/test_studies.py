@@ -133,8 +133,9 @@ def test_rigid_deformable_ratios_against_closed_forms():
     U = 30.0
     f = np.array([0.01, 0.0839, 0.3])
     speed, alpha = np.full(fine.n_points, U), np.zeros(fine.n_points)
-    ratio = (rigid_deformable.generalised_force_psd(rigid_grid, case.deck, case.turbulence, speed, alpha, f)[:, 0]
-             / rigid_deformable.generalised_force_psd(deformable_grid, case.deck, case.turbulence, speed, alpha, f)[:, 0])
+    force = {name: rigid_deformable.generalised_force_psd(grid, case.deck, case.turbulence, speed, alpha, f)[:, 0]
+             for name, grid in (("rigid", rigid_grid), ("deformable", deformable_grid))}
+    ratio = force["rigid"] / force["deformable"]
     expected = rigid_deformable.force_ratio_closed_form(f, U, case.turbulence.decay["w"][0], L)
     # Against the continuous integrals: the linear interpolation of sin between nodes 31 m apart (relative
     # error of int phi about (pi / 52)^2 / 12 = 3e-4) and the trapezoidal sums, O(h^2) at the kink of the diagonal.
