@@ -78,3 +78,23 @@ def test_white_lines_give_the_closed_form_variance():
     # Over one period the record's variance is sum_k |H(f_k)|^2 |a_k|^2 / 2: a Riemann sum of the integral with
     # step 1 / T0, far finer than the half-power bandwidth 2 zeta f_n = 0.012 Hz.
     assert abs(x.var() / expected - 1) < 0.01
+
+
+def test_periodic_start_equals_the_closure_of_a_period_integrated_from_rest():
+    """PeriodicSolver's line sum against integrating one period from rest and closing it with (I - Phi^N)^-1: the
+    same state up to round-off (both are exact for the discrete recursion)."""
+    from timedomain.integration import PeriodicSolver
+
+    rng = np.random.default_rng(0)
+    A = -0.3 * np.eye(6) + 0.5 * rng.normal(size=(6, 6))
+    A -= np.eye(6) * max(0.0, np.linalg.eigvals(A).real.max() + 0.1)
+    B = rng.normal(size=(6, 2))
+    dt, n_period, n_lines = 0.1, 2000, 800
+    system = discretise_first_order_hold(A, B, dt)
+    lines = rng.normal(size=(n_lines, 2)) + 1j * rng.normal(size=(n_lines, 2))
+    frequency = np.arange(1, n_lines + 1) / (n_period * dt)
+    forces = lines_to_histories(lines, n_period)
+    from_rest = propagate(system, np.vstack([forces, forces[:1]]))
+    closed = np.linalg.solve(np.eye(6) - np.linalg.matrix_power(system.transition, n_period), from_rest[-1])
+    np.testing.assert_allclose(PeriodicSolver.of(system).initial_state(frequency, lines), closed, rtol=1e-9,
+                               atol=1e-9 * np.abs(closed).max())

@@ -1,13 +1,17 @@
 """The simulator against the frequency domain: impulse response against the inverse Fourier transform of the FD
 FRF, a single DOF under generated wind against the variance integral, IABSE step 1.1a against the FD RMS, and the
 nonlinear quasi-steady option against its linearisation."""
+import warnings
+
 import numpy as np
 import pytest
 
 from aero.admittance import UnitAdmittance
+from aero.interpolation import ExtrapolationWarning
 from aero.quasi_steady import QuasiSteadyDerivatives
 from compare.case import load_case
 from freqdomain.frf import frequency_response
+from freqdomain.modes import flutter, in_wind_modes
 from freqdomain.modal_aero import modal_aero_matrices
 from freqdomain.response import buffeting_response
 from structure.grids import wind_grid
@@ -17,7 +21,7 @@ from wind.field import Turbulence
 from conftest import flat_plate_deck
 from timedomain.aeroelastic import aeroelastic_system
 from timedomain.integration import discretise_first_order_hold, propagate
-from timedomain.rheological import fit_rheological
+from timedomain.rheological import OutsideMeasuredRangeWarning, fit_rheological
 from timedomain.simulation import prepare_simulation, run_simulation, simulate, simulate_seeds
 
 
@@ -127,3 +131,133 @@ def test_clear_errors_for_unsupported_or_unstable_cases(theodorsen_deck):
         prepare_simulation(model, grid, theodorsen_deck, w_turbulence(), 30.0, duration=100.0, dt=0.6, cutoff_Hz=1.0)
     with pytest.raises(ValueError, match="seed"):
         run_simulation(prepare_simulation(model, grid, theodorsen_deck, w_turbulence(), 30.0, **settings), -1)
+
+
+def _fit_at_modes(case, U, n_lags=6):
+    """The fit of prepare_simulation's first pass: measured range (tables) or V* 1-40 (Theodorsen), weighted at
+    the dry modes' V*."""
+    v_range = None if hasattr(case.deck.derivatives, "reduced_velocity") else (1.0, 40.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", OutsideMeasuredRangeWarning)
+        return fit_rheological(case.deck, U, v_range, n_lags=n_lags,
+                               modal_reduced_velocity=U / (case.model.frequency_Hz * case.deck.B))
+
+
+@pytest.mark.parametrize("name, speeds", [("iabse-1.1a", (30.0, 45.0, 60.0)), ("iabse-1.1c", (45.0, 60.0))])
+def test_state_space_eigenvalues_match_the_fd_in_wind_modes(name, speeds):
+    """Eigenvalues of the TD state space against freqdomain.in_wind_modes (p-k) for the lightly damped modes
+    (zeta < 0.12). p-k reads the derivatives at the real frequency Im(lambda), the state space at the complex
+    lambda itself: the two differ by O(zeta) in the aerodynamic terms, so the damping tolerance is 10 % of zeta
+    plus the fit's share, 0.003 (1.1a: fit error below 0.1 %; 1.1c: the modal errors of the noisy tables, measured
+    below 13 %, on derivatives that set only part of the damping). Frequencies within 1 %. The 1.1c speeds keep
+    the torsional V* inside the measured 5-35 (at 30 m/s it is 3.7, an extrapolation)."""
+    case = load_case(name)
+    fd = in_wind_modes(case.model, case.grid, case.deck, speeds, linearisation="undeformed")
+    for i, U in enumerate(speeds):
+        eigenvalues = aeroelastic_system(case.model, case.grid, U, _fit_at_modes(case, U)).eigenvalues
+        for expected in fd.eigenvalue[i]:
+            zeta = -expected.real / abs(expected)
+            if not (np.isfinite(expected) and zeta < 0.12):
+                continue
+            nearest = eigenvalues[np.argmin(np.abs(eigenvalues - expected))]
+            assert abs(nearest.imag / expected.imag - 1) < 0.01, (name, U, expected, nearest)
+            assert abs(-nearest.real / abs(nearest) - zeta) < 0.1 * zeta + 0.003, (name, U, expected, nearest)
+
+
+@pytest.mark.parametrize("name, bracket, tolerance", [("iabse-1.1a", (60.0, 95.0), 0.005),
+                                                       ("iabse-1.1c", (55.0, 90.0), 0.03)])
+def test_td_flutter_onset_is_near_the_fd_flutter_speed(name, bracket, tolerance):
+    """First speed where an eigenvalue of the TD state space (refitted at each speed) crosses into the right half
+    plane, bisected to 0.25 m/s, against freqdomain.flutter. At flutter the mode is undamped, where p-k is exact, so
+    what is left is the bisection (0.3 %) and the fit: below 0.1 % for Theodorsen (1.1a, 0.5 % allowed), up to
+    13 % at the modes on the noisy 1.1c tables (3 % allowed; measured 1.0 %)."""
+    case = load_case(name)
+    expected = flutter(case.model, case.grid, case.deck, linearisation="undeformed").speed_m_s
+
+    def unstable(U):
+        system = aeroelastic_system(case.model, case.grid, U, _fit_at_modes(case, U))
+        return system.eigenvalues.real.max() >= 0
+
+    low, high = bracket
+    assert not unstable(low) and unstable(high)
+    while high - low > 0.25:
+        middle = 0.5 * (low + high)
+        low, high = (low, middle) if unstable(middle) else (middle, high)
+    assert abs(0.5 * (low + high) / expected - 1) < tolerance, (0.5 * (low + high), expected)
+
+
+def test_impulse_response_of_the_11c_section_matches_the_fd_frf():
+    """As the 1.1a impulse test, for the 3-DOF 1.1c section with its derivative tables at 45 m/s (every modal V*
+    inside the measured 5-35): the FD FRF uses the tables themselves, so the difference is the fit's error at the
+    modes (below 13 % of each derivative's largest magnitude, a smaller share of the total force): 10 % of each
+    response's peak allowed."""
+    case = load_case("iabse-1.1c")
+    U, dt, period = 45.0, 0.05, 1024.0
+    system = aeroelastic_system(case.model, case.grid, U, _fit_at_modes(case, U))
+    n = int(period / dt)
+    f = np.fft.rfftfreq(n, dt)
+    f[0] = f[1] / 10
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ExtrapolationWarning)  # the FD grid reaches beyond the tables, held
+        aero = modal_aero_matrices(case.grid, case.deck, np.array([U]), np.array([0.0]), f)
+    model = case.model
+    H = frequency_response(f, model.modal_mass, model.modal_damping, model.modal_stiffness, aero.stiffness,
+                           aero.damping)
+    hat = np.exp(-2j * np.pi * f * dt) * np.sinc(f * dt) ** 2
+    discrete = discretise_first_order_hold(system.state_matrix, system.input_matrix, dt)
+    t = np.arange(n) * dt
+    window = t < 300.0
+    for j in range(3):
+        force = np.zeros((n, 3))
+        force[1, j] = 1.0 / dt
+        states = propagate(discrete, force)
+        impulse = np.fft.irfft(H[:, :, j] * hat[:, None], n=n, axis=0) / dt
+        scale = np.abs(impulse[window]).max(axis=0)
+        error = np.abs(states[window, :3] - impulse[window]).max(axis=0) / scale.max()
+        assert np.all(error < 0.10), (j, error)
+
+
+def test_speed_profile_and_node_angles_match_the_fd_response_of_the_same_lines():
+    """A 5-mode multi-section bridge (53 wind nodes) with a mean speed stepping from 0.8 U to 1.2 U along the deck and
+    a mean angle stepping from 0 to 0.09 rad with it (as freqdomain.mean_state(...).node_alpha gives per node about
+    the static equilibrium, exaggerated so that the angle matters), u and w, the step 2a static coefficients and their
+    quasi-steady derivatives, which depend on the angle (four fits, four groups of lag states): the TD record of
+    one period against the FD response of the same wind lines (freqdomain.line_response at the same mean state:
+    the same (speed, angle) per node in the buffeting and self-excited matrices), sample by sample. The QS
+    derivatives do not depend on V*, so the fits are exact; what is left is the first-order hold at dt = 0.1 s,
+    (omega dt)^2 / 12 < 2e-3 at 0.4 Hz: the largest difference within 8 % of the RMS (2 % of a 4-sigma peak). With
+    the angle ignored in the TD (alpha = 0) the difference is several times larger."""
+    import dataclasses
+
+    from aero.quasi_steady import QuasiSteadyDerivatives
+    from freqdomain.buffeting import line_response, wind_field
+    from freqdomain.static import MeanState
+    from timedomain.histories import lines_to_histories
+    from wind.amplitudes import line_amplitudes
+
+    case, bridge = load_case("multisection"), load_case("iabse-2a")
+    static, turbulence = bridge.deck.static, bridge.turbulence  # u and w: the lift of u is 2 CL(alpha)
+    B = case.deck.B
+    deck = dataclasses.replace(case.deck, static=static,
+                               derivatives=QuasiSteadyDerivatives(static, B1z=0.25 * B, B1theta=0.5 * B))
+    U, duration, dt, cutoff = 40.0, 200.0, 0.1, 0.6
+    span = case.grid.x.max() - case.grid.x.min()
+    step = np.minimum(np.floor(4 * (case.grid.x - case.grid.x.min()) / span), 3)
+    state = MeanState(U, U * (0.8 + 0.4 * step / 3), 0.03 * step, "static_equilibrium", None)
+    amplitudes = line_amplitudes(wind_field(case.grid, turbulence, state), duration, cutoff, 3, period=duration)
+    fd = line_response(case.model, case.grid, deck, turbulence, state, amplitudes, case.outputs)
+    fd_histories = lines_to_histories(fd.response_lines, int(round(duration / dt)))
+    rms = fd_histories.std(axis=0)
+
+    def td_error(alpha):
+        simulation = prepare_simulation(case.model, case.grid, deck, turbulence, U, duration=duration, dt=dt,
+                                        cutoff_Hz=cutoff, period=duration, speed_factor=state.node_speed / U,
+                                        alpha=alpha, n_lags=2, keys=case.outputs)
+        td = run_simulation(simulation, 3)
+        return simulation, np.abs(td.responses - fd_histories).max(axis=0) / rms
+
+    simulation, error = td_error(state.node_alpha)
+    assert len(simulation.system.groups) == 4 and len(simulation.fits) == 4
+    assert np.all(error < 0.08), error
+    _, ignored = td_error(0.0)
+    assert ignored.max() > 3 * error.max(), (ignored, error)
