@@ -2,8 +2,9 @@
 the rheological model): 600 s at dt = 0.1 s, turbulence up to 1 Hz (the case's settings), wind generation included.
 
 The kernels are compiled (or loaded from numba's cache) by a short warm-up first; the timed part is everything a
-new speed needs: the rheological fit, the state space and its exact discretisation, the line amplitudes of the
-wind (Cholesky per frequency), the modal force lines and their inverse FFTs, and the integration. Usage:
+new speed needs: the rheological fit (twice: at the dry, then at the in-wind modal V*), the state space and its
+exact discretisation, the line amplitudes of the wind, the modal force lines and their inverse FFTs, the exact
+periodic start and the integration over the record. The fit's per-derivative errors are printed. Usage:
 
     /work/venv/bin/python benchmarks/td_full_bridge.py [--speed 30] [--seed 1]
 """
@@ -38,9 +39,12 @@ def main():
     result = run_simulation(simulation, args.seed)
     total = time.perf_counter() - start
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores; date {time.strftime('%Y-%m-%d')}")
+    fit = simulation.fit
     print(f"step 2a at U = {args.speed} m/s, {settings['duration']} s at dt = {settings['dt']} s, "
-          f"{case.model.n_modes} modes, {case.grid.n_points} wind nodes, {simulation.fit.n_lags} lags "
-          f"(fit error max {simulation.fit.max_error:.3f})")
+          f"{case.model.n_modes} modes, {case.grid.n_points} wind nodes, {fit.n_lags} lags, period "
+          f"{simulation.time_grid.period:.0f} s; fit error max {100 * fit.max_error:.1f} % over the measured "
+          f"ranges, {100 * fit.max_modal_error:.1f} % at the in-wind modal V*")
+    print(fit.error_table())
     print(f"total {total:.2f} s (budget {BUDGET_S} s): fit + state space {prepared:.2f} s, " +
           ", ".join(f"{k} {v:.2f} s" for k, v in result.timings.items()))
     for i, key in enumerate(result.keys):
