@@ -192,7 +192,7 @@ def same_seed_run(case: Case | str, speed_m_s, seed, *, duration_s=None, dt_s=No
                                    turbulence_lines(field, lines.amplitude))  # (K, n_m)
     system = simulation.system
     continuous = system.frequency_response(f)
-    sampled = _sampled_frequency_response(simulation.discrete, system.n_modes, f)
+    sampled = simulation.discrete.frequency_response(f)[:, :system.n_modes, :]
     output_matrix = simulation.output_matrix
     hold_lines = np.einsum("om,kmn,kn->ko", output_matrix, sampled - continuous, forces)
     if self_excited:
@@ -225,16 +225,6 @@ def _check_same_turbulence(td_wind, amplitude) -> None:
         raise RuntimeError(f"the TD simulator's turbulence differs from the FD lines of the same seed by up to "
                            f"{np.max(np.abs(td_wind - fd_wind)) / scale:.3g} of the peak: the two solvers do not draw "
                            "the same realisation (period, cut-off or evaluation of wind.line_amplitudes differ)")
-
-
-def _sampled_frequency_response(discrete, n_modes, f) -> np.ndarray:
-    """``H_d(f) = [(z I - Phi)^-1 (G0 + z G1)]_eta``, z = exp(2 pi i f dt): the periodic steady state of the
-    first-order-hold recursion to sampled lines, (n_f, n_m, n_m) complex [per N]."""
-    z = np.exp(2j * np.pi * np.asarray(f, dtype=float) * discrete.dt)[:, None, None]
-    n_s = discrete.transition.shape[0]
-    left = z * np.eye(n_s)[None] - discrete.transition[None]
-    right = discrete.gain_now[None] + z * discrete.gain_next[None]
-    return np.linalg.solve(left, right)[:, :n_modes, :]
 
 
 def _modal_fit_error(case, fit, speed, alpha, f) -> np.ndarray:

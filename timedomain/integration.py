@@ -45,6 +45,24 @@ class DiscreteSystem:
             raise ValueError(f"transition {self.transition.shape}, gain_now {self.gain_now.shape} and gain_next "
                              f"{self.gain_next.shape}: expected (n_s, n_s), (n_s, n_in), (n_s, n_in)")
 
+    def frequency_response(self, f) -> np.ndarray:
+        """Periodic steady state of the recursion to sampled harmonic inputs, state per unit input.
+
+        ``H_d(f) = (z I - Phi)^-1 (gain_now + z gain_next)``, ``z = exp(2 pi i f dt)``: the transfer the time
+        stepping actually applies, which tends to the continuous ``(i omega I - A)^-1 B`` as ``dt -> 0``.
+
+        Parameters
+        ----------
+        f : (n_f,) array [Hz]
+
+        Returns
+        -------
+        (n_f, n_s, n_in) complex array
+        """
+        z = np.exp(2j * np.pi * np.asarray(f, dtype=float) * self.dt)[:, None, None]
+        left = z * np.eye(self.transition.shape[0])[None] - self.transition[None]
+        return np.linalg.solve(left, self.gain_now[None] + z * self.gain_next[None])
+
 
 def discretise_first_order_hold(state_matrix, input_matrix, dt) -> DiscreteSystem:
     """Exact discretisation of ``x' = A x + B u`` with ``u`` linear between samples.

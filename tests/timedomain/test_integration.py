@@ -98,3 +98,21 @@ def test_periodic_start_equals_the_closure_of_a_period_integrated_from_rest():
     closed = np.linalg.solve(np.eye(6) - np.linalg.matrix_power(system.transition, n_period), from_rest[-1])
     np.testing.assert_allclose(PeriodicSolver.of(system).initial_state(frequency, lines), closed, rtol=1e-9,
                                atol=1e-9 * np.abs(closed).max())
+
+
+def test_sampled_frequency_response_is_the_steady_state_of_the_recursion():
+    """DiscreteSystem.frequency_response against the late part of a long run of the recursion itself, and its
+    approach to the continuous FRF (k - m w^2 + i c w)^-1 as dt^2."""
+    A, B = single_dof()
+    f = 0.27
+    continuous = 1 / (STIFFNESS - MASS * (2 * np.pi * f) ** 2 + 1j * DAMPING * 2 * np.pi * f)
+    gaps = []
+    for dt in (0.2, 0.1):
+        system = discretise_first_order_hold(A, B, dt)
+        H = system.frequency_response([f])[0, 0, 0]
+        t = np.arange(0, 600.0, dt)
+        x = propagate(system, np.cos(2 * np.pi * f * t)[:, None])[:, 0]
+        late = t > 450  # the start-up transient has decayed to exp(-zeta w t) = exp(-17) = 4e-8
+        np.testing.assert_allclose(x[late], np.real(H * np.exp(2j * np.pi * f * t[late])), atol=1e-6 * abs(H))
+        gaps.append(abs(H - continuous))
+    assert 3.5 < gaps[0] / gaps[1] < 4.5
