@@ -127,7 +127,7 @@ def test_rigid_deformable_ratios_against_closed_forms():
         assert getattr(rigid, name)[0] / getattr(deformable, name)[0] == pytest.approx(2.0, rel=1e-12)
     # The force on a fine wind grid (shapes interpolated linearly between the 53 nodes) against the continuous
     # coherence integrals.
-    fine = wind_grid(case.model, x=np.linspace(0.0, L, 1201), rule="trapezoidal")
+    fine = wind_grid(case.model, x=np.linspace(0.0, L, 521), rule="trapezoidal")
     _, rigid_grid = rigid_deformable.single_mode_model(case.model, fine, mode, "rigid")
     _, deformable_grid = rigid_deformable.single_mode_model(case.model, fine, mode, "deformable")
     U = 30.0
