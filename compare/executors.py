@@ -2,7 +2,8 @@
 
 Every executor offers one operation, :meth:`Executor.imap_unordered`: run ``function(*arguments)`` for each tuple of
 arguments and yield ``(index, result)`` in the order the tasks finish. Tasks are pure functions of their arguments
-(module-level functions, picklable by reference), so a result does not depend on where it was computed; the caller
+(module-level functions, picklable by reference) run with one BLAS thread everywhere (:data:`TASK_BLAS_THREADS`),
+so a result does not depend on where it was computed, to the bit; the caller
 (the parent process) alone stores results. The first task that fails cancels the tasks not yet started and its
 exception is raised in the parent.
 
@@ -229,10 +230,20 @@ class Task:
     store: Callable[[Any], None]
 
 
+# BLAS threads of every task, wherever it runs. OpenBLAS's blocked factorisations and products round differently
+# with another thread count (measured: 5e-6 relative in the step 2a TD spectra between 2 threads in this process
+# and the single thread Dask gives its workers), so the thread count is part of a task's inputs; one thread per
+# task is also what a pool of one process per core wants.
+TASK_BLAS_THREADS = 1
+
+
 def _recording(function, *args):
-    """Run a task, returning its result and the warnings it raised as (category name, message) pairs, so the
-    parent can report each kind once instead of a flood from every speed, seed and process."""
-    with warnings.catch_warnings(record=True) as caught:
+    """Run a task with TASK_BLAS_THREADS BLAS threads, returning its result and the warnings it raised as
+    (category name, message) pairs, so the parent can report each kind once instead of a flood from every speed,
+    seed and process."""
+    from threadpoolctl import threadpool_limits
+
+    with warnings.catch_warnings(record=True) as caught, threadpool_limits(limits=TASK_BLAS_THREADS, user_api="blas"):
         warnings.simplefilter("always")
         result = function(*args)
     return result, [(item.category.__name__, str(item.message)) for item in caught]

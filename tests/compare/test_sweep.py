@@ -50,6 +50,16 @@ def test_dask_local_cluster_gives_the_serial_numbers(serial_sweep, tmp_path):
         assert_same_results(read_results(summary.files[name]), read_results(serial_sweep.files[name]))
 
 
+def test_dask_gives_the_serial_numbers_of_the_full_bridge(tmp_path):
+    """Step 2a exercises BLAS (batched factorisations, products, least squares) whose rounding depends on the
+    thread count: Dask workers run single-threaded, so every task runs with one BLAS thread everywhere."""
+    pytest.importorskip("distributed")
+    settings = dict(speeds=(30.0,), seeds=(1,), duration_s=100.0, progress=False)
+    serial = run_sweep(["iabse-2a"], tmp_path / "serial", executor=SerialExecutor(), **settings)
+    dask = run_sweep(["iabse-2a"], tmp_path / "dask", executor=DaskExecutor(local_workers=2), **settings)
+    assert_same_results(read_results(dask.files["iabse-2a"]), read_results(serial.files["iabse-2a"]))
+
+
 def test_interrupted_sweep_resumes_to_the_whole_sweep(serial_sweep, tmp_path, monkeypatch):
     import compare.results
 
