@@ -60,5 +60,5 @@ best = min(results, key=results.get)
 values = turb.values - turb.values.mean(axis=0)
 std = values.std(axis=0)
 print(json.dumps({"times_s": {str(k): v for k, v in results.items()}, "failures": failures, "best_chunk": best,
-                  "best_time_s": results[best], "sample_std_u": float(std[0::2].mean()),
-                  "sample_std_w": float(std[1::2].mean())}))
+                  "best_time_s": results[best], "sample_std_u": std[0::2].tolist(),
+                  "sample_std_w": std[1::2].tolist()}))

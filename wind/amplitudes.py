@@ -37,8 +37,8 @@ block) on the 2-core development machine, 2026-12-12, shared with other jobs: ``
 every point; ``"line"`` +1.1 to +1.6 % (u) and +0.13 to +0.18 % (w): at df_b = 1/600 Hz the Davenport coherence of
 points 2.7 km apart still falls from 1 to 0.2 across the first interval (C_u f r / U = 1.5 at its end), and the
 columns taken at their own frequencies there no longer add up to S_jj. Cheaper and closer: ``"interval"`` is the
-default. A partial last interval (``K`` not a multiple of
-``n_b``) keeps the factor of its complete interval for the lines it has.
+default. A partial last interval (``K`` not a multiple of ``n_b``) keeps the factor of its complete interval for
+the lines it has.
 
 Different blocks draw independent phases. The phases are drawn first, ``(n_blocks, K)`` at once, so a realisation
 does not depend on how it is evaluated (chunks of frequencies, of processes, one block at a time).
