@@ -17,7 +17,7 @@ from compare.results import ResultsFileError, read_results
 from compare.runner import plan_comparison, run_comparison
 from freqdomain import (FlutterError, TorsionalDivergenceError, buffeting_response, flutter, mean_state,
                         spectral_response, static_equilibrium)
-from freqdomain.statistics import UnresolvedPeakWarning, resonance_grid, variance
+from freqdomain.statistics import UnresolvedPeakWarning, variance
 from wind import factorise
 
 BUFFET = [sys.executable, "-c", "import sys; from compare.cli import main; sys.exit(main())"]

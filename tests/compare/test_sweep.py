@@ -4,6 +4,7 @@ contract (results stored as they arrive, the first failure raised after the earl
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from compare.executors import (DaskExecutor, ProcessExecutor, SerialExecutor, Task, make_executor, run_tasks)
@@ -84,6 +85,35 @@ def test_interrupted_sweep_resumes_to_the_whole_sweep(serial_sweep, tmp_path, mo
     assert (resumed.computed, resumed.skipped) == (serial_sweep.computed - held, held)
     for name in CASES:
         assert_same_results(read_results(resumed.files[name]), read_results(serial_sweep.files[name]))
+
+
+def _datasets(path):
+    import h5py
+
+    found = {}
+    with h5py.File(path, "r") as handle:
+        handle.visititems(lambda name, item: found.setdefault(name, item[()]) if isinstance(item, h5py.Dataset)
+                          else None)
+    return found
+
+
+def test_study_in_a_sweep_equals_the_study_run_alone_and_resumes(tmp_path):
+    from compare.studies.base import StudyOptions, run_study
+
+    settings = dict(speeds=(30.0,), seeds=(1,))
+    swept = run_sweep(["iabse-1.1a"], tmp_path / "sweep", studies=[("harmonic-gust", {})], compare=False,
+                      executor=ProcessExecutor(2), progress=False, **settings)
+    assert swept.files == {} and swept.computed > 0
+    alone = tmp_path / "alone.h5"
+    run_study("harmonic-gust", "iabse-1.1a", alone, StudyOptions(speeds_m_s=(30.0,), seeds=(1,)),
+              executor=SerialExecutor(), progress=False)
+    a, b = _datasets(swept.study_files[("harmonic-gust", "iabse-1.1a")]), _datasets(alone)
+    assert set(a) == set(b)
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+    again = run_sweep(["iabse-1.1a"], tmp_path / "sweep", studies=[("harmonic-gust", {})], compare=False,
+                      executor=SerialExecutor(), progress=False, **settings)
+    assert (again.computed, again.skipped) == (0, swept.computed)
 
 
 def test_corrupt_file_in_the_sweep_is_refused_before_any_work(tmp_path):
