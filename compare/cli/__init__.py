@@ -15,13 +15,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMAND_MODULES:
-        try:
-            module = importlib.import_module(f"compare.cli.{name}")
-        except ModuleNotFoundError as error:
-            if error.name != f"compare.cli.{name}":
-                raise
-            continue
-        module.register(subparsers)
+        importlib.import_module(f"compare.cli.{name}").register(subparsers)
     return parser
 
 
