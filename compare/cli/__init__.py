@@ -2,6 +2,9 @@
 import argparse
 import importlib
 import sys
+import warnings
+
+from compare.executors import summarise_warnings
 
 # Modules that contribute sub-commands; each defines register(subparsers) -> None.
 COMMAND_MODULES = ("cases", "fd", "td", "run", "sweep", "study")
@@ -25,11 +28,17 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
-    try:
-        return int(args.handler(args) or 0)
-    except (ValueError, FileNotFoundError, RuntimeError) as error:
-        print(f"buffet {args.command}: error: {error}", file=sys.stderr)
-        return 1
+    # A sweep over frequencies or speeds can raise the same warning hundreds of times (a derivative table held
+    # beyond its range at every low frequency): each kind is reported once, with a count, when the command ends.
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            status = int(args.handler(args) or 0)
+        except (ValueError, FileNotFoundError, RuntimeError) as error:
+            print(f"buffet {args.command}: error: {error}", file=sys.stderr)
+            status = 1
+    summarise_warnings([(item.category.__name__, str(item.message)) for item in caught])
+    return status
 
 
 if __name__ == "__main__":
