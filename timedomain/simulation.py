@@ -13,9 +13,13 @@ coefficients at the instantaneous angle of attack with the relative velocity of 
 average acceleration with fixed-point iterations, started from the static equilibrium and run over two periods of
 the wind, the second kept. Quasi-steady forces carry no frequency-dependent admittance and no flutter derivatives.
 """
+import dataclasses
+import hashlib
 import time as _time
 import warnings
+from collections import OrderedDict
 from dataclasses import dataclass, field
+from pathlib import PurePath
 from types import MappingProxyType
 from typing import Mapping
 
@@ -38,7 +42,7 @@ from timedomain.histories import (
 from timedomain.integration import DiscreteSystem, PeriodicSolver, discretise_first_order_hold, propagate
 from timedomain.loads import buffeting_matrices, modal_buffeting_lines, turbulence_lines
 from timedomain.rheological import DEFAULT_N_LAGS, OutsideMeasuredRangeWarning, RheologicalFit, fit_rheological
-from wind.amplitudes import line_amplitudes
+from wind.amplitudes import LineAmplitudes, line_amplitudes
 from wind.field import WindField
 
 DEFAULT_REDUCED_VELOCITY_RANGE = (1.0, 30.0)
@@ -91,7 +95,8 @@ class TimeDomainResult:
         Displacement histories (about the static equilibrium on the linear path; total on the nonlinear path).
     modal : (n_t, n_m) array
         Modal coordinates.
-    seed : int
+    seed : int or None
+        Seed of the turbulence lines (None for lines given to :func:`run_lines`).
     mean_speed : float [m/s]
     wind : WindHistories or None
         The turbulence at the wind nodes, when asked for.
@@ -198,11 +203,85 @@ def _node_fits(deck, U, node_alpha, modal_reduced_velocity, n_lags, v_range):
             value = np.asarray(deck.derivatives.values(probe, float(angle)))
         same = [fit for probed, fit in fitted if np.array_equal(probed, value)]
         if not same:
-            same = [fit_rheological(deck, U, v_range, n_lags=n_lags, alpha=float(angle),
-                                    modal_reduced_velocity=modal_reduced_velocity)]
+            same = [_memoised_fit(deck, U, v_range, n_lags, float(angle), modal_reduced_velocity)]
             fitted.append((value, same[0]))
         by_angle[float(angle)] = same[0]
     return [by_angle[float(angle)] for angle in node_alpha]
+
+
+FIT_MEMO_SIZE = 64
+"""Rheological fits kept per process by :func:`_memoised_fit` (a few kB each): studies and sweeps prepare the same
+(deck, speed, angle) many times, and one fit of step 2a takes seconds."""
+
+_FIT_MEMO: "OrderedDict[tuple, tuple[RheologicalFit, tuple]]" = OrderedDict()
+
+
+def _memoised_fit(deck, U, v_range, n_lags, alpha, modal_reduced_velocity) -> RheologicalFit:
+    """:func:`timedomain.rheological.fit_rheological` memoised on the content of its inputs, the same object (and the
+    same warnings, replayed) for the same deck, speed, range, lags, angle and modal V*.
+
+    The deck is keyed by a digest of its content (:func:`_content_digest`), not by identity, so a deck loaded again
+    from the same case hits; a deck holding anything the digest cannot read is fitted every time.
+    """
+    try:
+        key = (_content_digest(deck), float(U), None if v_range is None else tuple(float(v) for v in v_range),
+               int(n_lags), float(alpha), _content_digest(np.asarray(modal_reduced_velocity, dtype=float)))
+    except TypeError:
+        return fit_rheological(deck, U, v_range, n_lags=n_lags, alpha=alpha,
+                               modal_reduced_velocity=modal_reduced_velocity)
+    if key in _FIT_MEMO:
+        _FIT_MEMO.move_to_end(key)
+        fit, caught = _FIT_MEMO[key]
+    else:
+        with warnings.catch_warnings(record=True) as recorded:
+            warnings.simplefilter("always")
+            fit = fit_rheological(deck, U, v_range, n_lags=n_lags, alpha=alpha,
+                                  modal_reduced_velocity=modal_reduced_velocity)
+        caught = tuple((w.message, w.category, w.filename, w.lineno) for w in recorded)
+        _FIT_MEMO[key] = (fit, caught)
+        while len(_FIT_MEMO) > FIT_MEMO_SIZE:
+            _FIT_MEMO.popitem(last=False)
+    for message, category, filename, lineno in caught:
+        # Through the caller's filters, as if the fit had run here.
+        warnings.warn_explicit(message, category, filename, lineno)
+    return fit
+
+
+def _content_digest(value) -> str:
+    """sha256 over the content of a value built of dataclasses, mappings, sequences, numpy arrays, numbers, strings
+    and plain objects (their type and attributes); TypeError for anything else (a function, a file handle)."""
+    digest = hashlib.sha256()
+    _digest_into(value, digest)
+    return digest.hexdigest()
+
+
+def _digest_into(value, digest) -> None:
+    if value is None or isinstance(value, (bool, int, float, complex, str, bytes, np.generic, PurePath)):
+        digest.update(f"{type(value).__name__}:{value!r};".encode())
+    elif isinstance(value, np.ndarray):
+        if value.dtype == object:
+            raise TypeError("object arrays have no content digest")
+        digest.update(f"ndarray:{value.dtype.str}:{value.shape};".encode())
+        digest.update(np.ascontiguousarray(value).tobytes())
+    elif isinstance(value, Mapping):
+        digest.update(f"{type(value).__name__}{{{len(value)};".encode())
+        for key, item in value.items():
+            _digest_into(key, digest)
+            _digest_into(item, digest)
+    elif isinstance(value, (tuple, list)):
+        digest.update(f"{type(value).__name__}[{len(value)};".encode())
+        for item in value:
+            _digest_into(item, digest)
+    elif dataclasses.is_dataclass(value) and not isinstance(value, type):
+        digest.update(f"{type(value).__module__}.{type(value).__qualname__}(;".encode())
+        for item in dataclasses.fields(value):
+            digest.update(item.name.encode())
+            _digest_into(getattr(value, item.name), digest)
+    elif hasattr(value, "__dict__") and not callable(value) and not isinstance(value, type):
+        digest.update(f"{type(value).__module__}.{type(value).__qualname__}<;".encode())
+        _digest_into(dict(sorted(vars(value).items())), digest)
+    else:
+        raise TypeError(f"no content digest for {type(value).__name__}")
 
 
 def _fit_at_in_wind_modes(model, grid, deck, U, node_speed, node_alpha, n_lags, v_range):
@@ -319,7 +398,8 @@ def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff
 
 
 def run_simulation(simulation: Simulation, seed, *, keep_wind=False, jit=True) -> TimeDomainResult:
-    """One realisation of a prepared simulation.
+    """One realisation of a prepared simulation: the lines of :func:`wind.amplitudes.line_amplitudes` for ``seed``
+    on the simulation's period and cut-off, then :func:`run_lines`.
 
     Parameters
     ----------
@@ -334,14 +414,61 @@ def run_simulation(simulation: Simulation, seed, *, keep_wind=False, jit=True) -
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
     grid_t = simulation.time_grid
-    timings = {}
     start = _time.perf_counter()
     lines = line_amplitudes(simulation.field, grid_t.duration, grid_t.cutoff_Hz, int(seed), period=grid_t.period)
+    wind_lines_s = _time.perf_counter() - start
+    band_target_std = band_limited_std(simulation.field, grid_t.cutoff_Hz)
+    check_line_variance(lines.amplitude, band_target_std)
+    return _run_on_lines(simulation, lines, int(seed), keep_wind, jit, {"wind_lines_s": wind_lines_s},
+                         band_target_std)
+
+
+def run_lines(simulation: Simulation, amplitudes: LineAmplitudes, *, keep_wind=False, jit=True) -> TimeDomainResult:
+    """The response of a prepared simulation to given line amplitudes: prescribed gusts, or the lines of one
+    realisation shared with the frequency domain (``freqdomain.line_response`` of the same object).
+
+    The same path as :func:`run_simulation` after its lines are drawn: on the linear path the modal force lines,
+    one inverse FFT per mode and the periodic steady state of the period T0 from its exact start; on the nonlinear
+    path the wind histories of the lines. No check of the lines' variance against the turbulence model is made
+    (prescribed lines need not follow it).
+
+    Parameters
+    ----------
+    simulation : Simulation
+    amplitudes : wind.amplitudes.LineAmplitudes
+        Lines of the simulation's wind field: ``amplitude (K, n)`` over its ``n`` processes (component-major,
+        ``WindField.process_index``), period T0 equal to the simulation's (``simulation.time_grid.period``), line
+        frequencies ``k / T0`` at most the cut-off.
+    keep_wind, jit : as for :func:`run_simulation`.
+
+    Returns
+    -------
+    TimeDomainResult
+        With ``seed = None`` (the lines carry no seed) and ``timings`` without ``wind_lines_s``.
+    """
+    if not isinstance(amplitudes, LineAmplitudes):
+        raise ValueError(f"amplitudes: expected a wind.amplitudes.LineAmplitudes, got {type(amplitudes).__name__}")
+    grid_t = simulation.time_grid
+    n = simulation.field.n_processes
+    if amplitudes.amplitude.shape[1] != n:
+        raise ValueError(f"amplitudes: {amplitudes.amplitude.shape[1]} processes, but the simulation's wind field "
+                         f"has {n} ({', '.join(simulation.field.turbulence.components)} at "
+                         f"{simulation.field.n_points} nodes)")
+    if not np.isclose(amplitudes.period, grid_t.period, rtol=1e-12, atol=0):
+        raise ValueError(f"amplitudes.period = {amplitudes.period!r} s: expected the simulation's period T0 = "
+                         f"{grid_t.period!r} s (prepare the simulation with period={amplitudes.period!r})")
+    highest = float(amplitudes.frequency[-1])
+    if highest > grid_t.cutoff_Hz * (1 + 1e-12):
+        raise ValueError(f"amplitudes: lines up to {highest!r} Hz, above the simulation's cut-off "
+                         f"{grid_t.cutoff_Hz!r} Hz")
+    return _run_on_lines(simulation, amplitudes, None, keep_wind, jit, {},
+                         band_limited_std(simulation.field, grid_t.cutoff_Hz) if keep_wind else None)
+
+
+def _run_on_lines(simulation, lines, seed, keep_wind, jit, timings, band_target_std) -> TimeDomainResult:
+    grid_t = simulation.time_grid
     frequency = np.asarray(lines.frequency)
     amplitude = np.asarray(lines.amplitude)
-    timings["wind_lines_s"] = _time.perf_counter() - start
-    band_target_std = band_limited_std(simulation.field, grid_t.cutoff_Hz)
-    check_line_variance(amplitude, band_target_std)
     wind = None
     if keep_wind or simulation.nonlinear:
         start = _time.perf_counter()
@@ -351,16 +478,15 @@ def run_simulation(simulation: Simulation, seed, *, keep_wind=False, jit=True) -
         wind = WindHistories(grid_t.time, tuple(simulation.field.turbulence.components),
                              np.array(simulation.field.points), np.array(simulation.field.mean_speed),
                              values[:grid_t.n_samples], None, simulation.field.sigma.reshape(-1),
-                             band_target_std,
-                             values[:grid_t.n_samples].std(axis=0), int(seed), timings["wind_lines_s"] +
-                             timings["wind_histories_s"])
+                             band_target_std, values[:grid_t.n_samples].std(axis=0), seed,
+                             timings.get("wind_lines_s", 0.0) + timings["wind_histories_s"])
     if simulation.nonlinear:
         modal = _run_nonlinear(simulation, values, timings, jit)
     else:
         modal = _run_linear(simulation, frequency, amplitude, timings, jit)
     modal = modal[:grid_t.n_samples]
     responses = modal @ simulation.output_matrix.T
-    return TimeDomainResult(grid_t.time, simulation.keys, responses, modal, int(seed), simulation.mean_speed, wind,
+    return TimeDomainResult(grid_t.time, simulation.keys, responses, modal, seed, simulation.mean_speed, wind,
                             timings)
 
 

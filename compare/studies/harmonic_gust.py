@@ -136,10 +136,13 @@ def fd_lines(task) -> dict:
 
 def td_lines(task) -> dict:
     """TD periodic steady state driven by the same lines, and its Fourier coefficients at the gust lines."""
+    from timedomain.simulation import run_lines
+
     config, _, lines = _inputs(task)
     simulation = _simulation(task.case_ref, task.content_hash, task.settings, task.parameter("lines_period_s"),
                              task.speed_m_s)
-    responses = _steady_state(simulation, lines)
+    # The periodic steady state under the prescribed lines (the simulator's linear path, no start-up transient).
+    responses = run_lines(simulation, lines).responses
     n = responses.shape[0]
     coefficients = 2.0 / n * np.fft.rfft(responses, axis=0)[1:lines.frequency.size + 1]
     data = _line_datasets(lines, config.outputs, coefficients)
@@ -163,19 +166,6 @@ def _units(output):
     from compare.results import output_units
 
     return output_units(output)
-
-
-def _steady_state(simulation, lines) -> np.ndarray:
-    """Output histories (n_period, n_out) of the linear simulator's periodic steady state under given lines.
-
-    The simulator's public ``run_simulation`` draws its own lines from a seed; this study feeds prescribed ones,
-    through the same linear path (``timedomain.simulation._run_linear``: force lines, inverse FFT, exact hold
-    integration, periodic closure) until a public entry for given lines exists.
-    """
-    from timedomain import simulation as td
-
-    modal = td._run_linear(simulation, np.asarray(lines.frequency), np.asarray(lines.amplitude), {}, True)
-    return modal @ simulation.output_matrix.T
 
 
 def _line_datasets(lines, outputs, response_lines) -> dict:

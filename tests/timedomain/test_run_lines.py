@@ -1,0 +1,117 @@
+"""``run_lines`` (a prepared simulation on given line amplitudes) and the memo of the rheological fit in
+``prepare_simulation``: lines drawn for a seed give ``run_simulation``'s record bit for bit, one prescribed harmonic
+line gives the FD transfer function times the first-order hold's sinc^2(f dt), and a memoised fit gives the same
+fit, the same warnings and the same records as a fresh one."""
+import dataclasses
+import warnings
+
+import numpy as np
+import pytest
+
+from aero.deck import section_matrices
+from aero.interpolation import ExtrapolationWarning
+from compare.case import load_case
+from freqdomain.frf import frequency_response
+from timedomain import simulation as td
+from timedomain.rheological import OutsideMeasuredRangeWarning
+from wind.amplitudes import LineAmplitudes, line_amplitudes
+
+pytestmark = pytest.mark.filterwarnings("ignore::aero.interpolation.ExtrapolationWarning")
+
+SETTINGS = dict(duration=100.0, dt=0.1, cutoff_Hz=1.0)
+
+
+def _prepare(case, U, **settings):
+    return td.prepare_simulation(case.model, case.grid, case.deck, case.turbulence, U, **{**SETTINGS, **settings})
+
+
+def test_run_lines_on_a_seeds_lines_is_run_simulation():
+    case = load_case("iabse-1.1c")
+    simulation = _prepare(case, 30.0)
+    grid_t = simulation.time_grid
+    lines = line_amplitudes(simulation.field, grid_t.duration, grid_t.cutoff_Hz, 7, period=grid_t.period)
+    given = td.run_lines(simulation, lines, keep_wind=True)
+    drawn = td.run_simulation(simulation, 7, keep_wind=True)
+    np.testing.assert_array_equal(given.responses, drawn.responses)
+    np.testing.assert_array_equal(given.wind.values, drawn.wind.values)
+    assert given.seed is None and drawn.seed == 7
+
+
+def test_one_harmonic_line_is_the_fd_transfer_times_the_hold():
+    """A w line of 1 m/s at f on the section without self-excited forces: the steady state is
+    Re(X exp(2 pi i f t)) with X = sinc^2(f dt) H(f) A_m(f)[:, w] (FD FRF of eq. 1.64, hold without phase)."""
+    case = load_case("iabse-1.1c")
+    period, U = 200.0, 30.0
+    simulation = _prepare(case, U, duration=period, period=period, self_excited=False)
+    field = simulation.field
+    K = max(len(b) for b in field.blocks())
+    k = 20  # 0.1 Hz, the vertical mode
+    amplitude = np.zeros((max(K, k), field.n_processes), dtype=complex)
+    amplitude[k - 1, field.process_index("w", 0)] = 1.0
+    lines = LineAmplitudes(frequency=np.arange(1, amplitude.shape[0] + 1) / period, amplitude=amplitude,
+                           period=period, duration=period, blocks=field.blocks(),
+                           interval_width=tuple(len(b) / period for b in field.blocks()), factor_at="interval")
+    result = td.run_lines(simulation, lines)
+    f = np.array([k / period])
+    model = case.model
+    H = frequency_response(f, model.modal_mass, model.modal_damping, model.modal_stiffness)[0]
+    expected = np.sinc(f[0] * SETTINGS["dt"]) ** 2 * H @ np.asarray(section_matrices(case.deck, U, f).A_m)[0, :, 1]
+    n = result.time.size
+    measured = 2.0 / n * np.fft.rfft(result.responses, axis=0)[k]
+    # Left: the hold's aliases m / dt -/+ f (sinc^2 ~ (f dt / m)^2 = 1e-4 of the force) through the FRF far above
+    # resonance (1e-4 of its value at f off resonance), sampled back onto f: 1e-8 to 1e-7.
+    np.testing.assert_allclose(measured, expected, rtol=1e-6)
+
+
+def test_run_lines_refuses_lines_of_another_simulation():
+    case = load_case("iabse-1.1c")
+    simulation = _prepare(case, 30.0)
+    grid_t = simulation.time_grid
+    lines = line_amplitudes(simulation.field, grid_t.duration, grid_t.cutoff_Hz, 1, period=2 * grid_t.period)
+    with pytest.raises(ValueError, match="expected the simulation's period"):
+        td.run_lines(simulation, lines)
+    u_only = dataclasses.replace(case.turbulence, components=("u",), intensity={"u": 0.1},
+                                 length_scale={"u": 200.0}, spectrum={"u": "von_karman"},
+                                 decay={"u": (10.0, 0.0, 0.0)})
+    other = td.prepare_simulation(case.model, case.grid, case.deck, u_only, 30.0, **SETTINGS)
+    with pytest.raises(ValueError, match="1 processes, but the simulation's wind field has 2"):
+        td.run_lines(simulation, td.line_amplitudes(other.field, 100.0, 1.0, 1, period=grid_t.period))
+    with pytest.raises(ValueError, match="LineAmplitudes"):
+        td.run_lines(simulation, np.zeros((10, 2)))
+
+
+def test_memoised_fit_is_the_fresh_fit(monkeypatch):
+    case = load_case("iabse-1.1c")
+    calls = []
+    real = td.fit_rheological
+    monkeypatch.setattr(td, "fit_rheological", lambda *a, **k: calls.append(a[1]) or real(*a, **k))
+    td._FIT_MEMO.clear()
+
+    def prepare():
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            warnings.simplefilter("ignore", ExtrapolationWarning)
+            simulation = _prepare(case, 30.0)
+        return simulation, [(w.category, str(w.message)) for w in caught]
+
+    fresh, fresh_warnings = prepare()
+    fitted = len(calls)
+    assert fitted == 2  # dry modal V*, then the in-wind frequencies
+    memoised, memoised_warnings = prepare()
+    assert len(calls) == fitted  # nothing fitted again
+    assert memoised.fit is fresh.fit
+    # The fit's warnings are given again from the memo (at 30 m/s the modal V* of z and theta lie below the table).
+    assert memoised_warnings == fresh_warnings
+    assert any(category is OutsideMeasuredRangeWarning for category, _ in fresh_warnings)
+    # A deck loaded again from the file hits (content, not identity); another air density misses.
+    again = load_case("iabse-1.1c")
+    td.prepare_simulation(again.model, again.grid, again.deck, again.turbulence, 30.0, **SETTINGS)
+    assert len(calls) == fitted
+    thinner = dataclasses.replace(case.deck, air_density=1.0)
+    td.prepare_simulation(case.model, case.grid, thinner, case.turbulence, 30.0, **SETTINGS)
+    assert len(calls) == fitted + 2
+    # The memo changes nothing in the records.
+    td._FIT_MEMO.clear()
+    refitted, _ = prepare()
+    np.testing.assert_array_equal(refitted.fit.coefficients, fresh.fit.coefficients)
+    np.testing.assert_array_equal(td.run_simulation(memoised, 3).responses, td.run_simulation(refitted, 3).responses)
