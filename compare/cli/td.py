@@ -6,12 +6,16 @@ model, wind grid, deck, turbulence, span-wise speed factor and time-domain setti
 the case's duration, time step and seeds.
 """
 import json
+import os
 import sys
+from pathlib import Path
 
 import numpy as np
 
 from compare.case import BUNDLED_CASES, load_case
-from timedomain import generate_wind, simulate_seeds
+from freqdomain.static import mean_state
+from timedomain import generate_wind
+from timedomain.simulation import prepare_simulation, response_statistics, run_simulation
 
 CASE_HELP = f"a bundled case ({', '.join(BUNDLED_CASES)}) or the path of a TOML case file"
 
@@ -89,6 +93,8 @@ def register(subparsers) -> None:
     td.add_argument("--seeds", metavar="1-8", help="seeds, e.g. 1-8 or 1,3,5 (default: the case's)")
     td.add_argument("--psd-at", metavar="F1,F2,...", help="frequencies [Hz] at which to print the PSD")
     td.add_argument("--nonlinear", action="store_true", help="nonlinear quasi-steady forces (QST)")
+    td.add_argument("-o", "--output", metavar="FILE.h5", help="also write every seed's response histories [m, rad] "
+                    "at the case's output points to this HDF5 file (written whole at the end, never half)")
     td.set_defaults(handler=_td)
 
 
@@ -136,18 +142,25 @@ def _td(args) -> int:
     settings = _settings(case, args)
     seeds = case.analysis.td_seeds if args.seeds is None else parse_seeds(args.seeds)
     psd_at = [] if args.psd_at is None else _frequencies(args.psd_at)
-    if case.analysis.linearisation != "undeformed" and not args.nonlinear:
-        raise ValueError(f"analysis.linearisation = {case.analysis.linearisation!r}: the time-domain simulator "
-                         "linearises about the undeformed deck only")
-    statistics = simulate_seeds(case.model, case.grid, case.deck, case.turbulence, args.speed, seeds=seeds,
-                                speed_factor=case.speed_factor, self_excited=case.analysis.self_excited,
-                                nonlinear=args.nonlinear, keys=case.outputs, **settings)
+    # The same mean state the FD solver linearises about: 0 for the undeformed deck, else the static angle per node.
+    alpha = (0.0 if case.analysis.linearisation == "undeformed" else
+             mean_state(case.model, case.grid, case.deck, args.speed, case.speed_factor,
+                        case.analysis.linearisation).node_alpha)
+    simulation = prepare_simulation(case.model, case.grid, case.deck, case.turbulence, args.speed,
+                                    speed_factor=case.speed_factor, self_excited=case.analysis.self_excited,
+                                    nonlinear=args.nonlinear, alpha=alpha, keys=case.outputs, **settings)
+    records = (run_simulation(simulation, seed) for seed in seeds)
+    if args.output:
+        records = _write_histories(Path(args.output), case.name, records)
+    statistics = response_statistics(records)
     psd = statistics.psd_at(psd_at) if psd_at else np.zeros((0, len(statistics.keys)))
     outputs = {key: {"rms_mean": float(statistics.rms_mean[i]), "rms_std": float(statistics.rms_std[i]),
+                     "maximum_mean": float(statistics.maximum[:, i].mean()),
+                     "minimum_mean": float(statistics.minimum[:, i].mean()),
                      "psd": [float(v) for v in psd[:, i]]} for i, key in enumerate(statistics.keys)}
     report = {"case": case.name, "speed_m_s": args.speed, "seeds": list(seeds), "duration_s": settings["duration"],
               "dt_s": settings["dt"], "nonlinear": bool(args.nonlinear), "psd_frequency_Hz": psd_at,
-              "outputs": outputs}
+              "outputs": outputs, "file": args.output}
     if args.json:
         json.dump(report, sys.stdout, indent=1)
         print()
@@ -159,3 +172,28 @@ def _td(args) -> int:
         print(f"{key:>16}  {row['rms_mean']:11.4g}  {row['rms_std']:11.3g}" +
               "".join(f"  {v:10.4g}" for v in row["psd"]))
     return 0
+
+
+HISTORY_UNITS = {"y": "m", "z": "m", "theta": "rad"}
+
+
+def _write_histories(path: Path, case_name: str, records):
+    """Pass the records through, writing each into ``seed_<n>/`` of a temporary file that replaces ``path`` once all
+    are in: a killed run leaves no half-written file. Layout: attribute ``case``; ``seed_<n>/time`` [s] and
+    ``seed_<n>/<point>.<dof>`` [m or rad], each with ``units`` and ``dims`` attributes."""
+    import h5py
+
+    partial = path.with_name(path.name + ".partial")
+    with h5py.File(partial, "w") as file:
+        file.attrs["case"] = case_name
+        for record in records:
+            group = file.create_group(f"seed_{record.seed}")
+            group.attrs["mean_speed_m_s"] = record.mean_speed
+            datasets = [("time", record.time, "s")] + [
+                (key, record.responses[:, i], HISTORY_UNITS[key.rsplit(".", 1)[1]]) for i, key in enumerate(record.keys)]
+            for name, values, units in datasets:
+                dataset = group.create_dataset(name, data=values)
+                dataset.attrs["units"] = units
+                dataset.attrs["dims"] = ("time",)
+            yield record
+    os.replace(partial, path)

@@ -41,3 +41,22 @@ def test_bad_input_is_a_clear_error(capsys):
     with pytest.raises(ValueError, match="--seeds"):
         parse_seeds("3-1")
     assert parse_seeds("1,4,7-9") == [1, 4, 7, 8, 9]
+
+
+def test_td_writes_every_seeds_histories_to_hdf5_whose_std_is_the_reported_rms(capsys, tmp_path):
+    import h5py
+    import numpy as np
+
+    path = tmp_path / "histories.h5"
+    assert main(["td", "iabse-1.1a", "--speed", "30", "--duration", "100", "--dt", "0.2", "--seeds", "1,2",
+                 "-o", str(path), "--json"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    with h5py.File(path, "r") as file:
+        assert sorted(file) == ["seed_1", "seed_2"]
+        for key, row in report["outputs"].items():
+            records = [file[f"seed_{seed}/{key}"] for seed in (1, 2)]
+            assert all(r.attrs["units"] == ("rad" if key.endswith("theta") else "m") for r in records)
+            assert np.mean([np.std(r[()]) for r in records]) == pytest.approx(row["rms_mean"], rel=1e-12)
+            assert np.mean([r[()].max() for r in records]) == pytest.approx(row["maximum_mean"], rel=1e-12)
+        assert file["seed_1/time"].attrs["units"] == "s" and file["seed_1/time"].size == 500
+    assert not (tmp_path / "histories.h5.partial").exists()
