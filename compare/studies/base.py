@@ -42,7 +42,7 @@ from compare.results import (
 from compare.executors import Executor, make_executor, run_tasks
 from compare.executors import Task as ExecutorTask
 from compare.runner import (
-    WELCH_SEGMENTS, _cached_case, package_version, run_settings, torsion_as_equivalent, worker_case_reference,
+    WELCH_SEGMENTS, package_version, run_settings, torsion_as_equivalent, worker_case_reference,
 )
 
 STUDY_FORMAT = "buffet-study"
@@ -183,7 +183,18 @@ class Task:
 
     @property
     def case(self) -> Case:
-        return _cached_case(self.case_ref, self.content_hash)
+        return task_case(self.case_ref, self.content_hash)
+
+
+@functools.lru_cache(maxsize=4)
+def task_case(case_ref: str, content_hash: str) -> Case:
+    """The case of a task, loaded once per process; refuses a case file that changed since the study was planned.
+    (The comparison runner keeps its own private equivalent, ``compare.runner._cached_case``.)"""
+    case = load_case(case_ref)
+    if case.content_hash != content_hash:
+        raise RuntimeError(f"case {case_ref!r} changed during the study (hash {case.content_hash[:12]}, expected "
+                           f"{content_hash[:12]}); start again")
+    return case
 
 
 def _hashable(value):
@@ -620,7 +631,7 @@ def psd_figure(stored: StoredStudy, speed: float, outputs, variants, directory: 
     """PSD of each output (one panel each) at one speed: FD per variant (solid), TD seed mean (dashed)."""
     import matplotlib.pyplot as plt
 
-    from compare.report import Figure, _save
+    from compare.report import Figure
 
     figure, axes_list = plt.subplots(1, len(outputs), figsize=(5.6 * len(outputs), 4.4), squeeze=False)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
@@ -648,5 +659,16 @@ def psd_figure(stored: StoredStudy, speed: float, outputs, variants, directory: 
         axes.grid(True, which="both", alpha=0.3)
         axes.legend(fontsize=7, loc="lower left")
     figure.suptitle(title, fontsize=11)
-    _save(figure, directory, file_name)
+    save_figure(figure, directory, file_name)
     return Figure(file_name, f"{title}: PSD at U = {speed:g} m/s, FD (solid) and TD mean over seeds (dashed).")
+
+
+def save_figure(figure, directory: Path, file_name: str) -> None:
+    """Write a matplotlib figure of a study's report as PNG at the main report's resolution and close it."""
+    import matplotlib.pyplot as plt
+
+    from compare.report import FIGURE_DPI
+
+    figure.tight_layout()
+    figure.savefig(Path(directory) / file_name, dpi=FIGURE_DPI)
+    plt.close(figure)

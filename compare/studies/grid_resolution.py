@@ -18,7 +18,7 @@ import numpy as np
 
 from compare.studies.base import (
     Parameter, Section, Table, configuration, fmt, make_tasks, parse_floats, parse_text, percent, psd_figure,
-    resolve_parameters, rms_agreement_table, standard_run_task, study_module,
+    resolve_parameters, rms_agreement_table, save_figure, standard_run_task, study_module,
 )
 
 NAME = "grid-resolution"
@@ -97,7 +97,7 @@ def _finest(stored, speed):
 
 
 def section(stored, directory):
-    from compare.report import Figure, _save
+    from compare.report import Figure
     import matplotlib.pyplot as plt
 
     tables, figures = [], []
@@ -153,7 +153,7 @@ def section(stored, directory):
         axes.set_title(stored.display(output)[1], fontsize=9)
         axes.grid(True, which="both", alpha=0.3)
     axes_list[0][0].legend(fontsize=7)
-    _save(figure, directory, "grid_error.png")
+    save_figure(figure, directory, "grid_error.png")
     figures.append(Figure("grid_error.png", "FD RMS error against the finest grid as a function of the mean "
                           "wind-node spacing (as thesis figs. 6.17 and 6.19)."))
     return Section(TITLE, (__doc__.split("\n\n", 1)[1].strip(),), tuple(tables), tuple(figures))

@@ -29,7 +29,7 @@ import numpy as np
 
 from compare.studies.base import (
     Parameter, Section, Table, configuration, fmt, make_tasks, parse_float, parse_floats, resolve_parameters,
-    study_module, timed,
+    save_figure, study_module, timed,
 )
 
 NAME = "harmonic-gust"
@@ -155,10 +155,9 @@ def td_lines(task) -> dict:
 @functools.lru_cache(maxsize=2)
 def _simulation(case_ref, content_hash, settings, period, speed):
     """The TD simulation over one period T0 of the lines, prepared once for all gusts at a speed."""
-    from compare.runner import _cached_case
-    from compare.studies.base import prepare_td, refusing
+    from compare.studies.base import prepare_td, refusing, task_case
 
-    config = configuration(_cached_case(case_ref, content_hash))
+    config = configuration(task_case(case_ref, content_hash))
     return refusing(prepare_td, config, dataclasses.replace(settings, td_duration_s=period), period, speed)
 
 
@@ -219,7 +218,7 @@ def agreement_rows(stored):
 def section(stored, directory):
     import matplotlib.pyplot as plt
 
-    from compare.report import Figure, _save
+    from compare.report import Figure
 
     header = ("gust", "U [m/s]", "output", "f [Hz]", "FD amplitude", "FD phase [rad]", "TD amplitude",
               "TD phase [rad]", "TD/FD - 1", "hold: sinc^2(f dt) - 1", "phase TD - FD [rad]", "verdict")
@@ -249,7 +248,7 @@ def section(stored, directory):
         axes_list[0, 0].set_title(f"{stored.case_name}: {variant}-harmonic gust at "
                                   f"{', '.join(f'{f:.4g}' for f in fd['line_frequency'])} Hz, U = {speed:g} m/s")
         name = f"gust_{variant}_U{speed:g}.png"
-        _save(figure, directory, name)
+        save_figure(figure, directory, name)
         figures.append(Figure(name, f"{variant}-harmonic gust: TD steady-state response over one period (red) and "
                               "the FD line response rebuilt as cosines (dashed)."))
     return Section(TITLE, (__doc__.split("\n\n", 1)[1].strip(),), tuple(tables), tuple(figures))

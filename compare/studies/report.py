@@ -2,10 +2,11 @@
 with the helpers and style of :mod:`compare.report`. Reads the study file only; no solver runs."""
 from __future__ import annotations
 
+import base64
 import html
 from pathlib import Path
 
-from compare.report import STYLE, _figure_html
+from compare.report import STYLE, Figure
 from compare.studies.base import Section, Table, read_study, study_module
 
 INDEX = "index.html"
@@ -20,11 +21,19 @@ def _table_html(table: Table) -> str:
     return (f"<table><caption>{html.escape(table.caption)}</caption><tr>{head}</tr>{''.join(rows)}</table>")
 
 
+def figure_html(directory: Path, figure: Figure) -> str:
+    """A figure embedded as base64 PNG (the page works offline), linked to its file, with its caption."""
+    data = base64.b64encode((Path(directory) / figure.file_name).read_bytes()).decode("ascii")
+    caption = html.escape(figure.caption)
+    return (f"<figure><a href='{figure.file_name}'><img alt='{caption}' src='data:image/png;base64,{data}'></a>"
+            f"<figcaption>{caption} (<a href='{figure.file_name}'>{figure.file_name}</a>)</figcaption></figure>")
+
+
 def section_html(section: Section, directory: Path) -> str:
     """One study's section: title, paragraphs, tables, figures (embedded)."""
     paragraphs = "".join(f"<p>{html.escape(text)}</p>" for text in section.paragraphs)
     tables = "".join(_table_html(table) for table in section.tables)
-    figures = "".join(_figure_html(directory, figure) for figure in section.figures)
+    figures = "".join(figure_html(directory, figure) for figure in section.figures)
     return f"<h2>{html.escape(section.title)}</h2>{paragraphs}{tables}{figures}"
 
 

@@ -36,7 +36,7 @@ import numpy as np
 
 from compare.studies.base import (
     Parameter, Section, Table, configuration, fmt, make_tasks, psd_figure,
-    resolve_parameters, rms_agreement_table, standard_run_task, study_module,
+    resolve_parameters, rms_agreement_table, save_figure, standard_run_task, study_module,
 )
 
 NAME = "rigid-deformable"
@@ -221,7 +221,7 @@ def _ratio_rows(stored, dof):
 def section(stored, directory):
     import matplotlib.pyplot as plt
 
-    from compare.report import Figure, _save
+    from compare.report import Figure
 
     dofs = list(dict.fromkeys(v.split("-", 1)[1] for v in stored.variants))
     header = ("U [m/s]", "M", "C", "K", "K_ae(f_n)", "C_ae(f_n)", "S_Q(f_n)", "S_Q(f_n), continuous closed form",
@@ -252,7 +252,7 @@ def section(stored, directory):
         axes.set_title(f"generalised buffeting force, lowest {dof} mode", fontsize=10)
         axes.grid(True, which="both", alpha=0.3)
         axes.legend(fontsize=7)
-    _save(figure, directory, "rigid_force_ratio.png")
+    save_figure(figure, directory, "rigid_force_ratio.png")
     figures.append(Figure("rigid_force_ratio.png", "Ratio of the generalised buffeting force PSDs, rigid / deformable, "
                           "on the wind grid (solid) and the continuous closed form (dashed); grey lines at 2 and "
                           "pi^2/4 (the limits)."))

@@ -24,7 +24,7 @@ import numpy as np
 
 from compare.studies.base import (
     Parameter, Section, Table, configuration, fmt, make_tasks, parse_float, parse_floats, parse_text, per_output,
-    percent, psd_figure, resolve_parameters, rms_agreement_table, standard_run_task, study_module,
+    percent, psd_figure, resolve_parameters, rms_agreement_table, save_figure, standard_run_task, study_module,
 )
 
 NAME = "spanwise-mean"
@@ -118,7 +118,7 @@ def run_task(task):
 def section(stored, directory):
     import matplotlib.pyplot as plt
 
-    from compare.report import Figure, _save
+    from compare.report import Figure
 
     outputs = stored.outputs
     rows = []
@@ -157,7 +157,7 @@ def section(stored, directory):
         axes.grid(True, alpha=0.3)
         axes.legend(fontsize=8)
     top.set_title(f"{stored.case_name}: mean-speed profiles and static rotation")
-    _save(figure, directory, "spanwise_static.png")
+    save_figure(figure, directory, "spanwise_static.png")
     figures.append(Figure("spanwise_static.png", f"Mean-speed profiles (top) and the FD static rotation along the "
                           f"deck at U = {speed:g} m/s (bottom), as thesis figs. 6.28 and 6.33."))
     point = outputs[0].rpartition(".")[0]
