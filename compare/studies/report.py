@@ -45,12 +45,17 @@ def write_study_report(path, directory) -> Path:
     section = study_module(stored.study).section(stored, directory)
     options = html.escape(", ".join(f"{k} = {v}" for k, v in stored.options["parameters"].items()) or "none")
     settings = stored.options["settings"]
+    seeded = any("/td/" in key and "/seed_" in key for key in stored.attrs)
+    if seeded:
+        td = (f"TD seeds {', '.join(map(str, stored.seeds))}, record {settings['td_duration_s']:g} s, dt "
+              f"{settings['td_dt_s']:g} s, cut-off {settings['td_cutoff_Hz']:g} Hz, period "
+              f"{'the simulator default' if stored.options['period_s'] is None else stored.options['period_s']}")
+    else:  # prescribed input (harmonic gusts): one deterministic TD run per variant and speed, no seeds
+        td = (f"TD one deterministic run per variant and speed (no seeds), dt {settings['td_dt_s']:g} s, cut-off "
+              f"{settings['td_cutoff_Hz']:g} Hz")
     summary = (f"<ul><li>study <b>{html.escape(stored.study)}</b> on case <b>{html.escape(stored.case_name)}</b> "
                f"(hash <code>{stored.case_hash[:16]}</code>), file {html.escape(str(path))}</li>"
-               f"<li>speeds {', '.join(f'{u:g}' for u in stored.speeds)} m/s; TD seeds "
-               f"{', '.join(map(str, stored.seeds))}, record {settings['td_duration_s']:g} s, dt "
-               f"{settings['td_dt_s']:g} s, cut-off {settings['td_cutoff_Hz']:g} Hz, period "
-               f"{'the simulator default' if stored.options['period_s'] is None else stored.options['period_s']}"
+               f"<li>speeds {', '.join(f'{u:g}' for u in stored.speeds)} m/s; {td}"
                f"; linearisation {html.escape(settings['linearisation'])}, self-excited forces "
                f"{'on' if settings['self_excited'] else 'off'}</li><li>study parameters: {options}</li></ul>")
     index = directory / INDEX
