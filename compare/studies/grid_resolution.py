@@ -132,8 +132,13 @@ def section(stored, directory):
         figures.append(psd_figure(stored, speed, [o for o in point_outputs if not o.endswith(".y")] or point_outputs,
                                   stored.variants, directory, f"grid_psd_U{speed:g}.png",
                                   f"{stored.case_name}: wind grids", td=False))
-    figure, axes_list = plt.subplots(1, len(outputs), figsize=(3.2 * len(outputs), 3.6), squeeze=False)
-    for axes, output in zip(axes_list[0], outputs):
+    columns = min(3, len(outputs))
+    rows_of_panels = -(-len(outputs) // columns)
+    figure, axes_list = plt.subplots(rows_of_panels, columns, figsize=(4.2 * columns, 3.4 * rows_of_panels),
+                                     squeeze=False)
+    for axes in axes_list.flat[len(outputs):]:
+        axes.set_visible(False)
+    for axes, output in zip(axes_list.flat, outputs):
         for speed in stored.speeds:
             finest = _finest(stored, speed)
             if finest is None:
@@ -147,12 +152,11 @@ def section(stored, directory):
                     error.append(100 * (float(fd[f"rms/{output}"]) / ref - 1))
             order = np.argsort(spacing)
             axes.plot(np.array(spacing)[order], np.array(error)[order], "o-", ms=4, label=f"{speed:g} m/s")
-        axes.set_xscale("log")
         axes.set_xlabel("mean wind-node spacing / B")
         axes.set_ylabel("RMS error vs finest [%]")
         axes.set_title(stored.display(output)[1], fontsize=9)
         axes.grid(True, which="both", alpha=0.3)
-    axes_list[0][0].legend(fontsize=7)
+    axes_list.flat[0].legend(fontsize=7)
     save_figure(figure, directory, "grid_error.png")
     figures.append(Figure("grid_error.png", "FD RMS error against the finest grid as a function of the mean "
                           "wind-node spacing (as thesis figs. 6.17 and 6.19)."))
