@@ -8,7 +8,7 @@ Public API:
 - :func:`timedomain.rheological.fit_rheological` -> :class:`~timedomain.rheological.RheologicalFit`.
 - :func:`timedomain.aeroelastic.aeroelastic_system` -> :class:`~timedomain.aeroelastic.AeroelasticSystem`.
 - :func:`timedomain.integration.discretise_first_order_hold`, :func:`~timedomain.integration.propagate`.
-- :func:`timedomain.simulation.prepare_simulation`, :func:`~timedomain.simulation.run_simulation`,
+- :func:`timedomain.simulation.prepare_simulation`, :func:`~timedomain.simulation.run_simulation`, :func:`~timedomain.simulation.run_lines`,
   :func:`~timedomain.simulation.simulate`, :func:`~timedomain.simulation.simulate_seeds`,
   :func:`~timedomain.simulation.response_statistics` -> :class:`~timedomain.simulation.TimeDomainResult`,
   :class:`~timedomain.simulation.SeedStatistics`.
@@ -21,6 +21,7 @@ from timedomain.simulation import (
     TimeDomainResult,
     prepare_simulation,
     response_statistics,
+    run_lines,
     run_simulation,
     simulate,
     simulate_seeds,
@@ -29,5 +30,5 @@ from timedomain.simulation import (
 __all__ = [
     "WindHistories", "generate_wind", "lines_to_histories", "time_grid", "RheologicalFit", "fit_rheological",
     "SeedStatistics", "Simulation", "TimeDomainResult", "prepare_simulation", "response_statistics",
-    "run_simulation", "simulate", "simulate_seeds",
+    "run_lines", "run_simulation", "simulate", "simulate_seeds",
 ]

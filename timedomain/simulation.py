@@ -45,6 +45,9 @@ from timedomain.rheological import DEFAULT_N_LAGS, OutsideMeasuredRangeWarning, 
 from wind.amplitudes import LineAmplitudes, line_amplitudes
 from wind.field import WindField
 
+LINE_CHUNK = 2048
+"""Turbulence lines turned into modal buffeting forces at a time (bounds the per-node A_m array)."""
+
 DEFAULT_REDUCED_VELOCITY_RANGE = (1.0, 30.0)
 """V* range of the rheological fit of analytic derivatives unless the modes need more (:func:`prepare_simulation`);
 tabulated derivatives are fitted over their measured range."""
@@ -493,8 +496,14 @@ def _run_on_lines(simulation, lines, seed, keep_wind, jit, timings, band_target_
 def _run_linear(simulation, frequency, amplitude, timings, jit):
     grid_t = simulation.time_grid
     start = _time.perf_counter()
-    buffeting = _node_buffeting_matrices(simulation.deck, simulation.field.mean_speed, frequency, simulation.alpha)
-    force_lines = modal_buffeting_lines(simulation.grid, buffeting, turbulence_lines(simulation.field, amplitude))
+    # In chunks of lines: A_m per node and line is (K, n_w, 3, 2) complex, 10 GB for a 0.5 B grid of step 2a with
+    # coupled u-w lines (K = 142 x 600 s x 1 Hz) if formed at once.
+    force_lines = np.concatenate([
+        modal_buffeting_lines(simulation.grid,
+                              _node_buffeting_matrices(simulation.deck, simulation.field.mean_speed,
+                                                       frequency[part], simulation.alpha),
+                              turbulence_lines(simulation.field, amplitude[part]))
+        for part in (slice(start, start + LINE_CHUNK) for start in range(0, frequency.size, LINE_CHUNK))])
     forces = lines_to_histories(force_lines, grid_t.n_period, min(grid_t.n_samples + 1, grid_t.n_period))
     if forces.shape[0] == grid_t.n_samples:
         # The record is the whole period: the sample past it is the first, by periodicity.

@@ -115,3 +115,14 @@ def test_memoised_fit_is_the_fresh_fit(monkeypatch):
     refitted, _ = prepare()
     np.testing.assert_array_equal(refitted.fit.coefficients, fresh.fit.coefficients)
     np.testing.assert_array_equal(td.run_simulation(memoised, 3).responses, td.run_simulation(refitted, 3).responses)
+
+
+def test_the_record_does_not_depend_on_the_line_chunk(monkeypatch):
+    """The modal buffeting forces are formed LINE_CHUNK lines at a time: a chunk of 7 lines (many partial chunks)
+    gives the record of one chunk holding every line, to rounding."""
+    case = load_case("iabse-1.1c")
+    simulation = _prepare(case, 30.0)
+    whole = td.run_simulation(simulation, 3).responses
+    monkeypatch.setattr(td, "LINE_CHUNK", 7)
+    np.testing.assert_allclose(td.run_simulation(simulation, 3).responses, whole, rtol=1e-12,
+                               atol=1e-12 * np.abs(whole).max())
