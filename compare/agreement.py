@@ -4,12 +4,24 @@ Every check is a :class:`Check`: an estimate with an interval around it and a ta
 inside the interval, so a verdict never comes without its numbers. The statistics (METHODS.md "Verification
 theory"; Bendat & Piersol, Random Data, 4th ed. 2010, sections 8.2 and 8.5):
 
-- TD RMS from several seeds: Student t interval on the seed RMS values (n - 1 degrees of freedom).
-- TD RMS from one seed: the normalised random error of a mean-square estimate from a record of length T of a
-  Gaussian process is ``1 / sqrt(B_s T)`` with the statistical bandwidth ``B_s = (int G df)^2 / int G^2 df``
-  (B&P eq. 8.52 with 8.53); the RMS error is half of it. B_s is evaluated on the FD PSD, the spectrum under test.
+- The normalised random error of a mean-square estimate from a record of length T of a Gaussian process is
+  ``1 / sqrt(B_s T)`` with the statistical bandwidth ``B_s = (int G df)^2 / int G^2 df`` (B&P eq. 8.52 with
+  8.53), evaluated on the FD PSD, the spectrum under test: the estimate is a scaled chi-square variable with
+  ``2 B_s T`` degrees of freedom (:func:`variance_interval`). With several seeds the Student t interval on their
+  scatter is used too, and the union taken.
+- The RMS is compared as a mean square (the mean of the seeds' variances), because the mean of RMS values is
+  biased low when the record is short against the response's correlation time (a narrow resonance: with a few
+  degrees of freedom E[s] is well below sigma).
 - PSD: band energies (integrals of the PSD over a band) rather than single bins, with the same two interval rules
   applied to the TD/FD ratio of each seed.
+
+What the FD result is compared with is what the TD estimators return on average for it, each step exact in
+expectation: the FD response on the TD's own wind lines (``FDSpeedResult.line_psd``, the frequency discretisation
+and double indexing of the lines), the variance a record of length T keeps after its mean is removed (a line at f
+keeps ``1 - sinc^2(f T)`` of its variance), and for the PSD the Welch estimator's Hann window and per-segment mean
+removal (:func:`welch_kernel`). The one deterministic allowance is the bound of the same-seed comparison in the
+file (``Results.same_seed``, :mod:`compare.same_seed`): the time stepping's first-order hold and the rheological
+fit's departure from the derivative tables, derived there from the TD state space and the fit.
 
 This module reads result objects only; it computes no physics.
 """
@@ -32,12 +44,9 @@ PUBLISHED_BAND_VERTICAL = 0.10
 PUBLISHED_BAND_TORSIONAL = 0.25
 PUBLISHED_BAND_FLUTTER = 0.05
 
-# Deterministic error allowed to the TD simulator on top of the statistical interval, relative to the estimate:
-# its records are one period of Shinozuka-Deodatis lines, so for one turbulence process the response variance does
-# not depend on the phases and the seed scatter is nil; what remains is the discretisation (lines at 1/T, first-order
-# hold, rheological fit), measured at 0.1-0.3 % on the RMS of step 1.1a. 1 % on RMS, so 2 % on energies.
+# compare.studies still adds this fixed allowance to its RMS intervals; the comparison of a run uses the derived
+# same-seed bound instead (module docstring).
 TD_RMS_ALLOWANCE = 0.01
-TD_ENERGY_ALLOWANCE = 0.02
 
 # Half-width of the PSD band around an in-wind frequency f_i: the largest of this fraction of f_i, three TD
 # frequency bins and the half-power bandwidth 2 zeta_i f_i; never more than half the gap to the neighbouring mode.
@@ -137,6 +146,76 @@ def band_energy(frequency_Hz, psd, f_low: float, f_high: float) -> np.ndarray:
     return np.trapezoid(values, grid, axis=0).reshape(psd.shape[1:])
 
 
+def variance_interval(values, record_error: float | None, confidence: float = CONFIDENCE) -> Interval:
+    """Interval for the expected value of mean-square estimates (variances, band energies) from n seeds.
+
+    values : (n_seeds,) per-seed estimates. record_error : the normalised random error of one record's estimate,
+    ``1 / sqrt(B_s T)`` (B&P eq. 8.52), or None where the records' estimates are not random (one period of lines,
+    one process: the phases do not change the variance).
+
+    A mean-square estimate of a Gaussian record is a scaled chi-square variable with ``nu = 2 / error^2`` degrees
+    of freedom (B&P section 8.2), skewed when nu is small (a resonance narrower than 1/T): the mean of n seeds has
+    n nu, and the interval for the expected value is ``[m n nu / chi2_hi, m n nu / chi2_lo]``. With two or more
+    seeds, the Student t interval on their scatter is used too, and the union of both is returned (a few seeds of a
+    skewed estimate understate the scatter; a near-deterministic one has less than the record error says).
+    """
+    values = np.asarray(values, float)
+    if values.ndim != 1 or values.size == 0:
+        raise ValueError(f"variance_interval: values must be a non-empty 1-D array, got shape {values.shape}")
+    n, mean = values.size, float(values.mean())
+    low, high, methods = np.inf, -np.inf, []
+    if n >= 2:
+        half = stats.t.ppf(0.5 + confidence / 2, n - 1) * values.std(ddof=1) / np.sqrt(n)
+        low, high = mean - half, mean + half
+        methods.append(f"Student t on {n} seeds")
+    if record_error is not None and record_error > 0:
+        dof = n * 2.0 / record_error**2
+        chi_low, chi_high = stats.chi2.ppf([0.5 - confidence / 2, 0.5 + confidence / 2], dof)
+        low, high = min(low, mean * dof / chi_high), max(high, mean * dof / chi_low)
+        methods.append(f"chi-square, {dof:.3g} degrees of freedom (record error 1/sqrt(B_s T) = {record_error:.3g})")
+    if not methods:  # one seed of a deterministic estimate: nothing statistical to allow for
+        low = high = mean
+        methods.append("one record of deterministic variance")
+    return Interval(mean, float(low), float(high), f"{confidence:.0%} CI, {' or '.join(methods)}")
+
+
+def mean_square_interval(rms_values, record_error: float | None, confidence: float = CONFIDENCE,
+                         allowance: float = 0.0, allowance_note: str = "") -> Interval:
+    """Interval for the RMS of the seeds' mean square, ``sqrt(mean(rms^2))``: :func:`variance_interval` of the
+    mean squares mapped by the square root, then widened by ``allowance`` [1, relative to the RMS] on each side.
+
+    rms_values : (n_seeds,) per-seed RMS [unit]; record_error as for :func:`variance_interval`.
+    """
+    rms_values = np.asarray(rms_values, float)
+    if rms_values.ndim != 1 or rms_values.size == 0:
+        raise ValueError(f"mean_square_interval: rms_values must be a non-empty 1-D array, got {rms_values.shape}")
+    squares = variance_interval(rms_values**2, record_error, confidence)
+    rms = np.sqrt(squares.estimate)
+    low, high = np.sqrt(max(squares.low, 0.0)), np.sqrt(squares.high)
+    method = squares.method.replace("seeds", "seeds' mean squares", 1)
+    if allowance:
+        low, high = low - allowance * rms, high + allowance * rms
+        method += f", + {100 * allowance:.2g} % {allowance_note}".rstrip()
+    return Interval(float(rms), float(low), float(high), method)
+
+
+def record_is_random(seeds) -> bool:
+    """Whether the seeds' records have random variances: their lines' period is longer than the record (the
+    record is a part of it), or unknown (files without the period). One period of lines of one process has the
+    same variance whatever the phases."""
+    return any(seed.period_s is None or seed.period_s > seed.duration_s * (1 + 1e-9) for seed in seeds)
+
+
+def record_variance_share(frequency_Hz, duration_s: float) -> np.ndarray:
+    """Share of a line's variance that a record of length T keeps once its mean is removed, ``1 - sinc^2(f T)``.
+
+    A line ``a cos(2 pi f t + phi)`` with a uniform phase has over [0, T] the mean ``a sinc(f T) cos(pi f T + phi)``
+    (sinc(x) = sin(pi x) / (pi x)), whose mean square over the phase is ``a^2 sinc^2(f T) / 2``: the part of its
+    variance a^2 / 2 that the record's standard deviation does not see.
+    """
+    return 1.0 - np.sinc(np.asarray(frequency_Hz, float) * duration_s) ** 2
+
+
 def hann_spectral_window(frequency_Hz, segment_duration_s: float) -> np.ndarray:
     """Spectral window |W(f)|^2 / int w^2 dt of a Hann segment of length T [1/Hz]; it integrates to 1 over f.
 
@@ -148,23 +227,80 @@ def hann_spectral_window(frequency_Hz, segment_duration_s: float) -> np.ndarray:
     return segment_duration_s * amplitude**2 / (3.0 / 8.0)
 
 
-def expected_welch_psd(frequency_Hz, psd, segment_duration_s: float, at_frequency_Hz) -> np.ndarray:
-    """What a Hann-window Welch estimate with segments of length T returns on average for a one-sided PSD.
+def _hann_amplitude(x):
+    """``W(f) / (T exp(-i pi f T))`` of the Hann window on [0, T] at ``x = f T`` (real)."""
+    return np.sinc(x) / 2 + np.sinc(x - 1) / 4 + np.sinc(x + 1) / 4
 
-    E[G_welch(f)] = int_0^inf G(nu) [K(f - nu) + K(f + nu)] d nu with K the Hann spectral window
-    (:func:`hann_spectral_window`; the second term is the image of the negative frequencies); Bendat & Piersol,
-    Random Data, 4th ed., section 11.5. The FD PSD is integrated by the trapezoidal rule on its own grid.
 
-    frequency_Hz (n_f,) [Hz], psd (n_f, ...) [unit^2/Hz], at_frequency_Hz (n_b,) [Hz] -> (n_b, ...) [unit^2/Hz].
+def welch_kernel(at_frequency_Hz, line_frequency_Hz, segment_duration_s: float, detrend: bool = True) -> np.ndarray:
+    """Mean one-sided Welch PSD at ``at`` [1/Hz] of a unit-variance line at ``nu`` (Hann window, segment length T).
+
+    A segment of ``exp(2 pi i nu t)`` less its mean ``D(nu) = exp(i pi nu T) sinc(nu T)`` (scipy's default
+    ``detrend="constant"``), windowed, has the transform ``W(f - nu) - D(nu) W(f)``, which with W of
+    :func:`hann_spectral_window` is ``T exp(-i pi (f - nu) T) [a((f - nu) T) - sinc(nu T) a(f T)]``. Divided by
+    ``int w^2 dt = 3 T / 8`` and adding the image line at -nu, a cosine of variance 1 at nu gives on average
+    ``K(f, nu) + K(f, -nu)`` with ``K = T [a((f - nu) T) - sinc(nu T) a(f T)]^2 / (3/8)``. Without detrending it is
+    the plain window (B&P section 11.5). at (n_b,) and nu (n_l,) [Hz] -> (n_b, n_l).
     """
-    frequency_Hz, psd = np.asarray(frequency_Hz, float), np.asarray(psd, float)
-    at = np.asarray(at_frequency_Hz, float)[:, np.newaxis]
+    T = float(segment_duration_s)
+    x = np.asarray(at_frequency_Hz, float)[:, np.newaxis] * T
+    y = np.asarray(line_frequency_Hz, float)[np.newaxis, :] * T
+    mean_part = np.sinc(y) * _hann_amplitude(x) if detrend else 0.0
+    return T * ((_hann_amplitude(x - y) - mean_part) ** 2 + (_hann_amplitude(x + y) - mean_part) ** 2) / (3.0 / 8.0)
+
+
+def expected_welch_of_lines(line_frequency_Hz, line_variance, segment_duration_s: float, at_frequency_Hz,
+                            detrend: bool = True) -> np.ndarray:
+    """What a Hann-window Welch estimate returns on average for a sum of lines of random phase.
+
+    line_frequency_Hz (n_l,) [Hz], line_variance (n_l, ...) [unit^2] (variance of each line) ->
+    (n_b, ...) [unit^2/Hz] at at_frequency_Hz (n_b,) [Hz]: ``sum_l var_l [K(f, nu_l) + K(f, -nu_l)]``
+    (:func:`welch_kernel`).
+    """
+    kernel = welch_kernel(at_frequency_Hz, line_frequency_Hz, segment_duration_s, detrend)
+    return np.tensordot(kernel, np.asarray(line_variance, float), axes=(1, 0))
+
+
+def trapezoid_weights(frequency_Hz) -> np.ndarray:
+    """Weights [Hz] of the trapezoidal rule on a grid: ``sum w_i G_i`` integrates G."""
+    frequency_Hz = np.asarray(frequency_Hz, float)
     weights = np.zeros_like(frequency_Hz)
     weights[:-1] += np.diff(frequency_Hz) / 2
     weights[1:] += np.diff(frequency_Hz) / 2
-    kernel = (hann_spectral_window(at - frequency_Hz, segment_duration_s)
-              + hann_spectral_window(at + frequency_Hz, segment_duration_s)) * weights
-    return np.tensordot(kernel, psd, axes=(1, 0))
+    return weights
+
+
+def expected_welch_psd(frequency_Hz, psd, segment_duration_s: float, at_frequency_Hz, detrend: bool = True
+                       ) -> np.ndarray:
+    """What a Hann-window Welch estimate with segments of length T returns on average for a one-sided PSD.
+
+    E[G_welch(f)] = int_0^inf G(nu) [K(f, nu) + K(f, -nu)] d nu with K of :func:`welch_kernel` (with
+    ``detrend=False`` the plain Hann spectral window, :func:`hann_spectral_window`; the second term is the image of
+    the negative frequencies); Bendat & Piersol, Random Data, 4th ed., section 11.5. The PSD is integrated by the
+    trapezoidal rule on its own grid.
+
+    frequency_Hz (n_f,) [Hz], psd (n_f, ...) [unit^2/Hz], at_frequency_Hz (n_b,) [Hz] -> (n_b, ...) [unit^2/Hz].
+    """
+    psd = np.asarray(psd, float)
+    variance = psd * trapezoid_weights(frequency_Hz).reshape((-1,) + (1,) * (psd.ndim - 1))
+    return expected_welch_of_lines(frequency_Hz, variance, segment_duration_s, at_frequency_Hz, detrend)
+
+
+def sampled_lines(fd) -> tuple[np.ndarray, np.ndarray, str]:
+    """The FD spectrum as the TD samples it, as lines: (frequency (n_l,) [Hz], variance (n_l, n_out) [unit^2],
+    what they are). The FD response on the TD's own lines where the file has it (one line per outer interval),
+    else the FD PSD on its grid (trapezoidal weights)."""
+    if fd.has_lines:
+        return fd.line_frequency_Hz, fd.line_psd * fd.line_width_Hz, "FD on the TD's lines"
+    return fd.frequency_Hz, fd.psd * trapezoid_weights(fd.frequency_Hz)[:, np.newaxis], "FD"
+
+
+def same_seed_bound(results: Results, speed: float) -> np.ndarray | None:
+    """Largest hold + fit bound of the same-seed runs at a speed, per output [1, relative to the RMS], or None."""
+    runs = [run for (at, _), run in results.same_seed.items() if at == speed]
+    if not runs:
+        return None
+    return np.max([run.hold_bound + run.fit_bound for run in runs], axis=0)
 
 
 def display_scale(results: Results, output: str) -> tuple[float, str, str]:
@@ -180,7 +316,9 @@ def _item(output: str, speed: float) -> str:
 
 
 def rms_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
-    """TD RMS mean with its interval against the FD RMS, per output and speed."""
+    """TD RMS (of the seeds' mean square) with its interval against the FD RMS as the TD records see it, per output
+    and speed (module docstring): the FD variance on the TD's lines less the part a record's mean takes away. The
+    interval is the statistical one widened by the same-seed bound (hold and fit) when the file has one."""
     checks = []
     for speed in results.speeds:
         seeds = results.td_at(speed)
@@ -188,20 +326,35 @@ def rms_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
             continue
         fd = results.fd[speed]
         duration = min(seed.duration_s for seed in seeds)
+        line_frequency, line_variance, source = sampled_lines(fd)
+        expected = np.sqrt(np.sum(line_variance * record_variance_share(line_frequency, duration)[:, None], axis=0))
+        bound = same_seed_bound(results, speed)
+        random = record_is_random(seeds) or len(seeds) == 1
         for column, output in enumerate(results.case.outputs):
             scale, label, units = display_scale(results, output)
-            error = mean_square_error(fd.frequency_Hz, fd.psd[:, column], duration) / 2
-            interval = seed_interval([seed.rms[column] * scale for seed in seeds], error, confidence,
-                                     TD_RMS_ALLOWANCE)
+            error = mean_square_error(fd.frequency_Hz, fd.psd[:, column], duration) if random else None
+            allowance = 0.0 if bound is None else float(bound[column])
+            interval = mean_square_interval([seed.rms[column] * scale for seed in seeds], error, confidence,
+                                            allowance, "same-seed bound (hold + fit)")
+            notes = [f"FD RMS {fd.rms[column] * scale:.4g}; {source} {100 * (expected[column] / fd.rms[column] - 1):+.2g}"
+                     f" % as a {duration:g} s record sees it"]
+            if bound is None:
+                notes.append("no same-seed run in the file: no allowance for the time step and the rheological fit")
+            elif allowance > 0.01:
+                notes.append(f"the same-seed bound {100 * allowance:.2g} % (mostly the rheological fit's departure "
+                             "from the derivative tables) widens the interval")
+            resolution = _resolution_note(fd, duration)
+            if resolution:
+                notes.append(resolution)
             checks.append(Check(
                 group="RMS: FD inside TD interval",
                 item=_item(label, speed),
                 quantity=f"RMS [{units}]",
                 interval=interval,
-                target=float(fd.rms[column] * scale),
-                target_label="FD RMS",
-                passed=interval.contains(fd.rms[column] * scale),
-                note=_resolution_note(fd, duration),
+                target=float(expected[column] * scale),
+                target_label="FD RMS as the TD samples it",
+                passed=interval.contains(expected[column] * scale),
+                note="; ".join(notes),
             ))
     return checks
 
@@ -264,9 +417,15 @@ def _segments_energy(frequency, psd, segments) -> np.ndarray:
 def psd_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
     """Band-energy ratios TD/FD with their intervals, and peak frequencies, per output, speed and band.
 
-    The FD PSD is first passed through the Welch estimator's Hann window (:func:`expected_welch_psd`, segment
-    length 1 / TD bin width), and both energies are integrated on the TD bins: a Welch estimate fills an
-    anti-resonance notch and flattens a sharp peak, so the raw FD PSD is not what it should be compared with.
+    The FD spectrum as the TD samples it (:func:`sampled_lines`) is passed through the Welch estimator
+    (:func:`expected_welch_of_lines`: Hann window, segment mean removed, segment length 1 / TD bin width), and both
+    energies are integrated on the TD bins: a Welch estimate fills an anti-resonance notch and flattens a sharp
+    peak, so the raw FD PSD is not what it should be compared with. The record error of a band energy is that of
+    the FD PSD weighted by the share of each frequency's energy the band collects through the window, so the
+    bins next to a narrow resonance carry its few degrees of freedom. The same-seed bound b (relative RMS of the
+    hold and fit parts over the whole band) bounds their part in a band holding the share p of the FD variance by
+    b / sqrt(p) in RMS (the band is an orthogonal projection, Minkowski's inequality), so ``(1 + b / sqrt(p))^2 - 1``
+    in energy widens the interval.
     """
     checks = []
     for speed in results.speeds:
@@ -277,9 +436,15 @@ def psd_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
         duration = min(seed.duration_s for seed in seeds)
         bin_width = float(seeds[0].frequency_Hz[1] - seeds[0].frequency_Hz[0])
         td_mean_psd = np.mean([seed.psd for seed in seeds], axis=0)
+        td_frequency = seeds[0].frequency_Hz
+        fd_as_welch = expected_welch_of_lines(*sampled_lines(fd)[:2], 1.0 / bin_width, td_frequency)
+        random = record_is_random(seeds) or len(seeds) == 1
+        # Share of each FD frequency's energy that a Welch band energy collects (leakage included): a band's
+        # estimate is the mean square of the response filtered to G(f) share(f), whose record error it has.
+        kernel = welch_kernel(td_frequency, fd.frequency_Hz, 1.0 / bin_width)
+        total = np.trapezoid(fd.psd, fd.frequency_Hz, axis=0)
+        bound = same_seed_bound(results, speed)
         for band in comparison_bands(results, speed):
-            td_frequency = seeds[0].frequency_Hz
-            fd_as_welch = expected_welch_psd(fd.frequency_Hz, fd.psd, 1.0 / bin_width, td_frequency)
             fd_energy = _segments_energy(td_frequency, fd_as_welch, band.segments)
             td_energy = np.array([_segments_energy(seed.frequency_Hz, seed.psd, band.segments) for seed in seeds])
             for column, output in enumerate(results.case.outputs):
@@ -288,9 +453,17 @@ def psd_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
                 if not fd_energy[column] > 0:
                     continue
                 band_psd = np.where(_in_segments(fd.frequency_Hz, band.segments), fd.psd[:, column], 0.0)
-                error = mean_square_error(fd.frequency_Hz, band_psd, duration)
-                interval = seed_interval(td_energy[:, column] / fd_energy[column], error, confidence,
-                                         TD_ENERGY_ALLOWANCE)
+                collected = fd.psd[:, column] * _segments_energy(td_frequency, kernel, band.segments)
+                error = mean_square_error(fd.frequency_Hz, collected, duration) if random else None
+                share = float(np.trapezoid(band_psd, fd.frequency_Hz) / total[column])
+                allowance = 0.0
+                if bound is not None and share > 0:
+                    allowance = (1 + float(bound[column]) / np.sqrt(share)) ** 2 - 1
+                interval = variance_interval(td_energy[:, column] / fd_energy[column], error, confidence)
+                if allowance:
+                    interval = Interval(interval.estimate, interval.low - allowance, interval.high + allowance,
+                                        f"{interval.method}, + {100 * allowance:.2g} % same-seed bound (hold + fit "
+                                        f"in a band of {100 * share:.2g} % of the variance)")
                 checks.append(Check(
                     group="PSD band energy TD/FD",
                     item=item,
@@ -299,9 +472,11 @@ def psd_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
                     target=1.0,
                     target_label="equal energies",
                     passed=interval.contains(1.0),
+                    note="" if bound is not None else "no same-seed run in the file: no allowance for the time step "
+                    "and the rheological fit",
                 ))
                 if band.mode is not None:
-                    checks.append(_peak_check(results, fd, td_mean_psd, band, column, item, bin_width))
+                    checks.append(_peak_check(results, fd, td_mean_psd, fd_as_welch, band, column, item, bin_width))
     return checks
 
 
@@ -309,10 +484,17 @@ def _in_segments(frequency, segments) -> np.ndarray:
     return np.any([(frequency >= low) & (frequency <= high) for low, high in segments], axis=0)
 
 
-def _peak_check(results, fd, td_mean_psd, band: Band, column: int, item: str, bin_width: float) -> Check:
+def _peak_check(results, fd, td_mean_psd, fd_as_welch, band: Band, column: int, item: str, bin_width: float
+                ) -> Check:
+    """The FD peak frequency inside the TD peak's tolerance; not judged where the FD spectrum, the FD spectrum seen
+    through the Welch estimator or the TD mean PSD has its largest value at an edge of the band, i.e. no peak
+    inside it (a small resonance on a steep background is not visible through the window, and the TD maximum is
+    then the edge of its seed scatter)."""
     fd_in = (fd.frequency_Hz >= band.f_low) & (fd.frequency_Hz <= band.f_high)
     td_frequency = results.td_at(fd.speed_m_s)[0].frequency_Hz
     td_in = (td_frequency >= band.f_low) & (td_frequency <= band.f_high)
+    welch_in = np.flatnonzero(td_in)
+    welch_peak = welch_in[np.argmax(fd_as_welch[td_in, column])]
     fd_index = np.flatnonzero(fd_in)[np.argmax(fd.psd[fd_in, column])]
     td_index = np.flatnonzero(td_in)[np.argmax(td_mean_psd[td_in, column])]
     fd_peak, td_peak = float(fd.frequency_Hz[fd_index]), float(td_frequency[td_index])
@@ -321,7 +503,8 @@ def _peak_check(results, fd, td_mean_psd, band: Band, column: int, item: str, bi
     tolerance = bin_width + zeta * f_i
     interval = Interval(td_peak, td_peak - tolerance, td_peak + tolerance,
                         "TD peak +- (one TD bin + half the half-power bandwidth zeta f)")
-    at_edge = fd_index in (np.flatnonzero(fd_in)[0], np.flatnonzero(fd_in)[-1])
+    at_edge = (fd_index in (np.flatnonzero(fd_in)[0], np.flatnonzero(fd_in)[-1])
+               or welch_peak in (welch_in[0], welch_in[-1]) or td_index in (welch_in[0], welch_in[-1]))
     return Check(
         group="PSD peak frequency",
         item=item,
@@ -330,7 +513,8 @@ def _peak_check(results, fd, td_mean_psd, band: Band, column: int, item: str, bi
         target=fd_peak,
         target_label="FD peak",
         passed=None if at_edge else interval.contains(fd_peak),
-        note="no FD peak inside the band (this output barely responds in this mode)" if at_edge else "",
+        note="no peak inside the band in the FD spectrum, in it as the Welch estimator sees it or in the TD mean "
+        "(this output barely responds in this mode; the band energy is checked)" if at_edge else "",
     )
 
 

@@ -65,6 +65,14 @@ def psd_figure(results: Results, output: str, speed: float, directory: Path) -> 
         positive = fd.frequency_Hz > 0
         axes.loglog(fd.frequency_Hz[positive], fd.psd[positive, column] * scale**2, color="black", lw=1.4,
                     label="FD")
+        if seeds:
+            # What the TD's Welch estimate should return on average: the FD spectrum on the TD's lines through the
+            # Hann window with the segment mean removed (compare.agreement), on the TD bins.
+            bins = seeds[0].frequency_Hz
+            welch = agreement.expected_welch_of_lines(*agreement.sampled_lines(fd)[:2], 1.0 / (bins[1] - bins[0]),
+                                                      bins)
+            axes.loglog(bins[bins > 0], welch[bins > 0, column] * scale**2, color="black", lw=0.9, ls="--",
+                        label="FD as the TD's Welch estimate sees it")
         for k, f_mode in enumerate(fd.mode_frequency_Hz):
             axes.axvline(f_mode, color="grey", ls=":", lw=0.8, label="in-wind frequencies" if k == 0 else None)
     published = agreement.published_psd(results, output, speed)
@@ -78,8 +86,8 @@ def psd_figure(results: Results, output: str, speed: float, directory: Path) -> 
     axes.legend(fontsize=8, loc="lower left")
     file_name = f"psd_{_slug(output)}_U{_slug(format(speed, 'g'))}.png"
     _save(figure, directory, file_name)
-    return Figure(file_name, f"PSD of {label} at U = {speed:g} m/s: FD (black) and TD (red: mean over seeds; "
-                             "orange: each seed).")
+    return Figure(file_name, f"PSD of {label} at U = {speed:g} m/s: FD (black; dashed: on the TD's lines, through "
+                             "the Welch window) and TD (red: mean over seeds; orange: each seed).")
 
 
 def _limit_to_data(axes) -> None:
@@ -210,6 +218,26 @@ def same_seed_figure(results: Results, speed: float, seed: int, directory: Path)
     return Figure(file_name, caption)
 
 
+def _same_seed_summary(results: Results) -> str:
+    """One line on what the same-seed runs measured: the largest hold and fit parts, and where."""
+    if not results.same_seed:
+        return ("<li>same seed: none in the file, so the statistical checks carry no allowance for the time step and "
+                "the rheological fit</li>")
+    worst = {}
+    for (speed, seed), run in results.same_seed.items():
+        for name in ("hold_bound", "fit_bound"):
+            values = getattr(run, name)
+            k = int(np.argmax(values))
+            if values[k] > worst.get(name, (-1.0,))[0]:
+                worst[name] = (float(values[k]), results.case.outputs[k], speed)
+    agree = sum(bool(np.all(run.passed)) for run in results.same_seed.values())
+    parts = [f"{label} up to {100 * value:.2g} % ({output} at {speed:g} m/s)" for label, (value, output, speed) in
+             (("time-step hold", worst["hold_bound"]), ("rheological fit", worst["fit_bound"]))]
+    return (f"<li>same seed (one realisation through both solvers, T0 = the record): {agree} of "
+            f"{len(results.same_seed)} agree within their bound; TD - FD explained by the {parts[0]} and the "
+            f"{parts[1]}, relative RMS of the difference to the FD RMS</li>")
+
+
 def _format(value: float) -> str:
     return "n/a" if not np.isfinite(value) else f"{value:.4g}"
 
@@ -292,7 +320,7 @@ def _page(results: Results, results_path, checks, figures, directory: Path) -> s
         f"{settings.td_cutoff_Hz:g} Hz, self-excited forces {'on' if settings.self_excited else 'off'}; seeds per "
         f"speed: {seeds}</li><li>FD: {settings.n_frequencies} frequencies, {settings.frequency_min_Hz:g}-"
         f"{settings.frequency_max_Hz:g} Hz, linearisation {html.escape(settings.linearisation)}</li>"
-        f"<li>flutter speed (FD): {flutter}</li>"
+        f"<li>flutter speed (FD): {flutter}</li>{_same_seed_summary(results)}"
         f"<li>agreement: {passed} pass, {failed} fail, {not_judged} not judged, of {len(checks)} checks. Intervals "
         f"are {agreement.CONFIDENCE:.0%}: about one check in twenty fails by chance alone.</li></ul>"
     )
@@ -302,12 +330,19 @@ def _page(results: Results, results_path, checks, figures, directory: Path) -> s
             sections.append(f"<h2>{html.escape(title)}</h2>" + "".join(_figure_html(directory, f) for f in items))
     notes = (
         "<h2>How the checks are made</h2><ul>"
-        "<li>RMS: the TD mean over seeds with a Student t interval on the seed RMS values; with one seed, the "
-        "record-length error 1/(2 sqrt(B_s T)) of Bendat and Piersol, B_s = (int G)^2 / int G^2 of the FD PSD. "
-        "The check passes when the FD RMS lies inside.</li>"
+        "<li>RMS: the root of the seeds' mean square with a Student t interval on the seed mean squares; with one "
+        "seed, the record-length error 1/sqrt(B_s T) of Bendat and Piersol, B_s = (int G)^2 / int G^2 of the FD "
+        "PSD. The check passes when the FD RMS as the TD samples it lies inside: the FD response on the TD's own "
+        "wind lines (their frequency grid and double indexing), less the variance a record's mean takes away "
+        "(1 - sinc^2(f T) of each line is kept). The interval is widened by the bound of the same-seed comparison "
+        "at that speed (first-order hold of the time stepping and the rheological fit's departure from the "
+        "derivative tables, both derived from the TD state space; see the same-seed figures).</li>"
         "<li>PSD: energies in a band around each in-wind frequency and in the background between them, as "
-        "the ratio TD/FD per seed, with the same interval rules; passes when 1 lies inside. The peak frequency "
-        "passes when FD and TD agree to one TD bin plus zeta f.</li>"
+        "the ratio TD/FD per seed, with the same interval rules, the FD spectrum on the TD's lines seen through the "
+        "Welch estimator (Hann window, segment mean removed); passes when 1 lies inside. The same-seed bound b "
+        "widens it by (1 + b / sqrt(p))^2 - 1 for a band holding the share p of the variance. The peak frequency "
+        "passes when FD and TD agree to one TD bin plus zeta f, and is not judged where either shows no peak "
+        "inside the band.</li>"
         "<li>Published values (IABSE TG3.1): the band is the participants' quoted scatter, its upper ends "
         f"({agreement.PUBLISHED_BAND_VERTICAL:.0%} vertical, {agreement.PUBLISHED_BAND_TORSIONAL:.0%} torsional); "
         f"for the flutter speed, which has no quoted scatter, {agreement.PUBLISHED_BAND_FLUTTER:.0%}.</li></ul>"

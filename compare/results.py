@@ -5,6 +5,14 @@ modes against speed and the flutter speed), and per mean speed the frequency-dom
 time-domain (TD) result per seed. Every dataset carries ``units`` and ``dims`` attributes. The layout is documented
 in the README ("Results file").
 
+Damage is detected on read, before HDF5 parses the file: its first USERBLOCK bytes (an HDF5 user block, which HDF5
+skips) hold the SHA-256 of the rest, checked first, because HDF5 itself can loop forever on some damaged metadata
+(a byte flipped in a B-tree hung h5py in a test). Inside, the file has HDF5's latest object format, whose metadata
+carry checksums, and every dataset is chunked with the Fletcher-32 filter, so that other HDF5 readers detect damage
+too. Chunked storage has
+no scalars or variable-length strings, so a scalar is stored as a one-element array (``dims`` empty), a text as its
+UTF-8 bytes (attribute ``encoding``) and a list of names as fixed-length byte strings.
+
 Writes are atomic: each update copies the file to a temporary file beside it, adds one complete group, fsyncs it
 and ``os.replace``-s it over the original. An interrupted run therefore leaves either the previous file or the new
 one, never a half-written group; results files are small (megabytes), so the copy is cheap next to a TD run.
@@ -12,6 +20,7 @@ one, never a half-written group; results files are small (megabytes), so the cop
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 import os
 import shutil
@@ -25,7 +34,14 @@ import numpy as np
 from structure.dofs import DOF_UNITS
 
 FORMAT_NAME = "buffet-results"
-FORMAT_VERSION = 1
+# 2: checksummed storage (module docstring). Files of version 1 (plain storage) are read but not appended to.
+FORMAT_VERSION = 2
+READABLE_VERSIONS = (1, 2)
+#: HDF5 object format of results files: "latest" is the one with checksummed metadata.
+LIBVER = "latest"
+#: User block of results files [bytes]: DIGEST_MAGIC, the hexadecimal SHA-256 of the bytes after the block, zeros.
+USERBLOCK = 512
+DIGEST_MAGIC = b"buffet-results sha256 "
 
 # Root attributes.
 ATTR_FORMAT = "format"
@@ -37,6 +53,8 @@ ATTR_UNITS = "units"
 ATTR_DIMS = "dims"
 ATTR_SPEED = "speed_m_s"
 ATTR_SEED = "seed"
+ATTR_ENCODING = "encoding"
+TEXT_ENCODING = "utf-8"
 
 # Groups and datasets.
 CASE_GROUP = "case"
@@ -64,6 +82,10 @@ MODE_FREQUENCY = "mode_frequency"
 MODE_DAMPING = "mode_damping_ratio"
 TD_DURATION = "duration"
 TD_SEGMENTS = "n_segments"
+# /speeds/<U>/fd/lines: the FD response on the TD simulator's own wind lines (optional; files before it lack it).
+LINES_GROUP = "lines"
+LINES_WIDTH = "interval_width"
+PERIOD = "period"
 # /speeds/<U>/same_seed/seed_<n>: both solvers on one realisation (compare.same_seed); per output datasets of
 # SAME_SEED_PER_OUTPUT, scalars of SAME_SEED_SCALARS, the overlay window and the diagnosis text.
 SAME_SEED_GROUP = "same_seed"
@@ -191,6 +213,10 @@ class FDSpeedResult:
 
     frequency_Hz (n_f,) [Hz]; psd (n_f, n_out) one-sided per Hz [m^2/Hz or rad^2/Hz per output];
     rms (n_out,) [m or rad]; mode_frequency_Hz (n_m,) [Hz] and mode_damping_ratio (n_m,) [1] of the in-wind modes.
+    The FD response on the TD simulator's own lines (``freqdomain.line_response``; all three or none):
+    line_frequency_Hz (N,) [Hz], the mean frequency of each outer interval of the lines; line_psd (N, n_out)
+    [unit^2/Hz], the expected PSD there (it does not depend on the phases); line_width_Hz [Hz], the interval width;
+    line_period_s [s], the period T0 of the lines.
     """
 
     speed_m_s: float
@@ -199,10 +225,32 @@ class FDSpeedResult:
     rms: np.ndarray
     mode_frequency_Hz: np.ndarray
     mode_damping_ratio: np.ndarray
+    line_frequency_Hz: np.ndarray | None = None
+    line_psd: np.ndarray | None = None
+    line_width_Hz: float | None = None
+    line_period_s: float | None = None
 
     def __post_init__(self):
         _set_arrays(self, frequency_Hz=1, psd=2, rms=1, mode_frequency_Hz=1, mode_damping_ratio=1)
         _check_spectrum(self, "FDSpeedResult")
+        lines = (self.line_frequency_Hz, self.line_psd, self.line_width_Hz, self.line_period_s)
+        if any(item is not None for item in lines):
+            if any(item is None for item in lines):
+                raise ValueError("FDSpeedResult: line_frequency_Hz, line_psd, line_width_Hz and line_period_s go "
+                                 "together (all or none)")
+            _set_arrays(self, line_frequency_Hz=1, line_psd=2)
+            if self.line_psd.shape != (self.line_frequency_Hz.shape[0], self.rms.shape[0]):
+                raise ValueError(f"FDSpeedResult line_psd shape {self.line_psd.shape}; expected "
+                                 f"({self.line_frequency_Hz.shape[0]}, {self.rms.shape[0]})")
+            object.__setattr__(self, "line_width_Hz", float(self.line_width_Hz))
+            object.__setattr__(self, "line_period_s", float(self.line_period_s))
+            if not (self.line_width_Hz > 0 and self.line_period_s > 0):
+                raise ValueError(f"FDSpeedResult line_width_Hz = {self.line_width_Hz}, line_period_s = "
+                                 f"{self.line_period_s}; expected > 0")
+
+    @property
+    def has_lines(self) -> bool:
+        return self.line_psd is not None
         if self.mode_frequency_Hz.shape != self.mode_damping_ratio.shape:
             raise ValueError(
                 f"FDSpeedResult mode_frequency_Hz {self.mode_frequency_Hz.shape} and mode_damping_ratio "
@@ -216,7 +264,8 @@ class TDSeedResult:
 
     frequency_Hz (n_f,) [Hz]; psd (n_f, n_out) Welch estimate, one-sided per Hz; rms (n_out,) standard deviation
     of the response about its mean [m or rad]; mean (n_out,) [m or rad]; duration_s: analysed record length [s];
-    n_segments: Welch segments averaged (their number sets the PSD's random error, 1/sqrt(n_segments)).
+    n_segments: Welch segments averaged (their number sets the PSD's random error, 1/sqrt(n_segments));
+    period_s: period T0 of the wind lines the record is the start of [s] (None in files that predate it).
     """
 
     speed_m_s: float
@@ -227,9 +276,15 @@ class TDSeedResult:
     mean: np.ndarray
     duration_s: float
     n_segments: int
+    period_s: float | None = None
 
     def __post_init__(self):
         _set_arrays(self, frequency_Hz=1, psd=2, rms=1, mean=1)
+        if self.period_s is not None:
+            object.__setattr__(self, "period_s", float(self.period_s))
+            if not self.period_s >= self.duration_s:
+                raise ValueError(f"TDSeedResult period_s = {self.period_s}; expected at least the record "
+                                 f"{self.duration_s} s")
         _check_spectrum(self, "TDSeedResult")
         if self.mean.shape != self.rms.shape:
             raise ValueError(f"TDSeedResult mean {self.mean.shape} and rms {self.rms.shape} differ in shape")
@@ -362,16 +417,34 @@ class Results:
 
 # --- writing ---------------------------------------------------------------------------------------------------
 
-def _write_dataset(group: h5py.Group, name: str, data, units: str, dims: tuple[str, ...]) -> None:
+def _write_dataset(group: h5py.Group, name: str, data, units: str, dims: tuple[str, ...], *,
+                   checksummed: bool = True) -> None:
+    """One dataset with its ``units`` and ``dims``; ``checksummed`` stores it as described in the module docstring
+    (results files), else plainly (study files, whose reader takes datasets as they are)."""
     if isinstance(data, str):
-        dataset = group.create_dataset(name, data=data, dtype=h5py.string_dtype())
+        if checksummed:
+            dataset = _checksummed_dataset(group, name, np.frombuffer(data.encode(TEXT_ENCODING), dtype=np.uint8))
+            dataset.attrs[ATTR_ENCODING] = TEXT_ENCODING
+        else:
+            dataset = group.create_dataset(name, data=data, dtype=h5py.string_dtype())
     else:
         array = np.asarray(data)
         if array.ndim != len(dims):
             raise ValueError(f"dataset {name!r}: {array.ndim} dimension(s) but dims {dims}")
-        dataset = group.create_dataset(name, data=array)
+        if not checksummed:
+            dataset = group.create_dataset(name, data=array)
+        else:
+            if array.dtype.kind in "OU":
+                array = np.array([str(item).encode(TEXT_ENCODING) for item in array.ravel()]).reshape(array.shape)
+            dataset = _checksummed_dataset(group, name, array.reshape(1) if array.ndim == 0 else array)
     dataset.attrs[ATTR_UNITS] = units
     dataset.attrs[ATTR_DIMS] = np.array(dims, dtype=h5py.string_dtype())
+
+
+def _checksummed_dataset(group: h5py.Group, name: str, array: np.ndarray) -> h5py.Dataset:
+    if array.size == 0:  # no data bytes to protect, and HDF5 cannot chunk an empty extent
+        return group.create_dataset(name, data=array)
+    return group.create_dataset(name, data=array, chunks=array.shape, fletcher32=True)
 
 
 def _write_per_output(group: h5py.Group, name: str, outputs, values: np.ndarray, units_of, dims) -> None:
@@ -417,6 +490,13 @@ def _write_fd(handle: h5py.File, case: CaseRecord, result: FDSpeedResult) -> Non
     _write_per_output(group, RMS_GROUP, case.outputs, result.rms, output_units, ())
     _write_dataset(group, MODE_FREQUENCY, result.mode_frequency_Hz, "Hz", ("mode",))
     _write_dataset(group, MODE_DAMPING, result.mode_damping_ratio, "1", ("mode",))
+    if result.has_lines:
+        lines = group.create_group(LINES_GROUP)
+        _write_dataset(lines, FREQUENCY, result.line_frequency_Hz, "Hz", ("interval",))
+        _write_per_output(lines, PSD_GROUP, case.outputs, result.line_psd, lambda o: f"{output_units(o)}^2/Hz",
+                          ("interval",))
+        _write_dataset(lines, LINES_WIDTH, result.line_width_Hz, "Hz", ())
+        _write_dataset(lines, PERIOD, result.line_period_s, "s", ())
 
 
 def _td_name(seed: int) -> str:
@@ -434,6 +514,8 @@ def _write_td(handle: h5py.File, case: CaseRecord, result: TDSeedResult) -> None
     _write_per_output(group, MEAN_GROUP, case.outputs, result.mean, output_units, ())
     _write_dataset(group, TD_DURATION, result.duration_s, "s", ())
     _write_dataset(group, TD_SEGMENTS, result.n_segments, "1", ())
+    if result.period_s is not None:
+        _write_dataset(group, PERIOD, result.period_s, "s", ())
 
 
 def _write_same_seed(handle: h5py.File, case: CaseRecord, result: SameSeedResult) -> None:
@@ -493,18 +575,52 @@ def _remove_stale_temporaries(path: Path) -> None:
             pass
 
 
-def _atomic_update(path: Path, update) -> None:
-    """Apply ``update(h5py.File)`` to a copy of ``path`` and replace ``path`` by it atomically."""
+def _digest_block(content: bytes) -> bytes:
+    text = DIGEST_MAGIC + hashlib.sha256(content).hexdigest().encode("ascii") + b"\n"
+    return text + bytes(USERBLOCK - len(text))
+
+
+def _check_digest(path: Path) -> bool:
+    """Whether the file has the digest user block, after checking that it matches (ResultsFileError otherwise)."""
+    data = path.read_bytes()
+    if not data.startswith(DIGEST_MAGIC):
+        return False
+    if len(data) <= USERBLOCK or data[:USERBLOCK] != _digest_block(data[USERBLOCK:]):
+        raise ResultsFileError(f"{path}: its SHA-256 does not match its contents; the file is corrupt or truncated "
+                               "and will not be appended to")
+    return True
+
+
+def seal_results_file(path) -> None:
+    """Rewrite the SHA-256 user block of a results file after a deliberate edit outside buffet (a test that removes
+    a dataset with h5py, a repair): without it every such edit reads as damage. In place, not atomically."""
+    path = Path(path)
+    data = path.read_bytes()
+    if not data.startswith(DIGEST_MAGIC):
+        raise ResultsFileError(f"{path} has no SHA-256 user block to rewrite (not a results file of format version "
+                               f"{FORMAT_VERSION})")
+    path.write_bytes(_digest_block(data[USERBLOCK:]) + data[USERBLOCK:])
+
+
+def _atomic_update(path: Path, update, libver=LIBVER, digest: bool = True) -> None:
+    """Apply ``update(h5py.File)`` to a copy of ``path`` and replace ``path`` by it atomically (new objects in the
+    HDF5 object format ``libver``, None for the library's default; ``digest``: the file has the SHA-256 user
+    block, rewritten after the update)."""
     temporary = _temporary_path(path)
     try:
         if path.exists():
             shutil.copyfile(path, temporary)
-            mode = "r+"
+            options = dict(mode="r+")
         else:
-            mode = "w"
-        with h5py.File(temporary, mode) as handle:
+            options = dict(mode="w", userblock_size=USERBLOCK) if digest else dict(mode="w")
+        with h5py.File(temporary, libver=libver, **options) as handle:
             update(handle)
         with open(temporary, "rb+") as raw:
+            if digest:
+                content = raw.read()[USERBLOCK:]
+                raw.seek(0)
+                raw.write(_digest_block(content))
+                raw.flush()
             os.fsync(raw.fileno())
         os.replace(temporary, path)
         _fsync_directory(path.parent)
@@ -530,11 +646,11 @@ def write_group_atomically(path, name: str, datasets, attrs=None, root_attrs=Non
         for dataset_name, (data, units, dims) in datasets.items():
             parent_name, _, leaf = dataset_name.rpartition("/")
             parent = group.require_group(parent_name) if parent_name else group
-            _write_dataset(parent, leaf, data, units, tuple(dims))
+            _write_dataset(parent, leaf, data, units, tuple(dims), checksummed=False)
 
     path = Path(path)
     _remove_stale_temporaries(path)
-    _atomic_update(path, update)
+    _atomic_update(path, update, libver=None, digest=False)
 
 
 class ResultsFile:
@@ -563,6 +679,11 @@ class ResultsFile:
             _atomic_update(path, lambda handle: _write_header(handle, case, settings))
             return cls(path, case, settings, (), (), False)
         existing = read_results(path)
+        version = _format_version(path)
+        if version != FORMAT_VERSION:
+            raise ResultsFileError(f"{path} has results format version {version} (written without checksums by an "
+                                   f"older buffet); it can be reported but will not be appended to: choose another "
+                                   "output file")
         if existing.case.content_hash != case.content_hash:
             raise CaseMismatchError(
                 f"{path} holds results of case {existing.case.name!r} (hash {existing.case.content_hash[:12]}), "
@@ -625,13 +746,20 @@ class ResultsFile:
 # --- reading ---------------------------------------------------------------------------------------------------
 
 def _read(group: h5py.Group, name: str, path: Path):
+    """A dataset's value as written: text as str, names as a tuple of str, scalars as numpy scalars (both the
+    checksummed storage of version 2 and the plain storage of version 1)."""
     if name not in group:
         raise ResultsFileError(f"{path}: dataset {group.name}/{name} is missing; the file is incomplete")
-    value = group[name][()]
+    dataset = group[name]
+    value = dataset[()]
+    if ATTR_ENCODING in dataset.attrs:
+        return np.asarray(value, dtype=np.uint8).tobytes().decode(str(dataset.attrs[ATTR_ENCODING]))
     if isinstance(value, bytes):
-        return value.decode("utf-8")
-    if isinstance(value, np.ndarray) and value.dtype.kind == "O":
-        return tuple(item.decode("utf-8") if isinstance(item, bytes) else item for item in value)
+        return value.decode(TEXT_ENCODING)
+    if isinstance(value, np.ndarray) and value.dtype.kind in "OS":
+        return tuple(item.decode(TEXT_ENCODING) if isinstance(item, bytes) else item for item in value)
+    if isinstance(value, np.ndarray) and value.shape == (1,) and len(dataset.attrs.get(ATTR_DIMS, ())) == 0:
+        return value[0]
     return value
 
 
@@ -647,25 +775,40 @@ def read_results(path) -> Results:
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"results file {path} does not exist")
+    has_digest = _check_digest(path)
     try:
         handle = h5py.File(path, "r")
-    except OSError as error:
+    except (OSError, RuntimeError, ValueError) as error:
         raise ResultsFileError(
             f"{path} cannot be opened as HDF5 ({error}); it is corrupt or truncated and will not be appended to"
         ) from None
-    with handle:
-        try:
+    try:
+        with handle:
+            if not has_digest and int(handle.attrs.get(ATTR_FORMAT_VERSION, -1)) >= 2:
+                raise ResultsFileError(f"{path}: the SHA-256 user block of a results file of format version 2 is "
+                                       "missing or damaged; the file is corrupt or truncated and will not be "
+                                       "appended to")
             return _read_all(handle, path)
-        except (KeyError, OSError) as error:
-            raise ResultsFileError(f"{path} is corrupt or incomplete ({error})") from None
+    except ResultsFileError:
+        raise
+    except (KeyError, OSError, RuntimeError, ValueError, TypeError, AttributeError, IndexError) as error:
+        # UnicodeDecodeError is a ValueError. A failed checksum is an OSError from HDF5's filter pipeline.
+        raise ResultsFileError(f"{path} is corrupt or incomplete ({type(error).__name__}: {error}); it will not be "
+                               "appended to") from None
+
+
+def _format_version(path: Path) -> int:
+    with h5py.File(path, "r") as handle:
+        return int(handle.attrs.get(ATTR_FORMAT_VERSION, -1))
 
 
 def _read_all(handle: h5py.File, path: Path) -> Results:
     if handle.attrs.get(ATTR_FORMAT) != FORMAT_NAME:
         raise ResultsFileError(f"{path} is an HDF5 file but not a buffet results file (no format={FORMAT_NAME!r})")
     version = int(handle.attrs.get(ATTR_FORMAT_VERSION, -1))
-    if version != FORMAT_VERSION:
-        raise ResultsFileError(f"{path} has results format version {version}; this buffet reads {FORMAT_VERSION}")
+    if version not in READABLE_VERSIONS:
+        raise ResultsFileError(f"{path} has results format version {version}; this buffet reads versions "
+                               f"{', '.join(map(str, READABLE_VERSIONS))}")
     group = handle[CASE_GROUP]
     published = _read(group, CASE_PUBLISHED, path) if CASE_PUBLISHED in group else None
     case = CaseRecord(
@@ -700,6 +843,13 @@ def _read_all(handle: h5py.File, path: Path) -> Results:
         speed = float(speed_group.attrs[ATTR_SPEED])
         if FD_GROUP in speed_group:
             group = speed_group[FD_GROUP]
+            lines = {}
+            if LINES_GROUP in group:
+                sub = group[LINES_GROUP]
+                lines = dict(line_frequency_Hz=_read(sub, FREQUENCY, path),
+                             line_psd=_read_per_output(sub, PSD_GROUP, case.outputs, path),
+                             line_width_Hz=float(_read(sub, LINES_WIDTH, path)),
+                             line_period_s=float(_read(sub, PERIOD, path)))
             fd[speed] = FDSpeedResult(
                 speed_m_s=speed,
                 frequency_Hz=_read(group, FREQUENCY, path),
@@ -707,6 +857,7 @@ def _read_all(handle: h5py.File, path: Path) -> Results:
                 rms=_read_per_output(group, RMS_GROUP, case.outputs, path),
                 mode_frequency_Hz=_read(group, MODE_FREQUENCY, path),
                 mode_damping_ratio=_read(group, MODE_DAMPING, path),
+                **lines,
             )
         for group in speed_group.get(TD_GROUP, {}).values():
             seed = int(group.attrs[ATTR_SEED])
@@ -719,6 +870,7 @@ def _read_all(handle: h5py.File, path: Path) -> Results:
                 mean=_read_per_output(group, MEAN_GROUP, case.outputs, path),
                 duration_s=float(_read(group, TD_DURATION, path)),
                 n_segments=int(_read(group, TD_SEGMENTS, path)),
+                period_s=float(_read(group, PERIOD, path)) if PERIOD in group else None,
             )
         for group in speed_group.get(SAME_SEED_GROUP, {}).values():
             seed = int(group.attrs[ATTR_SEED])

@@ -21,7 +21,8 @@ import numpy as np
 from compare.case import BUNDLED_CASES, Case, load_case
 from compare.executors import Executor, Task, make_executor, run_tasks
 from compare.results import (
-    CaseRecord, FDSpeedResult, ResultsFile, ResultsFileError, RunSettings, StabilityResult, TDSeedResult,
+    CaseRecord, FDSpeedResult, ResultsFile, ResultsFileError, RunSettings, SameSeedResult, StabilityResult,
+    TDSeedResult,
 )
 
 # The stability sweep: in-wind modes at this many speeds from 0 to STABILITY_SPAN times the highest of the run
@@ -35,6 +36,8 @@ FLUTTER_SEARCH_MIN_M_S = 150.0
 # 1.1a at 15 m/s, the integral of the Welch PSD departs from the record's variance by +10, +6, +3 and 0 % for 2, 4, 8
 # and 16 segments (narrow-band response, few segments): 8 is the compromise with the resolution 8 / T.
 WELCH_SEGMENTS = 8
+# Seed of the lines on which the FD line method gives the TD's spectrum (any seed gives the same line energies).
+LINE_SEED = 0
 
 
 def package_version() -> str:
@@ -133,11 +136,19 @@ def stability_task(case_ref: str, content_hash: str, settings: RunSettings, run_
 
 
 def fd_task(case_ref: str, content_hash: str, settings: RunSettings, speed: float) -> FDSpeedResult:
-    """FD buffeting PSD and RMS of every output, and the in-wind modes, at one mean speed.
+    """FD buffeting PSD and RMS of every output, and the in-wind modes, at one mean speed; and the FD response on
+    the TD simulator's own wind lines.
 
-    The FD spectrum is integrated up to the TD cut-off frequency, so that both RMS values cover the same band.
+    The FD spectrum is integrated up to the TD cut-off frequency, so that both RMS values cover the same band. The
+    lines are those the TD simulator draws (``wind.draw_lines`` with its period, cut-off and evaluation), of seed
+    0: the expected energy of each line does not depend on the phases, so what the FD line method gives on them
+    (:func:`freqdomain.line_response`, PSD per outer interval) is the spectrum the TD records sample, with the
+    frequency discretisation of the lines (the double indexing included) and nothing of the time stepping.
     """
+    from freqdomain import line_response, mean_state, wind_field
     from freqdomain.response import buffeting_response
+    from wind import draw_lines
+    from wind.amplitudes import default_period
 
     case = _cached_case(case_ref, content_hash)
     result = buffeting_response(case.model, case.grid, case.deck, case.turbulence, speed,
@@ -146,9 +157,17 @@ def fd_task(case_ref: str, content_hash: str, settings: RunSettings, speed: floa
                                 f_min=settings.frequency_min_Hz, f_max=settings.td_cutoff_Hz,
                                 duration_s=settings.td_duration_s)
     psd = np.stack([result.psd(output) for output in case.outputs], axis=1)
+    state = mean_state(case.model, case.grid, case.deck, speed, case.speed_factor, settings.linearisation)
+    field = wind_field(case.grid, case.turbulence, state)
+    period = default_period(field, settings.td_duration_s)
+    lines = draw_lines(field, settings.td_duration_s, settings.td_cutoff_Hz, LINE_SEED, period=period).amplitudes()
+    on_lines = line_response(case.model, case.grid, case.deck, case.turbulence, state, lines, case.outputs,
+                             self_excited=settings.self_excited)
     return FDSpeedResult(speed_m_s=speed, frequency_Hz=result.spectra.frequency_Hz, psd=psd, rms=result.rms,
                          mode_frequency_Hz=result.modes.frequency_Hz[0],
-                         mode_damping_ratio=result.modes.damping_ratio[0])
+                         mode_damping_ratio=result.modes.damping_ratio[0],
+                         line_frequency_Hz=on_lines.psd_frequency_Hz, line_psd=on_lines.psd,
+                         line_width_Hz=on_lines.interval_width_Hz, line_period_s=float(lines.period))
 
 
 @functools.lru_cache(maxsize=2)
@@ -163,18 +182,14 @@ def _prepared_simulation(case_ref: str, content_hash: str, settings: RunSettings
                               speed_factor=case.speed_factor, keys=case.outputs)
 
 
-def _td_mean_angle(case: Case, settings: RunSettings, speed: float) -> float:
-    """Mean angle of attack of the TD linearisation [rad]: 0 about the undeformed deck, else the static one."""
+def _td_mean_angle(case: Case, settings: RunSettings, speed: float) -> float | np.ndarray:
+    """Mean angle of attack of the TD linearisation [rad]: 0 about the undeformed deck, else the static angle of
+    each wind node (n_w,), the same ``freqdomain.mean_state`` the FD solver linearises about."""
     if settings.linearisation == "undeformed":
         return 0.0
     from freqdomain.static import mean_state
 
-    alpha = mean_state(case.model, case.grid, case.deck, speed, case.speed_factor, settings.linearisation).node_alpha
-    if np.ptp(alpha) > 1e-9:
-        raise ValueError(f"linearisation = {settings.linearisation!r}: the static angle varies along the deck "
-                         f"({alpha.min():.4g} to {alpha.max():.4g} rad) at U = {speed} m/s, and the TD simulator "
-                         "takes one mean angle; use linearisation = 'undeformed' for this case")
-    return float(alpha[0])
+    return mean_state(case.model, case.grid, case.deck, speed, case.speed_factor, settings.linearisation).node_alpha
 
 
 def td_task(case_ref: str, content_hash: str, settings: RunSettings, speed: float, seed: int) -> TDSeedResult:
@@ -186,7 +201,26 @@ def td_task(case_ref: str, content_hash: str, settings: RunSettings, speed: floa
     return TDSeedResult(speed_m_s=speed, seed=seed, frequency_Hz=statistics.psd_frequency, psd=statistics.psd,
                         rms=statistics.rms[0], mean=statistics.mean[0],
                         duration_s=float(simulation.time_grid.duration),
-                        n_segments=statistics.welch_segments)
+                        n_segments=statistics.welch_segments, period_s=float(simulation.time_grid.period))
+
+
+def same_seed_task(case_ref: str, content_hash: str, settings: RunSettings, speed: float, seed: int
+                   ) -> SameSeedResult | None:
+    """Both solvers on one realisation whose period is the record (:mod:`compare.same_seed`): its hold and fit
+    bounds are the deterministic allowance of the statistical checks (:mod:`compare.agreement`). None where the
+    same-seed comparison does not apply to the case (it says why in a warning)."""
+    from compare.same_seed import agreement, same_seed_result, same_seed_run
+
+    case = _cached_case(case_ref, content_hash)
+    try:
+        run = same_seed_run(case, speed, seed, duration_s=settings.td_duration_s, dt_s=settings.td_dt_s,
+                            self_excited=settings.self_excited)
+    except ValueError as error:
+        warnings.warn(f"no same-seed bound for case {case.name!r} at U = {speed:g} m/s, so the statistical checks "
+                      f"there carry no allowance for the time step and the rheological fit: {error}",
+                      RuntimeWarning, stacklevel=1)
+        return None
+    return same_seed_result(agreement(run))
 
 
 # --- the run ----------------------------------------------------------------------------------------------------
@@ -221,6 +255,11 @@ def open_results(path, record: CaseRecord, settings: RunSettings) -> ResultsFile
                                "it is corrupt or truncated and will not be appended to") from None
 
 
+def _store_same_seed(store: ResultsFile, result: SameSeedResult | None) -> None:
+    if result is not None:
+        store.write_same_seed(result)
+
+
 @dataclass(frozen=True)
 class ComparisonPlan:
     """The tasks still to run for one case into one results file (what the file holds is skipped)."""
@@ -234,7 +273,8 @@ class ComparisonPlan:
 def plan_comparison(case_ref, speeds, seeds, path, *, duration_s: float | None = None,
                     case: Case | None = None) -> ComparisonPlan:
     """Open (or create) the results file of ``case_ref`` at ``path`` and list the tasks it does not hold yet:
-    the stability sweep, FD at each speed [m/s], TD at each (speed, seed). Refuses a file of another case or other
+    the stability sweep, FD at each speed [m/s], TD at each (speed, seed), and the same-seed run of the first
+    seed at each speed (its bounds are the deterministic allowance of the agreement checks). Refuses a file of another case or other
     settings, and a corrupt one, before any work (:class:`compare.results.ResultsFileError`)."""
     case = load_case(case_ref) if case is None else case
     reference = worker_case_reference(case_ref, case)
@@ -254,7 +294,11 @@ def plan_comparison(case_ref, speeds, seeds, path, *, duration_s: float | None =
               if not store.has_fd(speed)]
     tasks += [Task(td_task, (reference, content_hash, settings, speed, seed), store.write_td)
               for speed in speeds for seed in seeds if not store.has_td(speed, seed)]
-    skipped = 1 + len(speeds) * (1 + len(seeds)) - len(tasks)
+    if seeds:
+        tasks += [Task(same_seed_task, (reference, content_hash, settings, speed, seeds[0]),
+                       functools.partial(_store_same_seed, store))
+                  for speed in speeds if not store.has_same_seed(speed, seeds[0])]
+    skipped = 1 + len(speeds) * (1 + len(seeds) + bool(seeds)) - len(tasks)
     return ComparisonPlan(case, store, tuple(tasks), skipped)
 
 

@@ -145,7 +145,7 @@ class _Tracker:
                                          self.stiffness + aero.stiffness[0])
                 if values.size == 0:
                     raise RuntimeError(f"in-wind modes at U = {U:.3f} m/s: no oscillating eigenvalue left "
-                                       f"while tracking mode {j} (all overdamped)")
+                                       f"while tracking mode {j + 1} (all overdamped)")
                 pick = int(np.argmax(_mac(reference, vectors)))
                 mismatch = values[pick].imag / (2 * np.pi) - frequency
                 if abs(mismatch) <= self.tolerance * frequency:
@@ -162,7 +162,7 @@ class _Tracker:
                 frequency = frequency + step
             else:
                 converged = False
-                warnings.warn(f"in-wind modes at U = {U:.3f} m/s: the p-k iteration of mode {j} found no "
+                warnings.warn(f"in-wind modes at U = {U:.3f} m/s: the p-k iteration of mode {j + 1} found no "
                               f"consistent frequency in {self.max_iterations} iterations (last f = {frequency:.6g} "
                               "Hz); its frequency and damping are reported as NaN", RuntimeWarning, stacklevel=3)
             eigenvalue[j] = values[pick] if converged else complex(np.nan, np.nan)
@@ -279,5 +279,5 @@ def require_below_flutter(model, grid, deck, U, *, speed_factor=None, linearisat
         onset = flutter(model, grid, deck, speed_factor=speed_factor, linearisation=linearisation,
                         speed_max=max(float(U), TRACKING_STEP_M_S))
         raise FlutterError(f"U = {float(U):.3f} m/s is at or above the flutter speed {onset.speed_m_s:.2f} m/s "
-                           f"(mode {onset.mode}, {onset.frequency_Hz:.4f} Hz): no stationary buffeting response")
+                           f"(mode {onset.mode + 1}, {onset.frequency_Hz:.4f} Hz): no stationary buffeting response")
     return modes

@@ -72,6 +72,11 @@ def test_student_t_interval_covers_the_mean_95_percent_of_the_time():
 def test_single_record_interval_uses_the_record_error():
     interval = seed_interval([2.0], 0.1)
     assert (interval.low, interval.high) == pytest.approx((2.0 - 1.959964 * 0.2, 2.0 + 1.959964 * 0.2), rel=1e-6)
+    from compare.agreement import variance_interval
+
+    # chi-square with 2 / 0.1^2 = 200 degrees of freedom: the 95 % interval of the variance from its estimate
+    chi = variance_interval([2.0], 0.1)
+    assert (chi.low, chi.high) == pytest.approx((2.0 * 200 / 241.058, 2.0 * 200 / 162.728), rel=1e-4)
 
 
 def test_band_energy_is_exact_for_a_linear_psd_and_additive():
@@ -84,19 +89,28 @@ def test_band_energy_is_exact_for_a_linear_psd_and_additive():
 
 
 def synthetic_results(rng, fd_scale=1.0, n_seeds=8, published_text=None, speed=45.0):
-    """FD: two resonances; TD: per seed the FD PSD times chi-square scatter, RMS scattered by the record error."""
+    """FD: two resonances. TD: per seed a record of 600 s drawn independently of the code under test (cosines on the
+    lines k / 600 s with Rayleigh amplitudes of the FD PSD's mean variance and uniform phases: a Gaussian process),
+    its standard deviation and scipy's Welch PSD."""
+    import scipy.signal
+
     case = make_case(published_text=published_text)
     f = np.linspace(0.001, 1.0, 4000)
     psd = np.column_stack([sdof_psd(f, 0.1, 0.05) * 1e-2, sdof_psd(f, 0.27, 0.02) * 1e-6])
     rms = np.sqrt(np.trapezoid(psd, f, axis=0))
     fd = FDSpeedResult(speed, f, psd * fd_scale**2, rms * fd_scale, np.array([0.1, 0.27]), np.array([0.05, 0.02]))
-    f_td = np.arange(0, 2.0, 1 / 102.4)
-    td_psd = np.column_stack([np.interp(f_td, f, psd[:, k]) for k in range(2)])
+    duration, dt = 600.0, 0.25
+    t = np.arange(int(duration / dt)) * dt
+    lines = np.arange(1, 600) / duration
+    amplitude = np.sqrt(2 * np.column_stack([np.interp(lines, f, psd[:, k]) for k in range(2)]) / duration)
     td = {}
     for seed in range(n_seeds):
-        scatter = rng.chisquare(2 * 11, size=td_psd.shape) / (2 * 11)
-        td[(speed, seed)] = TDSeedResult(speed, seed, f_td, td_psd * scatter,
-                                         rms * (1 + 0.05 * rng.standard_normal(2)), np.zeros(2), 600.0, 11)
+        phases = rng.uniform(0, 2 * np.pi, (lines.size, 1, 2))
+        rayleigh = np.sqrt(rng.chisquare(2, (lines.size, 1, 2)) / 2)
+        record = np.sum(rayleigh * amplitude[:, None, :] * np.cos(2 * np.pi * lines[:, None, None] * t[None, :, None] + phases),
+                        axis=0)
+        f_td, p = scipy.signal.welch(record, fs=1 / dt, nperseg=t.size // 6, axis=0)
+        td[(speed, seed)] = TDSeedResult(speed, seed, f_td, p, record.std(axis=0), record.mean(axis=0), duration, 11)
     return Results(case=case, settings=make_settings(), fd={speed: fd}, td=td)
 
 
@@ -146,9 +160,11 @@ def test_hann_spectral_window_integrates_to_one_and_matches_the_fft_of_the_windo
     np.testing.assert_allclose(hann_spectral_window(f_dft, T), expected, rtol=2e-3, atol=1e-6 * expected.max())
 
 
-def test_expected_welch_psd_matches_the_average_of_many_welch_estimates():
+@pytest.mark.parametrize("detrend", [False, True])
+def test_expected_welch_psd_matches_the_average_of_many_welch_estimates(detrend):
     """A resonant AR(2) process with its closed-form PSD: the mean of many scipy Welch estimates (Hann, 50 %
-    overlap) approaches expected_welch_psd and not the raw PSD at the sharp peak."""
+    overlap, with and without the per-segment mean removal) approaches expected_welch_psd and not the raw PSD at the
+    sharp peak."""
     import scipy.signal
 
     from compare.agreement import expected_welch_psd
@@ -161,11 +177,9 @@ def test_expected_welch_psd_matches_the_average_of_many_welch_estimates():
     _, h = scipy.signal.freqz([1], a, worN=f_fine, fs=1 / dt)
     psd_true = 2 * dt * np.abs(h) ** 2  # unit-variance white input: one-sided PSD 2 dt |H|^2
     x = scipy.signal.lfilter([1], a, rng.standard_normal((records, 8 * n_seg + 2000)), axis=1)[:, 2000:]
-    # No per-segment detrending: removing each segment's mean is not part of the window model (it takes ~15 %
-    # off the first bin of a flat spectrum).
-    f_w, p = scipy.signal.welch(x, fs=1 / dt, nperseg=n_seg, detrend=False, axis=1)
+    f_w, p = scipy.signal.welch(x, fs=1 / dt, nperseg=n_seg, detrend="constant" if detrend else False, axis=1)
     mean = p.mean(axis=0)
-    expected = expected_welch_psd(f_fine, psd_true, n_seg * dt, f_w)
+    expected = expected_welch_psd(f_fine, psd_true, n_seg * dt, f_w, detrend=detrend)
     # Each Welch estimate has a relative random error of about 1/sqrt(15 segments x 0.9); the mean of 400 records
     # has 1/sqrt(400) of that: 0.7 %. Five standard errors; DC and Nyquist bins excluded (no image folding there).
     sl = slice(1, -1)
@@ -174,3 +188,70 @@ def test_expected_welch_psd_matches_the_average_of_many_welch_estimates():
     at_peak = np.argmin(np.abs(f_w - f_fine[peak]))
     # The raw PSD at the peak is 20 % above what Welch gives: far outside the 7 % tolerance above.
     assert np.interp(f_w[at_peak], f_fine, psd_true) > 1.15 * mean[at_peak]
+
+
+def test_welch_of_a_low_frequency_line_sees_the_segment_mean_removed():
+    """A cosine below the first Welch bin, random phase: scipy's default Welch (segment mean removed) of many
+    records against expected_welch_of_lines with and without detrending; the mean removal takes most of it away
+    from the first bins, which the plain window model misses by far."""
+    import scipy.signal
+
+    from compare.agreement import expected_welch_of_lines
+
+    rng = np.random.default_rng(5)
+    dt, n_seg, records, nu = 1.0, 100, 2000, 0.004  # nu = 0.4 / segment length
+    t = np.arange(4 * n_seg) * dt
+    phases = rng.uniform(0, 2 * np.pi, (records, 1))
+    x = np.sqrt(2.0) * np.cos(2 * np.pi * nu * t + phases)  # variance 1
+    f_w, p = scipy.signal.welch(x, fs=1 / dt, nperseg=n_seg, axis=1)
+    mean = p.mean(axis=0)
+    detrended = expected_welch_of_lines([nu], [1.0], n_seg * dt, f_w)
+    plain = expected_welch_of_lines([nu], [1.0], n_seg * dt, f_w, detrend=False)
+    # Deterministic up to the phase: 2000 records leave about 1/sqrt(2000) = 2 % relative scatter per bin.
+    np.testing.assert_allclose(mean[1:6], detrended[1:6], rtol=0.1, atol=1e-3 * plain[1])
+    assert plain[1] > 3 * detrended[1]
+
+
+def test_record_keeps_one_minus_sinc_squared_of_a_line_variance():
+    from compare.agreement import record_variance_share
+
+    rng = np.random.default_rng(9)
+    duration, n = 600.0, 6000
+    t = np.arange(n) * duration / n
+    for f in (0.0007, 0.0016, 0.0031, 0.02):
+        phases = rng.uniform(0, 2 * np.pi, (4000, 1))
+        kept = (np.sqrt(2.0) * np.cos(2 * np.pi * f * t + phases)).var(axis=1).mean()
+        # 4000 phases: the variance of a record has at most ~1 relative scatter, so 1/sqrt(4000) = 1.6 %; five of it
+        assert kept == pytest.approx(record_variance_share(f, duration), rel=0.08, abs=1e-3)
+
+
+def test_mean_square_interval_covers_the_variance_95_percent_of_the_time():
+    from compare.agreement import mean_square_interval
+
+    rng = np.random.default_rng(13)
+    trials, sigma = 2000, 2.0
+    # RMS of records with 40 degrees of freedom: the mean square is nearly normal over 8 seeds
+    hits = sum(mean_square_interval(sigma * np.sqrt(rng.chisquare(40, 8) / 40), None).contains(sigma)
+               for _ in range(trials))
+    assert hits / trials == pytest.approx(0.95, abs=4 * np.sqrt(0.95 * 0.05 / trials))
+    one = mean_square_interval([2.0], None, allowance=0.01)
+    assert (one.low, one.high) == (pytest.approx(1.98), pytest.approx(2.02))
+
+
+def test_variance_interval_of_skewed_records_covers_at_least_95_percent():
+    # A narrow resonance in a short record: each record's mean square is chi-square with 4 degrees of freedom
+    # (record error 1/sqrt(2) = 0.71). Student t on 8 such seeds alone covers the expected value too rarely; with
+    # the chi-square interval of the record error the union covers it at least 95 % of the time.
+    from compare.agreement import variance_interval
+
+    rng = np.random.default_rng(17)
+    trials, dof, error = 2000, 4, np.sqrt(2 / 4)
+    samples = rng.chisquare(dof, (trials, 8)) / dof
+    t_only = np.mean([variance_interval(x, None).contains(1.0) for x in samples])
+    union = np.mean([variance_interval(x, error).contains(1.0) for x in samples])
+    tolerance = 4 * np.sqrt(0.95 * 0.05 / trials)
+    assert t_only < 0.95 - tolerance
+    assert union >= 0.95 - tolerance
+    # chi-square alone is exact for this distribution
+    exact = np.mean([variance_interval(x[:1], error).contains(1.0) for x in samples])
+    assert exact == pytest.approx(0.95, abs=tolerance)

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from compare.results import (
-    ATTR_DIMS, ATTR_UNITS, CaseMismatchError, ResultsFile, ResultsFileError, read_results,
+    ATTR_DIMS, ATTR_ENCODING, ATTR_FORMAT_VERSION, ATTR_UNITS, CaseMismatchError, ResultsFile, ResultsFileError,
+    read_results, seal_results_file,
 )
 from compare_synthetic import make_case, make_fd, make_settings, make_stability, make_td, rng  # noqa: F401 (fixture)
 
@@ -61,7 +62,10 @@ def test_every_dataset_has_units_and_dims(tmp_path, rng):
         if isinstance(item, h5py.Dataset):
             seen.append(name)
             assert ATTR_UNITS in item.attrs, name
-            assert len(item.attrs[ATTR_DIMS]) == item.ndim, name
+            dims = item.attrs[ATTR_DIMS]
+            # a scalar is a one-element array with no dims, a text its bytes with an encoding, both checksummed
+            assert len(dims) == item.ndim or (len(dims) == 0 and (item.shape == (1,) or ATTR_ENCODING in item.attrs))
+            assert item.fletcher32 and item.chunks == item.shape, name
 
     with h5py.File(path, "r") as handle:
         handle.visititems(check)
@@ -114,3 +118,109 @@ def test_invalid_result_names_the_field(rng):
     with pytest.raises(ValueError, match="psd shape"):
         make_fd(15.0, rng).__class__(speed_m_s=15.0, frequency_Hz=np.ones(3), psd=np.ones((4, 2)),
                                      rms=np.ones(2), mode_frequency_Hz=np.ones(2), mode_damping_ratio=np.ones(2))
+
+
+def _filled_file(path, rng):
+    store = ResultsFile.open(path, make_case(published_text='{"flutter_speed_m_s": 77.45}'), make_settings())
+    store.write_fd(make_fd(15.0, rng))
+    store.write_td(make_td(15.0, 1, rng))
+    store.write_stability(make_stability())
+    return path
+
+
+def _reseal(path) -> None:
+    """Recompute the file's SHA-256 user block: damage the digest cannot see, for HDF5's own checks."""
+    seal_results_file(path)
+
+
+@pytest.mark.parametrize("dataset", ["speeds/15/fd/psd/section.z", "speeds/15/td/seed_1/rms/section.theta",
+                                     "case/source_toml", "case/outputs", "settings/td_dt_s",
+                                     "stability/flutter_speed"])
+def test_one_changed_data_byte_is_detected_by_the_dataset_checksum(tmp_path, rng, dataset):
+    # Given a complete file, when one byte inside the raw data of a dataset (an array, a scalar, a text, the
+    # names) changes and the file's digest is recomputed, then HDF5's Fletcher-32 check still fails the read.
+    path = _filled_file(tmp_path / "r.h5", rng)
+    with h5py.File(path, "r") as handle:
+        offset = handle[dataset].id.get_chunk_info(0).byte_offset  # chunked: get_offset() is for contiguous data
+    data = bytearray(path.read_bytes())
+    data[offset] ^= 0x01
+    path.write_bytes(bytes(data))
+    _reseal(path)
+    with pytest.raises(ResultsFileError, match="corrupt"):
+        read_results(path)
+    with pytest.raises(ResultsFileError, match="corrupt"):
+        ResultsFile.open(path, make_case(published_text='{"flutter_speed_m_s": 77.45}'), make_settings())
+
+
+def test_any_flipped_byte_is_refused_before_hdf5_reads_it(tmp_path, rng):
+    # One byte flipped at 300 offsets spread over the file (user block, superblock, object headers, B-trees, data):
+    # every read is a ResultsFileError, and quick. Without the digest, a flip in a B-tree (offset 2280 of this
+    # file) hung h5py.
+    path = _filled_file(tmp_path / "r.h5", rng)
+    clean = path.read_bytes()
+    for offset in range(0, len(clean), max(1, len(clean) // 300)):
+        damaged = bytearray(clean)
+        damaged[offset] ^= 0xFF
+        path.write_bytes(bytes(damaged))
+        with pytest.raises(ResultsFileError, match="corrupt"):
+            read_results(path)
+
+
+def test_a_version_2_file_without_its_digest_is_refused(tmp_path, rng):
+    path = _filled_file(tmp_path / "r.h5", rng)
+    data = path.read_bytes()
+    path.write_bytes(bytes(16) + data[16:])  # HDF5 skips the user block, so only the digest is gone
+    with pytest.raises(ResultsFileError, match="SHA-256 user block"):
+        read_results(path)
+    with pytest.raises(ResultsFileError, match="no SHA-256 user block"):
+        seal_results_file(path)
+
+
+def _rewrite(path, name, data, **attrs):
+    """Replace a dataset, keeping its attributes, and reseal the file (a well-formed file with wrong contents)."""
+    with h5py.File(path, "r+") as handle:
+        keep = dict(handle[name].attrs)
+        del handle[name]
+        handle[name] = data
+        handle[name].attrs.update({**keep, **attrs})
+    _reseal(path)
+
+
+@pytest.mark.parametrize("name, data, attrs", [
+    ("case/source_toml", np.frombuffer(b"\xff\xfe not utf-8", dtype=np.uint8), {}),  # UnicodeDecodeError
+    ("case/outputs", np.array([1.0, 2.0]), {}),                                         # names that are numbers
+    ("speeds/15/fd/psd/section.z", np.ones((3, 3)), {}),                                # wrong shape
+    ("settings/n_frequencies", np.array([], dtype=float), {}),                           # empty scalar
+    ("case/deck_width", np.array([b"wide"]), {}),                                        # text for a number
+])
+def test_well_formed_hdf5_with_wrong_contents_is_a_results_file_error(tmp_path, rng, name, data, attrs):
+    path = _filled_file(tmp_path / "r.h5", rng)
+    _rewrite(path, name, data, **attrs)
+    with pytest.raises(ResultsFileError, match="corrupt"):
+        read_results(path)
+
+
+def test_a_group_where_a_dataset_belongs_is_a_results_file_error(tmp_path, rng):
+    path = _filled_file(tmp_path / "r.h5", rng)
+    with h5py.File(path, "r+") as handle:
+        del handle["speeds/15/td/seed_1/duration"]
+        handle.create_group("speeds/15/td/seed_1/duration")
+    _reseal(path)
+    with pytest.raises(ResultsFileError, match="corrupt"):
+        read_results(path)
+
+
+def test_file_of_format_version_1_is_read_but_not_appended_to(tmp_path, rng):
+    path = tmp_path / "r.h5"
+    case, settings = make_case(), make_settings()
+    store = ResultsFile.open(path, case, settings)
+    fd = make_fd(15.0, rng)
+    store.write_fd(fd)
+    with h5py.File(path, "r+") as handle:
+        handle.attrs[ATTR_FORMAT_VERSION] = 1
+    _reseal(path)
+    assert_same(read_results(path).fd[15.0], fd)
+    before = path.read_bytes()
+    with pytest.raises(ResultsFileError, match="format version 1"):
+        ResultsFile.open(path, case, settings)
+    assert path.read_bytes() == before

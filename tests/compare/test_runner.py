@@ -14,8 +14,9 @@ import h5py
 import numpy as np
 import pytest
 
+from compare.case import CASES_DIR, load_case
 from compare.results import ResultsFileError, read_results
-from compare.runner import run_comparison
+from compare.runner import _prepared_simulation, run_comparison, run_settings, td_task
 
 CASE = "iabse-1.1a"
 BUFFET = [sys.executable, "-c", "import sys; from compare.cli import main; sys.exit(main())"]
@@ -35,7 +36,7 @@ def test_workers_two_give_the_numbers_of_workers_one(tmp_path):
     serial, parallel = tmp_path / "serial.h5", tmp_path / "parallel.h5"
     run_comparison(CASE, (15.0, 45.0), (1, 2), serial, duration_s=200.0, workers=1, progress=False)
     summary = run_comparison(CASE, (15.0, 45.0), (1, 2), parallel, duration_s=200.0, workers=2, progress=False)
-    assert summary.computed == 1 + 2 + 4
+    assert summary.computed == 1 + 2 + 4 + 2  # stability, FD per speed, TD per (speed, seed), same seed per speed
     assert_same_results(read_results(serial), read_results(parallel))
 
 
@@ -43,7 +44,7 @@ def test_rerun_skips_what_is_there_and_extends(tmp_path):
     path = tmp_path / "r.h5"
     run_comparison(CASE, (15.0,), (1,), path, duration_s=200.0, progress=False)
     again = run_comparison(CASE, (15.0,), (1, 2), path, duration_s=200.0, progress=False)
-    assert (again.computed, again.skipped) == (1, 3)
+    assert (again.computed, again.skipped) == (1, 4)
     assert read_results(path).seeds(15.0) == (1, 2)
 
 
@@ -88,7 +89,7 @@ def test_command_line_end_to_end(tmp_path):
     text = (report / "index.html").read_text()
     referenced = set(re.findall(r"href='([^']+\.png)'", text))
     assert referenced == {p.name for p in report.glob("*.png")}
-    assert len(referenced) == 2 * 2 + 2 + 1
+    assert len(referenced) == 2 * 2 + 2 + 1 + 2  # PSDs, RMS, modes, the same-seed run at each speed
     assert all((report / name).stat().st_size > 1000 for name in referenced)
 
 
@@ -109,3 +110,34 @@ def test_truncated_file_is_reported_by_the_command(tmp_path):
     assert run.returncode == 1 and "corrupt or truncated" in run.stderr
     with pytest.raises(ResultsFileError):
         read_results(path)
+
+
+def test_static_angle_varying_along_the_deck_reaches_the_simulator(tmp_path):
+    # multisection with a static moment coefficient, linearised about the static equilibrium: the deck twists in
+    # its first torsional mode, so the mean angle differs from node to node; the TD simulation takes each node's.
+    text = (CASES_DIR / "multisection.toml").read_text()
+    for old, new in ((r'^linearisation = "undeformed"', 'linearisation = "static_equilibrium"'),
+                     (r"^CM = 0\.0", "CM = 0.05")):
+        assert re.search(old, text, flags=re.M)
+        text = re.sub(old, new, text, count=1, flags=re.M)
+    path = tmp_path / "twisted.toml"
+    path.write_text(text)
+    case = load_case(path)
+    settings = run_settings(case, 100.0)
+    from freqdomain import mean_state
+
+    alpha = mean_state(case.model, case.grid, case.deck, 30.0, case.speed_factor, "static_equilibrium").node_alpha
+    assert np.ptp(alpha) > 0.1 * np.max(np.abs(alpha)) > 0
+    simulation = _prepared_simulation(str(path), case.content_hash, settings, 30.0)
+    np.testing.assert_array_equal(simulation.alpha, alpha)
+    result = td_task(str(path), case.content_hash, settings, 30.0, 1)
+    assert np.all(np.isfinite(result.rms)) and np.all(result.rms > 0)
+
+
+def test_flutter_mode_has_one_number_in_buffet_flutter_and_in_the_refusal_above_it():
+    report = json.loads(subprocess.run(BUFFET + ["flutter", CASE, "--json"], check=True, capture_output=True,
+                                       text=True).stdout)
+    assert report["mode"] == 2  # 1.1a: the torsional mode (dry 0.278 Hz), the second of (heave, torsion)
+    run = subprocess.run(BUFFET + ["fd", CASE, "--speed", f"{1.02 * report['flutter_speed_m_s']:.2f}"],
+                         capture_output=True, text=True)
+    assert run.returncode == 1 and f"(mode {report['mode']}," in run.stderr
