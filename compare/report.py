@@ -108,7 +108,7 @@ def rms_figure(results: Results, output: str, directory: Path) -> Figure:
     if fd_speeds:
         axes.plot(fd_speeds, [results.fd[speed].rms[column] * scale for speed in fd_speeds], "-o", color="black",
                   ms=4, label="FD")
-    td_speeds, means, lows, highs = [], [], [], []
+    td_speeds, means, lows, highs, targets = [], [], [], [], []
     for speed in results.speeds:
         check = checks.get(f"{label} at {speed:g} m/s")
         if check is None:
@@ -117,9 +117,12 @@ def rms_figure(results: Results, output: str, directory: Path) -> Figure:
         means.append(check.interval.estimate)
         lows.append(check.interval.estimate - check.interval.low)
         highs.append(check.interval.high - check.interval.estimate)
+        targets.append(check.target)
     if td_speeds:
+        axes.plot(td_speeds, targets, "o", mfc="none", color="black", ms=7,
+                  label="FD as the TD samples it (its lines, record length)")
         axes.errorbar(td_speeds, means, yerr=[lows, highs], fmt="s", color="tab:red", capsize=4, ms=5,
-                      label="TD mean, 95 % CI")
+                      label="TD, root of the seeds' mean square, 95 % CI")
     published = agreement.published_rms_series(results, output)
     if published is not None:
         speeds, values, band = published
@@ -133,7 +136,8 @@ def rms_figure(results: Results, output: str, directory: Path) -> Figure:
         axes.legend(fontsize=8)
     file_name = f"rms_{_slug(output)}.png"
     _save(figure, directory, file_name)
-    return Figure(file_name, f"RMS of {label} against mean wind speed.")
+    return Figure(file_name, f"RMS of {label} against mean wind speed: FD (black), what the TD records should give "
+                             "on average (open circles), TD with the interval of the check (red).")
 
 
 def modes_figure(results: Results, directory: Path) -> Figure | None:
@@ -141,11 +145,13 @@ def modes_figure(results: Results, directory: Path) -> Figure | None:
     stability = results.stability
     if stability is None and not results.fd:
         return None
-    figure, (top, bottom) = plt.subplots(2, 1, figsize=(6.8, 6.6), sharex=True)
+    figure, (top, bottom) = plt.subplots(2, 1, figsize=(8.2, 6.6), sharex=True)
     if stability is not None:
         for mode in range(stability.frequency_Hz.shape[1]):
-            top.plot(stability.speed_m_s, stability.frequency_Hz[:, mode], lw=1.2, label=f"mode {mode + 1}")
-            bottom.plot(stability.speed_m_s, stability.damping_ratio[:, mode], lw=1.2)
+            # ten colours, then the same colours dashed: no two modes look alike
+            style = dict(lw=1.2, color=f"C{mode % 10}", ls=("-", "--", ":")[min(mode // 10, 2)])
+            top.plot(stability.speed_m_s, stability.frequency_Hz[:, mode], label=f"mode {mode + 1}", **style)
+            bottom.plot(stability.speed_m_s, stability.damping_ratio[:, mode], **style)
     for speed, fd in sorted(results.fd.items()):
         top.plot(np.full(fd.mode_frequency_Hz.shape, speed), fd.mode_frequency_Hz, "k.", ms=5)
         bottom.plot(np.full(fd.mode_damping_ratio.shape, speed), fd.mode_damping_ratio, "k.", ms=5)
@@ -160,9 +166,9 @@ def modes_figure(results: Results, directory: Path) -> Figure | None:
     if stability is not None and np.isfinite(stability.flutter_speed_m_s):
         for axes in (top, bottom):
             axes.axvline(stability.flutter_speed_m_s, color="tab:red", ls="--", lw=1.0)
-        top.annotate(f"flutter {stability.flutter_speed_m_s:.2f} m/s, {stability.flutter_frequency_Hz:.3f} Hz",
-                     (stability.flutter_speed_m_s, top.get_ylim()[1]), xytext=(-6, -10), textcoords="offset points",
-                     ha="right", va="top", color="tab:red", fontsize=8)
+        bottom.annotate(f"flutter {stability.flutter_speed_m_s:.2f} m/s, {stability.flutter_frequency_Hz:.3f} Hz",
+                        (stability.flutter_speed_m_s, bottom.get_ylim()[1]), xytext=(-6, -6),
+                        textcoords="offset points", ha="right", va="top", color="tab:red", fontsize=8)
     bottom.axhline(0.0, color="grey", lw=0.8)
     top.set_ylabel("in-wind frequency [Hz]")
     bottom.set_ylabel("damping ratio [1]")
@@ -171,7 +177,7 @@ def modes_figure(results: Results, directory: Path) -> Figure | None:
     for axes in (top, bottom):
         axes.grid(True, alpha=0.3)
     if top.get_legend_handles_labels()[0]:
-        top.legend(fontsize=7, ncol=3, loc="lower left")
+        top.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     file_name = "modes.png"
     _save(figure, directory, file_name)
     flutter = "" if stability is None else f" Flutter speed {stability.flutter_speed_m_s:.2f} m/s (red)."
