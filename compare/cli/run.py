@@ -30,9 +30,10 @@ def register(subparsers) -> None:
         "compare",
         help="run the FD solver and the TD simulator for a case into an HDF5 results file",
         description="Run the frequency-domain solver and the time-domain simulator for CASE at each mean speed "
-        "(and each seed for TD), storing every result in one HDF5 file as it finishes. A re-run with the same "
-        "file skips what is there; a file of another case or other settings is refused. Units: speeds [m/s], "
-        "durations [s].",
+        "(and each seed for TD), and one realisation through both (the first seed, period of the lines = the "
+        "record) whose time-step and rheological-fit bound is the allowance of the agreement checks, storing "
+        "every result in one HDF5 file as it finishes. A re-run with the same file skips what is there; a file "
+        "of another case or other settings is refused. Units: speeds [m/s], durations [s].",
     )
     compare.add_argument("case", metavar="CASE", help="a bundled case name or the path of a TOML case file")
     compare.add_argument("--speeds", type=str, default=None, metavar="U1,U2,...",
