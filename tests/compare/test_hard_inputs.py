@@ -13,7 +13,7 @@ import pytest
 
 from aero.interpolation import ExtrapolationWarning
 from compare.case import CASES_DIR, CaseError, load_case
-from compare.results import ResultsFileError, read_results
+from compare.results import ResultsFileError, read_results, seal_results_file
 from compare.runner import plan_comparison, run_comparison
 from freqdomain import (FlutterError, TorsionalDivergenceError, buffeting_response, flutter, mean_state,
                         spectral_response, static_equilibrium)
@@ -147,6 +147,8 @@ def test_missing_dataset_is_reported_as_incomplete_and_compare_refuses(results_f
     damaged.write_bytes(results_file.read_bytes())
     with h5py.File(damaged, "r+") as handle:
         del handle["speeds/15/td/seed_1/rms"]
+    # Re-seal the digest after the deliberate edit, so that what is tested is the missing dataset, not the digest.
+    seal_results_file(damaged)
     with pytest.raises(ResultsFileError, match="is missing; the file is incomplete"):
         read_results(damaged)
     before = damaged.read_bytes()

@@ -25,7 +25,8 @@ def serial_sweep(tmp_path_factory):
     directory = tmp_path_factory.mktemp("serial")
     summary = run_sweep(CASES, directory, speeds=SPEEDS, seeds=SEEDS, duration_s=DURATION_S,
                         executor=SerialExecutor(), progress=False)
-    assert summary.computed == len(CASES) * (1 + len(SPEEDS) * (1 + len(SEEDS)))
+    # Per case: the stability sweep, and per speed the FD run, the same-seed run and one TD run per seed.
+    assert summary.computed == len(CASES) * (1 + len(SPEEDS) * (2 + len(SEEDS)))
     return summary
 
 
