@@ -38,7 +38,8 @@ def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9]+", "_", text).strip("_")
 
 
-def _save(figure, directory: Path, file_name: str) -> None:
+def save_figure(figure, directory: Path, file_name: str) -> None:
+    """Write a figure as PNG at the report's resolution and close it (the studies' pages use it too)."""
     figure.tight_layout()
     figure.savefig(directory / file_name, dpi=FIGURE_DPI)
     plt.close(figure)
@@ -85,7 +86,7 @@ def psd_figure(results: Results, output: str, speed: float, directory: Path) -> 
     _limit_to_data(axes)
     axes.legend(fontsize=8, loc="lower left")
     file_name = f"psd_{_slug(output)}_U{_slug(format(speed, 'g'))}.png"
-    _save(figure, directory, file_name)
+    save_figure(figure, directory, file_name)
     return Figure(file_name, f"PSD of {label} at U = {speed:g} m/s: FD (black; dashed: on the TD's lines, through "
                              "the Welch window) and TD (red: mean over seeds; orange: each seed).")
 
@@ -135,7 +136,7 @@ def rms_figure(results: Results, output: str, directory: Path) -> Figure:
     if axes.get_legend_handles_labels()[0]:
         axes.legend(fontsize=8)
     file_name = f"rms_{_slug(output)}.png"
-    _save(figure, directory, file_name)
+    save_figure(figure, directory, file_name)
     return Figure(file_name, f"RMS of {label} against mean wind speed: FD (black), what the TD records should give "
                              "on average (open circles), TD with the interval of the check (red).")
 
@@ -179,7 +180,7 @@ def modes_figure(results: Results, directory: Path) -> Figure | None:
     if top.get_legend_handles_labels()[0]:
         top.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     file_name = "modes.png"
-    _save(figure, directory, file_name)
+    save_figure(figure, directory, file_name)
     flutter = "" if stability is None else f" Flutter speed {stability.flutter_speed_m_s:.2f} m/s (red)."
     return Figure(file_name, f"In-wind frequencies and damping ratios against mean speed.{flutter}")
 
@@ -215,7 +216,7 @@ def same_seed_figure(results: Results, speed: float, seed: int, directory: Path)
     figure.suptitle(f"{results.case.name}: one realisation, U = {speed:g} m/s, seed {seed}, T0 = "
                     f"{result.period_s:g} s, dt = {result.dt_s:g} s", fontsize=10)
     file_name = f"same_seed_U{_slug(format(speed, 'g'))}_seed{seed}.png"
-    _save(figure, directory, file_name)
+    save_figure(figure, directory, file_name)
     caption = (f"Same seed at U = {speed:g} m/s, seed {seed}, self-excited forces "
                f"{'on' if result.self_excited else 'off'}: FD and TD histories of one realisation over a window "
                "around the largest difference, and their difference magnified.")
@@ -266,7 +267,8 @@ def _table(checks: list[agreement.Check]) -> str:
     return f"<table>{head}{''.join(rows)}</table>"
 
 
-def _figure_html(directory: Path, figure: Figure) -> str:
+def figure_html(directory: Path, figure: Figure) -> str:
+    """A figure embedded as base64 PNG (the page works offline), linked to its file, with its caption."""
     data = base64.b64encode((directory / figure.file_name).read_bytes()).decode("ascii")
     return (f"<figure><a href='{figure.file_name}'><img alt='{html.escape(figure.caption)}' "
             f"src='data:image/png;base64,{data}'></a><figcaption>{html.escape(figure.caption)} "
@@ -333,7 +335,7 @@ def _page(results: Results, results_path, checks, figures, directory: Path) -> s
     sections = [f"<h2>Agreement</h2>{_table(checks)}"]
     for title, items in figures.items():
         if items:
-            sections.append(f"<h2>{html.escape(title)}</h2>" + "".join(_figure_html(directory, f) for f in items))
+            sections.append(f"<h2>{html.escape(title)}</h2>" + "".join(figure_html(directory, f) for f in items))
     notes = (
         "<h2>How the checks are made</h2><ul>"
         "<li>RMS: the root of the seeds' mean square with a Student t interval on the seed mean squares; with one "

@@ -82,8 +82,9 @@ def run_settings(case: Case, duration_s: float | None = None) -> RunSettings:
 
 
 @functools.lru_cache(maxsize=4)
-def _cached_case(case_ref: str, content_hash: str) -> Case:
-    """The case in a worker, loaded once per process; refuses a case file that changed during the run."""
+def task_case(case_ref: str, content_hash: str) -> Case:
+    """The case of a task (comparison, sweep or study), loaded once per process; refuses a case file that changed
+    since the run was planned."""
     case = load_case(case_ref)
     if case.content_hash != content_hash:
         raise RuntimeError(f"case {case_ref!r} changed during the run (hash {case.content_hash[:12]}, expected "
@@ -98,7 +99,7 @@ def stability_task(case_ref: str, content_hash: str, settings: RunSettings, run_
     """Flutter speed and in-wind modes from still air to beyond the run speeds and the flutter speed."""
     from freqdomain.modes import flutter, in_wind_modes
 
-    case = _cached_case(case_ref, content_hash)
+    case = task_case(case_ref, content_hash)
     highest = max(run_speeds)
     with warnings.catch_warnings():
         # Near and beyond flutter the p-k iteration of the unstable branch may not settle; the solver reports those
@@ -150,7 +151,7 @@ def fd_task(case_ref: str, content_hash: str, settings: RunSettings, speed: floa
     from wind import draw_lines
     from wind.amplitudes import default_period
 
-    case = _cached_case(case_ref, content_hash)
+    case = task_case(case_ref, content_hash)
     result = buffeting_response(case.model, case.grid, case.deck, case.turbulence, speed,
                                 speed_factor=case.speed_factor, linearisation=settings.linearisation,
                                 outputs=case.outputs, self_excited=settings.self_excited,
@@ -175,7 +176,7 @@ def _prepared_simulation(case_ref: str, content_hash: str, settings: RunSettings
     """The seed-independent part of a TD simulation (rheological fit, discretisation), once per speed."""
     from timedomain.simulation import prepare_simulation
 
-    case = _cached_case(case_ref, content_hash)
+    case = task_case(case_ref, content_hash)
     return prepare_simulation(case.model, case.grid, case.deck, case.turbulence, speed,
                               duration=settings.td_duration_s, dt=settings.td_dt_s, cutoff_Hz=settings.td_cutoff_Hz,
                               self_excited=settings.self_excited, alpha=_td_mean_angle(case, settings, speed),
@@ -211,7 +212,7 @@ def same_seed_task(case_ref: str, content_hash: str, settings: RunSettings, spee
     same-seed comparison does not apply to the case (it says why in a warning)."""
     from compare.same_seed import agreement, same_seed_result, same_seed_run
 
-    case = _cached_case(case_ref, content_hash)
+    case = task_case(case_ref, content_hash)
     try:
         run = same_seed_run(case, speed, seed, duration_s=settings.td_duration_s, dt_s=settings.td_dt_s,
                             self_excited=settings.self_excited)

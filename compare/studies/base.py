@@ -41,8 +41,9 @@ from compare.results import (
 )
 from compare.executors import Executor, make_executor, run_tasks
 from compare.executors import Task as ExecutorTask
+from compare.report import save_figure
 from compare.runner import (
-    WELCH_SEGMENTS, package_version, run_settings, torsion_as_equivalent, worker_case_reference,
+    WELCH_SEGMENTS, package_version, run_settings, task_case, torsion_as_equivalent, worker_case_reference,
 )
 
 STUDY_FORMAT = "buffet-study"
@@ -184,17 +185,6 @@ class Task:
     @property
     def case(self) -> Case:
         return task_case(self.case_ref, self.content_hash)
-
-
-@functools.lru_cache(maxsize=4)
-def task_case(case_ref: str, content_hash: str) -> Case:
-    """The case of a task, loaded once per process; refuses a case file that changed since the study was planned.
-    (The comparison runner keeps its own private equivalent, ``compare.runner._cached_case``.)"""
-    case = load_case(case_ref)
-    if case.content_hash != content_hash:
-        raise RuntimeError(f"case {case_ref!r} changed during the study (hash {case.content_hash[:12]}, expected "
-                           f"{content_hash[:12]}); start again")
-    return case
 
 
 def _hashable(value):
@@ -661,14 +651,3 @@ def psd_figure(stored: StoredStudy, speed: float, outputs, variants, directory: 
     figure.suptitle(title, fontsize=11)
     save_figure(figure, directory, file_name)
     return Figure(file_name, f"{title}: PSD at U = {speed:g} m/s, FD (solid) and TD mean over seeds (dashed).")
-
-
-def save_figure(figure, directory: Path, file_name: str) -> None:
-    """Write a matplotlib figure of a study's report as PNG at the main report's resolution and close it."""
-    import matplotlib.pyplot as plt
-
-    from compare.report import FIGURE_DPI
-
-    figure.tight_layout()
-    figure.savefig(Path(directory) / file_name, dpi=FIGURE_DPI)
-    plt.close(figure)

@@ -2,11 +2,10 @@
 with the helpers and style of :mod:`compare.report`. Reads the study file only; no solver runs."""
 from __future__ import annotations
 
-import base64
 import html
 from pathlib import Path
 
-from compare.report import STYLE, Figure
+from compare.report import STYLE, figure_html
 from compare.studies.base import Section, Table, read_study, study_module
 
 INDEX = "index.html"
@@ -19,14 +18,6 @@ def _table_html(table: Table) -> str:
         css = " class='fail'" if "FAIL" in row else ""
         rows.append(f"<tr{css}>" + "".join(f"<td>{html.escape(cell)}</td>" for cell in row) + "</tr>")
     return (f"<table><caption>{html.escape(table.caption)}</caption><tr>{head}</tr>{''.join(rows)}</table>")
-
-
-def figure_html(directory: Path, figure: Figure) -> str:
-    """A figure embedded as base64 PNG (the page works offline), linked to its file, with its caption."""
-    data = base64.b64encode((Path(directory) / figure.file_name).read_bytes()).decode("ascii")
-    caption = html.escape(figure.caption)
-    return (f"<figure><a href='{figure.file_name}'><img alt='{caption}' src='data:image/png;base64,{data}'></a>"
-            f"<figcaption>{caption} (<a href='{figure.file_name}'>{figure.file_name}</a>)</figcaption></figure>")
 
 
 def section_html(section: Section, directory: Path) -> str:
