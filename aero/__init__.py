@@ -2,7 +2,7 @@
 edges), Theodorsen and Sears functions, admittance, static coefficients, quasi-steady theory, and the assembly of the
 section matrices K_aero, R_aero and A_m (thesis chapter 1)."""
 
-from aero.admittance import (
+from buffet.aero.admittance import (
     Admittance,
     DavenportAdmittance,
     LiepmannAdmittance,
@@ -10,13 +10,13 @@ from aero.admittance import (
     TabulatedAdmittance,
     UnitAdmittance,
 )
-from aero.deck import DeckAerodynamics, SectionMatrices, section_matrices
-from aero.derivatives import DerivativeTable, FlutterDerivatives
-from aero.interpolation import ExtrapolationWarning
-from aero.notation import POLIMI_NAMES, SCANLAN_NAMES, polimi_to_scanlan, scanlan_to_polimi
-from aero.quasi_steady import QuasiSteadyDerivatives
-from aero.static import StaticCoefficients, StaticValues
-from aero.theodorsen import TheodorsenFlatPlate
+from buffet.aero.deck import DeckAerodynamics, SectionMatrices, section_matrices
+from buffet.aero.derivatives import DerivativeTable, FlutterDerivatives
+from buffet.aero.interpolation import ExtrapolationWarning
+from buffet.aero.notation import POLIMI_NAMES, SCANLAN_NAMES, polimi_to_scanlan, scanlan_to_polimi
+from buffet.aero.quasi_steady import QuasiSteadyDerivatives
+from buffet.aero.static import StaticCoefficients, StaticValues
+from buffet.aero.theodorsen import TheodorsenFlatPlate
 
 __all__ = [
     "Admittance", "DavenportAdmittance", "LiepmannAdmittance", "SearsAdmittance", "TabulatedAdmittance",

@@ -14,9 +14,9 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from scipy.special import j0, j1
 
-from aero.interpolation import check_axis, describe_outside, interpolate_held, warn_held
-from aero.reduced import check_reduced_frequency
-from aero.theodorsen import theodorsen_function
+from buffet.aero.interpolation import check_axis, describe_outside, interpolate_held, warn_held
+from buffet.aero.reduced import check_reduced_frequency
+from buffet.aero.theodorsen import theodorsen_function
 
 # Below this 7 f* the closed form of Davenport's function loses digits to cancellation; the series is used.
 _DAVENPORT_SERIES_LIMIT = 1e-2

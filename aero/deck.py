@@ -11,13 +11,13 @@ from typing import Mapping, NamedTuple
 
 import numpy as np
 
-from aero.admittance import Admittance
-from aero.derivatives import FlutterDerivatives, check_alpha
-from aero.notation import POLIMI_NAMES
-from aero.quasi_steady import quasi_steady_buffeting_coefficients
-from aero.reduced import reduced_frequency, reduced_velocity
-from aero.static import StaticCoefficients
-from structure.dofs import DOFS
+from buffet.aero.admittance import Admittance
+from buffet.aero.derivatives import FlutterDerivatives, check_alpha
+from buffet.aero.notation import POLIMI_NAMES
+from buffet.aero.quasi_steady import quasi_steady_buffeting_coefficients
+from buffet.aero.reduced import reduced_frequency, reduced_velocity
+from buffet.aero.static import StaticCoefficients
+from buffet.structure.dofs import DOFS
 
 _COLUMN = {name: i for i, name in enumerate(POLIMI_NAMES)}
 _INDEX = {name: i for i, name in enumerate(DOFS)}

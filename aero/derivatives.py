@@ -11,9 +11,9 @@ from typing import Mapping, Protocol, runtime_checkable
 
 import numpy as np
 
-from aero.interpolation import check_axis, describe_outside, interpolate_held, warn_held
-from aero.notation import POLIMI_NAMES
-from aero.reduced import check_reduced_velocity
+from buffet.aero.interpolation import check_axis, describe_outside, interpolate_held, warn_held
+from buffet.aero.notation import POLIMI_NAMES
+from buffet.aero.reduced import check_reduced_velocity
 
 
 @runtime_checkable

@@ -22,7 +22,7 @@ Arrays of derivatives have shape ``(n_v, 18)``: one row per reduced velocity, co
 
 import numpy as np
 
-from aero.reduced import check_reduced_velocity
+from buffet.aero.reduced import check_reduced_velocity
 
 POLIMI_NAMES = tuple(f"{family}{i}" for family in "hap" for i in range(1, 7))
 SCANLAN_NAMES = tuple(f"{family}{i}" for family in "HAP" for i in range(1, 7))

@@ -21,10 +21,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from aero.derivatives import FlutterDerivatives, check_alpha
-from aero.notation import POLIMI_NAMES
-from aero.reduced import check_reduced_velocity
-from aero.static import StaticCoefficients, StaticValues
+from buffet.aero.derivatives import FlutterDerivatives, check_alpha
+from buffet.aero.notation import POLIMI_NAMES
+from buffet.aero.reduced import check_reduced_velocity
+from buffet.aero.static import StaticCoefficients, StaticValues
 
 
 def quasi_steady_buffeting_coefficients(static: StaticValues) -> np.ndarray:

@@ -12,7 +12,7 @@ from typing import Mapping
 
 import numpy as np
 
-from aero.interpolation import check_axis, describe_outside, interpolate_held, warn_held
+from buffet.aero.interpolation import check_axis, describe_outside, interpolate_held, warn_held
 
 COEFFICIENTS = ("CD", "CL", "CM")
 SLOPES = ("KD", "KL", "KM")

@@ -8,9 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import hankel2
 
-from aero.derivatives import check_alpha
-from aero.notation import POLIMI_NAMES
-from aero.reduced import check_reduced_velocity
+from buffet.aero.derivatives import check_alpha
+from buffet.aero.notation import POLIMI_NAMES
+from buffet.aero.reduced import check_reduced_velocity
 
 
 def theodorsen_function(k):

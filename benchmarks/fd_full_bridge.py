@@ -28,10 +28,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 np.trapz = np.trapezoid  # wawi 0.0.19 calls np.trapz, removed in numpy 2.4
 
-from aero.admittance import davenport_admittance  # noqa: E402
-from aero.notation import SCANLAN_NAMES, polimi_to_scanlan  # noqa: E402
-from compare.case import load_case  # noqa: E402
-from freqdomain import mean_state, spectral_response  # noqa: E402
+from buffet.aero.admittance import davenport_admittance  # noqa: E402
+from buffet.aero.notation import SCANLAN_NAMES, polimi_to_scanlan  # noqa: E402
+from buffet.cases.case import load_case  # noqa: E402
+from buffet.freqdomain import mean_state, spectral_response  # noqa: E402
 
 def ours(case, U, f):
     state = mean_state(case.model, case.grid, case.deck, U, case.speed_factor, "undeformed")

@@ -21,10 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
-from compare.results import read_results
-from compare.sweep import results_path
+from buffet.store.results import read_results
+from buffet.runs.sweep import results_path
 
-BUFFET = [sys.executable, "-c", "import sys; from compare.cli import main; sys.exit(main())"]
+BUFFET = [sys.executable, "-c", "import sys; from buffet.cli import main; sys.exit(main())"]
 
 
 def _same(a, b) -> bool:

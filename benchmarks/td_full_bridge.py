@@ -14,8 +14,8 @@ import platform
 import time
 import warnings
 
-from compare.case import load_case
-from timedomain import prepare_simulation, run_simulation
+from buffet.cases.case import load_case
+from buffet.timedomain import prepare_simulation, run_simulation
 
 BUDGET_S = 15.0
 

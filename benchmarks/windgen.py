@@ -23,9 +23,9 @@ import time
 
 import numpy as np
 
-from compare.case import load_case
-from timedomain import generate_wind
-from wind.field import WindField
+from buffet.cases.case import load_case
+from buffet.timedomain import generate_wind
+from buffet.wind.field import WindField
 
 U, DURATION, DT = 30.0, 600.0, 0.1
 CUTOFF = 0.5 / DT

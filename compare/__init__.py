@@ -1,2 +1,2 @@
-"""Compare layer: case files, runs of both solvers, agreement metrics, HDF5 results, reports and the buffet CLI.
-The only package that imports both solvers."""
+"""Checks: agreement of the time-domain simulator with the frequency-domain solver (statistics over seeds, same-seed
+verdicts) and of both with published values. Reads results only; computes no physics."""

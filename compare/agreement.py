@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-from compare.results import Results, output_units
+from buffet.store.results import Results, output_units
 
 CONFIDENCE = 0.95
 

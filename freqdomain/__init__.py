@@ -1,13 +1,13 @@
 """Frequency-domain solver: static equilibrium, in-wind modes and flutter, multimode buffeting by the spectral method
 and by the thesis's complex-amplitude method. Imports only aero, wind and structure."""
-from freqdomain.buffeting import (BuffetingLines, BuffetingSpectra, line_response, spectral_response,
+from buffet.freqdomain.buffeting import (BuffetingLines, BuffetingSpectra, line_response, spectral_response,
                                   wind_field)
-from freqdomain.frf import frequency_response, impedance
-from freqdomain.modal_aero import ModalAeroMatrices, modal_aero_matrices
-from freqdomain.modes import (FlutterError, FlutterResult, InWindModes, flutter, in_wind_modes,
+from buffet.freqdomain.frf import frequency_response, impedance
+from buffet.freqdomain.modal_aero import ModalAeroMatrices, modal_aero_matrices
+from buffet.freqdomain.modes import (FlutterError, FlutterResult, InWindModes, flutter, in_wind_modes,
                               require_below_flutter)
-from freqdomain.response import BuffetingResult, buffeting_response
-from freqdomain.static import (LINEARISATIONS, MeanState, StaticEquilibrium, TorsionalDivergenceError,
+from buffet.freqdomain.response import BuffetingResult, buffeting_response
+from buffet.freqdomain.static import (LINEARISATIONS, MeanState, StaticEquilibrium, TorsionalDivergenceError,
                                mean_state, static_equilibrium)
-from freqdomain.statistics import (acceleration_psd, davenport_peak_factor, resonance_grid, upcrossing_rate,
+from buffet.freqdomain.statistics import (acceleration_psd, davenport_peak_factor, resonance_grid, upcrossing_rate,
                                    variance)

@@ -20,11 +20,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from freqdomain.frf import frequency_response
-from freqdomain.modal_aero import BUFFETING_COMPONENTS, modal_aero_matrices
-from freqdomain.static import mean_state
-from wind.field import WindField
-from wind.spectral import propagate_cross_spectrum
+from buffet.freqdomain.frf import frequency_response
+from buffet.freqdomain.modal_aero import BUFFETING_COMPONENTS, modal_aero_matrices
+from buffet.freqdomain.static import mean_state
+from buffet.wind.field import WindField
+from buffet.wind.spectral import propagate_cross_spectrum
 
 #: Frequencies per chunk of the batched linear algebra: bounds the working memory (for 142 processes, the wind
 #: cross-spectral matrix of one chunk of 256 frequencies takes 83 MB).

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from aero.deck import section_matrices
+from buffet.aero.deck import section_matrices
 
 #: Turbulence components the buffeting matrix A_m acts on (its columns), design.md.
 BUFFETING_COMPONENTS = ("u", "w")

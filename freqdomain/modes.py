@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from freqdomain.modal_aero import modal_aero_matrices
-from freqdomain.static import mean_state
+from buffet.freqdomain.modal_aero import modal_aero_matrices
+from buffet.freqdomain.static import mean_state
 
 #: Largest speed step [m/s] of the tracking path: small enough that each mode moves little between steps.
 TRACKING_STEP_M_S = 2.5

@@ -4,10 +4,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from freqdomain.buffeting import DEFAULT_CHUNK, BuffetingSpectra, spectral_response
-from freqdomain.modes import InWindModes, in_wind_modes, require_below_flutter
-from freqdomain.static import mean_state
-from freqdomain.statistics import (acceleration_psd, davenport_peak_factor, resonance_grid, upcrossing_rate,
+from buffet.freqdomain.buffeting import DEFAULT_CHUNK, BuffetingSpectra, spectral_response
+from buffet.freqdomain.modes import InWindModes, in_wind_modes, require_below_flutter
+from buffet.freqdomain.static import mean_state
+from buffet.freqdomain.statistics import (acceleration_psd, davenport_peak_factor, resonance_grid, upcrossing_rate,
                                    variance)
 
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from structure.dofs import dof_index
+from buffet.structure.dofs import dof_index
 
 #: How the aerodynamic matrices of the dynamic problem are linearised (Case.analysis.linearisation):
 #: about the static equilibrium (local theta_0 at every wind node), or about the undeformed deck with the

@@ -19,9 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from structure._checks import float_array, require_increasing, require_positive, require_shape
-from structure.dofs import DOFS
-from structure.modal import ModalModel
+from buffet.structure._checks import float_array, require_increasing, require_positive, require_shape
+from buffet.structure.dofs import DOFS
+from buffet.structure.modal import ModalModel
 
 RULES = ("trapezoidal", "rectangular")
 SECTION_WEIGHT_M = 1.0

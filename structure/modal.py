@@ -10,14 +10,14 @@ from typing import Mapping
 
 import numpy as np
 
-from structure._checks import (
+from buffet.structure._checks import (
     float_array,
     require_damping_ratio,
     require_increasing,
     require_positive,
     require_shape,
 )
-from structure.dofs import DOFS, dof_index
+from buffet.structure.dofs import DOFS, dof_index
 
 
 @dataclass(frozen=True)

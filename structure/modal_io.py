@@ -20,15 +20,15 @@ from pathlib import Path
 
 import numpy as np
 
-from structure._checks import (
+from buffet.structure._checks import (
     float_array,
     require_damping_ratio,
     require_increasing,
     require_positive,
     require_shape,
 )
-from structure.dofs import DOFS, dof_index
-from structure.modal import ModalModel
+from buffet.structure.dofs import DOFS, dof_index
+from buffet.structure.modal import ModalModel
 
 CSV_MODES_FILE = "modes.csv"
 CSV_NODES_FILE = "nodes.csv"

@@ -18,9 +18,9 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from structure._checks import float_array, require_damping_ratio, require_positive, require_shape
-from structure.dofs import DOFS, dof_index
-from structure.modal import ModalModel
+from buffet.structure._checks import float_array, require_damping_ratio, require_positive, require_shape
+from buffet.structure.dofs import DOFS, dof_index
+from buffet.structure.modal import ModalModel
 
 
 def section_centres(span: float, n_sections: int) -> np.ndarray:

@@ -13,9 +13,9 @@ Public API:
   :func:`~timedomain.simulation.response_statistics` -> :class:`~timedomain.simulation.TimeDomainResult`,
   :class:`~timedomain.simulation.SeedStatistics`.
 """
-from timedomain.histories import WindHistories, generate_wind, lines_to_histories, time_grid
-from timedomain.rheological import RheologicalFit, fit_rheological
-from timedomain.simulation import (
+from buffet.timedomain.histories import WindHistories, generate_wind, lines_to_histories, time_grid
+from buffet.timedomain.rheological import RheologicalFit, fit_rheological
+from buffet.timedomain.simulation import (
     SeedStatistics,
     Simulation,
     TimeDomainResult,

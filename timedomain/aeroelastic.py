@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from timedomain.rheological import RheologicalFit, dynamic_scale
+from buffet.timedomain.rheological import RheologicalFit, dynamic_scale
 
 
 @dataclass(frozen=True)

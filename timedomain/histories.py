@@ -28,9 +28,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.fft
 
-from wind.amplitudes import (DEFAULT_FACTOR_AT, DEFAULT_MAX_BYTES, default_period, draw_lines,
+from buffet.wind.amplitudes import (DEFAULT_FACTOR_AT, DEFAULT_MAX_BYTES, default_period, draw_lines,
                              warn_semi_definite_blocks)
-from wind.field import WindField
+from buffet.wind.field import WindField
 
 DEFAULT_MEMORY_BUDGET_BYTES = 2 * 1024**3
 """Memory the generator may use for amplitudes and histories before it streams to HDF5 [bytes]."""

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from timedomain import _kernels
+from buffet.timedomain import _kernels
 
 
 @dataclass(frozen=True)

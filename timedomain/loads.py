@@ -12,8 +12,8 @@ rheological fit (METHODS.md, "Buffeting forces with admittance in the time domai
 """
 import numpy as np
 
-from aero.deck import section_matrices
-from structure.dofs import DOFS
+from buffet.aero.deck import section_matrices
+from buffet.structure.dofs import DOFS
 
 BUFFETING_COMPONENTS = ("u", "w")
 """Turbulence components the buffeting matrix A_m acts on (its columns); v produces no deck load here."""

@@ -39,10 +39,10 @@ from typing import Mapping
 import numpy as np
 import scipy.optimize
 
-from aero.deck import section_matrices
-from aero.interpolation import ExtrapolationWarning
-from aero.notation import POLIMI_NAMES
-from structure.dofs import DOFS
+from buffet.aero.deck import section_matrices
+from buffet.aero.interpolation import ExtrapolationWarning
+from buffet.aero.notation import POLIMI_NAMES
+from buffet.structure.dofs import DOFS
 
 # Each PoliMi derivative is one part of one entry of Q (aero/notation.py): family -> force row, index -> (motion
 # column, part). Indices 1, 2, 5 multiply velocities (imaginary part), 3, 4, 6 displacements (real part).
@@ -543,7 +543,7 @@ def self_excited_forces(fit: RheologicalFit, U, dt, displacement, velocity, acce
     -------
     (n_t, 3) array [N/m, N/m, N m/m]
     """
-    from timedomain.integration import discretise_first_order_hold, propagate
+    from buffet.timedomain.integration import discretise_first_order_hold, propagate
 
     q, v, a = (np.ascontiguousarray(x, dtype=float) for x in (displacement, velocity, acceleration))
     if not (q.ndim == 2 and q.shape[1] == 3 and q.shape == v.shape == a.shape):

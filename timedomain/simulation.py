@@ -26,12 +26,12 @@ from typing import Mapping
 import numpy as np
 import scipy.signal
 
-from aero.admittance import UnitAdmittance
-from aero.interpolation import ExtrapolationWarning
-from structure.dofs import DOFS
-from timedomain import _kernels
-from timedomain.aeroelastic import AeroelasticSystem, aeroelastic_system
-from timedomain.histories import (
+from buffet.aero.admittance import UnitAdmittance
+from buffet.aero.interpolation import ExtrapolationWarning
+from buffet.structure.dofs import DOFS
+from buffet.timedomain import _kernels
+from buffet.timedomain.aeroelastic import AeroelasticSystem, aeroelastic_system
+from buffet.timedomain.histories import (
     TimeGrid,
     WindHistories,
     band_limited_std,
@@ -39,11 +39,11 @@ from timedomain.histories import (
     lines_to_histories,
     time_grid,
 )
-from timedomain.integration import DiscreteSystem, PeriodicSolver, discretise_first_order_hold, propagate
-from timedomain.loads import buffeting_matrices, modal_buffeting_lines, turbulence_lines
-from timedomain.rheological import DEFAULT_N_LAGS, OutsideMeasuredRangeWarning, RheologicalFit, fit_rheological
-from wind.amplitudes import LineAmplitudes, line_amplitudes
-from wind.field import WindField
+from buffet.timedomain.integration import DiscreteSystem, PeriodicSolver, discretise_first_order_hold, propagate
+from buffet.timedomain.loads import buffeting_matrices, modal_buffeting_lines, turbulence_lines
+from buffet.timedomain.rheological import DEFAULT_N_LAGS, OutsideMeasuredRangeWarning, RheologicalFit, fit_rheological
+from buffet.wind.amplitudes import LineAmplitudes, line_amplitudes
+from buffet.wind.field import WindField
 
 LINE_CHUNK = 2048
 """Turbulence lines turned into modal buffeting forces at a time (bounds the per-node A_m array)."""

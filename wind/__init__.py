@@ -2,11 +2,11 @@
 Hz, coherence, the cross-spectral matrix of a wind field, its factorisation, and the Shinozuka-Deodatis complex line
 amplitudes that drive both solvers (thesis chapter 2)."""
 
-from wind.amplitudes import LineAmplitudes, LineDraw, default_period, draw_lines, line_amplitudes
-from wind.components import COMPONENTS
-from wind.decomposition import SemiDefiniteWarning, factorise
-from wind.field import Turbulence, WindField
-from wind.spectral import propagate_cross_spectrum
+from buffet.wind.amplitudes import LineAmplitudes, LineDraw, default_period, draw_lines, line_amplitudes
+from buffet.wind.components import COMPONENTS
+from buffet.wind.decomposition import SemiDefiniteWarning, factorise
+from buffet.wind.field import Turbulence, WindField
+from buffet.wind.spectral import propagate_cross_spectrum
 
 __all__ = ["COMPONENTS", "LineAmplitudes", "LineDraw", "SemiDefiniteWarning", "Turbulence", "WindField",
            "default_period", "draw_lines", "factorise", "line_amplitudes", "propagate_cross_spectrum"]

@@ -48,9 +48,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wind import _checks
-from wind.decomposition import factorise_quietly, warn_semi_definite
-from wind.field import WindField
+from buffet.wind import _checks
+from buffet.wind.decomposition import factorise_quietly, warn_semi_definite
+from buffet.wind.field import WindField
 
 FACTOR_AT = ("interval", "line")
 """Where the factor of the cross-spectral matrix is evaluated: once per outer interval, or at every line."""

@@ -14,7 +14,7 @@ indefinite; :func:`wind.decomposition.factorise` then says at which frequency an
 
 import numpy as np
 
-from wind import _checks
+from buffet.wind import _checks
 
 COHERENCE_MODELS = ("davenport", "krenk")
 """Names of the spatial coherence models accepted by :class:`wind.field.Turbulence`."""

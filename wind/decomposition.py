@@ -17,7 +17,7 @@ import warnings
 
 import numpy as np
 
-from wind._blas import single_threaded
+from buffet.wind._blas import single_threaded
 
 _SMALLEST_GROUP = 8
 """A group of frequencies whose batched Cholesky failed is split in two until it has at most this many; then each

@@ -11,8 +11,8 @@ from types import MappingProxyType
 
 import numpy as np
 
-from wind import _checks, coherence, spectra
-from wind.components import COMPONENTS
+from buffet.wind import _checks, coherence, spectra
+from buffet.wind.components import COMPONENTS
 
 
 @dataclass(frozen=True)

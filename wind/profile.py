@@ -6,7 +6,7 @@
 
 import numpy as np
 
-from wind import _checks
+from buffet.wind import _checks
 
 VON_KARMAN_CONSTANT = 0.40
 """von Karman's constant of the logarithmic law [-]."""

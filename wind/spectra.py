@@ -9,8 +9,8 @@ that stays finite at ``f = 0``, where ``G(0) = 4 sigma^2 T_int`` gives the integ
 
 import numpy as np
 
-from wind import _checks
-from wind.components import COMPONENTS
+from buffet.wind import _checks
+from buffet.wind.components import COMPONENTS
 
 
 def _reduced(f, U, sigma, L):

@@ -7,8 +7,8 @@ axes: ``"longitudinal"`` along the wind, ``"lateral"`` horizontal across it, ``"
 
 import numpy as np
 
-from wind import _checks
-from wind.components import COMPONENTS
+from buffet.wind import _checks
+from buffet.wind.components import COMPONENTS
 
 INTENSITY_RATIOS = {"u": 1.0, "v": 0.75, "w": 0.50}
 """``I_c / I_u`` per component (thesis eqs. 2.5-2.7): ``I_v ~ 0.75 I_u``, ``I_w ~ 0.50 I_u``."""

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.special import hankel2
 
-from aero.admittance import (
+from buffet.aero.admittance import (
     Admittance,
     DavenportAdmittance,
     LiepmannAdmittance,
@@ -19,7 +19,7 @@ from aero.admittance import (
     liepmann_sears_squared,
     sears_function,
 )
-from aero.interpolation import ExtrapolationWarning
+from buffet.aero.interpolation import ExtrapolationWarning
 
 
 def _davenport_exact(f_star):

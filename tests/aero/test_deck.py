@@ -6,11 +6,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aero.admittance import DavenportAdmittance, davenport_admittance
-from aero.deck import DeckAerodynamics, section_matrices
-from aero.derivatives import DerivativeTable
-from aero.static import StaticCoefficients
-from aero.theodorsen import TheodorsenFlatPlate
+from buffet.aero.admittance import DavenportAdmittance, davenport_admittance
+from buffet.aero.deck import DeckAerodynamics, section_matrices
+from buffet.aero.derivatives import DerivativeTable
+from buffet.aero.static import StaticCoefficients
+from buffet.aero.theodorsen import TheodorsenFlatPlate
 
 REFERENCE = Path(__file__).resolve().parents[2] / "reference" / "iabse-tg31"
 

@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aero.derivatives import DerivativeTable, FlutterDerivatives
-from aero.interpolation import ExtrapolationWarning
-from aero.notation import POLIMI_NAMES
+from buffet.aero.derivatives import DerivativeTable, FlutterDerivatives
+from buffet.aero.interpolation import ExtrapolationWarning
+from buffet.aero.notation import POLIMI_NAMES
 
 REFERENCE = Path(__file__).resolve().parents[2] / "reference" / "iabse-tg31"
 

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from aero.notation import POLIMI_NAMES, SCANLAN_NAMES, polimi_to_scanlan, scanlan_to_polimi
-from aero.reduced import (
+from buffet.aero.notation import POLIMI_NAMES, SCANLAN_NAMES, polimi_to_scanlan, scanlan_to_polimi
+from buffet.aero.reduced import (
     circular_reduced_frequency,
     reduced_frequency,
     reduced_velocity,

@@ -4,10 +4,10 @@ quasi-steady forces, and the QSTC derivatives put through the general assembly."
 import numpy as np
 import pytest
 
-from aero.admittance import UnitAdmittance
-from aero.deck import DeckAerodynamics, section_matrices
-from aero.quasi_steady import QuasiSteadyDerivatives, b1_from_derivatives, quasi_steady_matrices
-from aero.static import StaticCoefficients
+from buffet.aero.admittance import UnitAdmittance
+from buffet.aero.deck import DeckAerodynamics, section_matrices
+from buffet.aero.quasi_steady import QuasiSteadyDerivatives, b1_from_derivatives, quasi_steady_matrices
+from buffet.aero.static import StaticCoefficients
 
 B, D, RHO, U = 31.0, 4.0, 1.22, 37.0
 B1 = (4.0, -7.5, 2.5)  # [m] (B1y, B1z, B1theta), arbitrary to exercise every term

@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aero.interpolation import ExtrapolationWarning
-from aero.notation import POLIMI_NAMES
-from aero.quasi_steady import QuasiSteadyDerivatives
-from aero.static import StaticCoefficients
+from buffet.aero.interpolation import ExtrapolationWarning
+from buffet.aero.notation import POLIMI_NAMES
+from buffet.aero.quasi_steady import QuasiSteadyDerivatives
+from buffet.aero.static import StaticCoefficients
 
 REFERENCE = Path(__file__).resolve().parents[2] / "reference" / "iabse-tg31"
 

@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 from scipy.special import j0, j1, y0, y1
 
-from aero.deck import DeckAerodynamics, section_matrices
-from aero.admittance import UnitAdmittance
-from aero.notation import POLIMI_NAMES
-from aero.static import StaticCoefficients
-from aero.theodorsen import TheodorsenFlatPlate, theodorsen_function
+from buffet.aero.deck import DeckAerodynamics, section_matrices
+from buffet.aero.admittance import UnitAdmittance
+from buffet.aero.notation import POLIMI_NAMES
+from buffet.aero.static import StaticCoefficients
+from buffet.aero.theodorsen import TheodorsenFlatPlate, theodorsen_function
 
 # Theodorsen's function, F and G to 4 decimals: Bisplinghoff, Ashley & Halfman, "Aeroelasticity" (1955),
 # Table 5-1, after Theodorsen (1935), NACA Report 496. The table's own rounding is half a unit of the 4th decimal;

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from compare.results import CaseRecord, FDSpeedResult, RunSettings, StabilityResult, TDSeedResult
+from buffet.store.results import CaseRecord, FDSpeedResult, RunSettings, StabilityResult, TDSeedResult
 
 OUTPUTS = ("section.z", "section.theta")
 

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from compare.agreement import (
+from buffet.compare.agreement import (
     PUBLISHED_BAND_TORSIONAL, band_energy, comparison_bands, mean_square_error, psd_checks, published_checks,
     rms_checks, seed_interval, statistical_bandwidth,
 )
-from compare.results import FDSpeedResult, Results, TDSeedResult
+from buffet.store.results import FDSpeedResult, Results, TDSeedResult
 from compare_synthetic import make_case, make_settings, rng  # noqa: F401 (fixture)
 
 PUBLISHED_1_1A = Path(__file__).parents[2] / "reference" / "iabse-tg31" / "published-results-step-1.1a.json"
@@ -72,7 +72,7 @@ def test_student_t_interval_covers_the_mean_95_percent_of_the_time():
 def test_single_record_interval_uses_the_record_error():
     interval = seed_interval([2.0], 0.1)
     assert (interval.low, interval.high) == pytest.approx((2.0 - 1.959964 * 0.2, 2.0 + 1.959964 * 0.2), rel=1e-6)
-    from compare.agreement import variance_interval
+    from buffet.compare.agreement import variance_interval
 
     # chi-square with 2 / 0.1^2 = 200 degrees of freedom: the 95 % interval of the variance from its estimate
     chi = variance_interval([2.0], 0.1)
@@ -146,7 +146,7 @@ def test_published_rms_and_flutter_of_step_1_1a(rng):
 
 
 def test_hann_spectral_window_integrates_to_one_and_matches_the_fft_of_the_window():
-    from compare.agreement import hann_spectral_window
+    from buffet.compare.agreement import hann_spectral_window
 
     T, n = 50.0, 500
     f = np.linspace(-40 / T, 40 / T, 40001)
@@ -167,7 +167,7 @@ def test_expected_welch_psd_matches_the_average_of_many_welch_estimates(detrend)
     sharp peak."""
     import scipy.signal
 
-    from compare.agreement import expected_welch_psd
+    from buffet.compare.agreement import expected_welch_psd
 
     rng = np.random.default_rng(11)
     dt, n_seg, records = 0.5, 128, 400
@@ -196,7 +196,7 @@ def test_welch_of_a_low_frequency_line_sees_the_segment_mean_removed():
     from the first bins, which the plain window model misses by far."""
     import scipy.signal
 
-    from compare.agreement import expected_welch_of_lines
+    from buffet.compare.agreement import expected_welch_of_lines
 
     rng = np.random.default_rng(5)
     dt, n_seg, records, nu = 1.0, 100, 2000, 0.004  # nu = 0.4 / segment length
@@ -213,7 +213,7 @@ def test_welch_of_a_low_frequency_line_sees_the_segment_mean_removed():
 
 
 def test_record_keeps_one_minus_sinc_squared_of_a_line_variance():
-    from compare.agreement import record_variance_share
+    from buffet.compare.agreement import record_variance_share
 
     rng = np.random.default_rng(9)
     duration, n = 600.0, 6000
@@ -226,7 +226,7 @@ def test_record_keeps_one_minus_sinc_squared_of_a_line_variance():
 
 
 def test_mean_square_interval_covers_the_variance_95_percent_of_the_time():
-    from compare.agreement import mean_square_interval
+    from buffet.compare.agreement import mean_square_interval
 
     rng = np.random.default_rng(13)
     trials, sigma = 2000, 2.0
@@ -242,7 +242,7 @@ def test_variance_interval_of_skewed_records_covers_at_least_95_percent():
     # A narrow resonance in a short record: each record's mean square is chi-square with 4 degrees of freedom
     # (record error 1/sqrt(2) = 0.71). Student t on 8 such seeds alone covers the expected value too rarely; with
     # the chi-square interval of the record error the union covers it at least 95 % of the time.
-    from compare.agreement import variance_interval
+    from buffet.compare.agreement import variance_interval
 
     rng = np.random.default_rng(17)
     trials, dof, error = 2000, 4, np.sqrt(2 / 4)

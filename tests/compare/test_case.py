@@ -8,10 +8,10 @@ import shutil
 import numpy as np
 import pytest
 
-from aero.deck import section_matrices
-from aero.admittance import davenport_admittance
-from compare.case import BUNDLED_CASES, CASES_DIR, AnalysisSettings, CaseError, load_case, resolve_case_path
-from reference import REFERENCE_DIR
+from buffet.aero.deck import section_matrices
+from buffet.aero.admittance import davenport_admittance
+from buffet.cases.case import BUNDLED_CASES, CASES_DIR, AnalysisSettings, CaseError, load_case, resolve_case_path
+from buffet.reference import REFERENCE_DIR
 
 BENCHMARK = REFERENCE_DIR / "iabse-tg31"
 CASE_JSON = {
@@ -310,7 +310,7 @@ def test_multisection_output_off_the_nodes(tmp_path):
 @pytest.mark.parametrize("fmt", ["csv", "hdf5"])
 def test_bridge_case_from_csv_and_hdf5_files(tmp_path, fmt, cases):
     """The documented CSV and HDF5 layouts load through a case file and give the benchmark's model back."""
-    from structure.modal_io import write_modal_csv, write_modal_hdf5
+    from buffet.structure.modal_io import write_modal_csv, write_modal_hdf5
 
     bridge = cases["iabse-2a"].model
     target = write_modal_csv(bridge, tmp_path / "bridge") if fmt == "csv" else \

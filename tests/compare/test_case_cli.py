@@ -3,8 +3,8 @@ import json
 
 import pytest
 
-from compare.case import BUNDLED_CASES, CASES_DIR
-from compare.cli import main
+from buffet.cases.case import BUNDLED_CASES, CASES_DIR
+from buffet.cli import main
 
 
 def test_cases_lists_every_bundled_case(capsys):

@@ -1,5 +1,5 @@
 """The buffet command line as a whole: every command's warnings are reported once per kind, with a count."""
-from compare.cli import main
+from buffet.cli import main
 
 
 def test_a_repeated_warning_is_reported_once_with_its_count(capsys):

@@ -11,16 +11,16 @@ import h5py
 import numpy as np
 import pytest
 
-from aero.interpolation import ExtrapolationWarning
-from compare.case import CASES_DIR, CaseError, load_case
-from compare.results import ResultsFileError, read_results, seal_results_file
-from compare.runner import plan_comparison, run_comparison
-from freqdomain import (FlutterError, TorsionalDivergenceError, buffeting_response, flutter, mean_state,
+from buffet.aero.interpolation import ExtrapolationWarning
+from buffet.cases.case import CASES_DIR, CaseError, load_case
+from buffet.store.results import ResultsFileError, read_results, seal_results_file
+from buffet.runs.runner import plan_comparison, run_comparison
+from buffet.freqdomain import (FlutterError, TorsionalDivergenceError, buffeting_response, flutter, mean_state,
                         spectral_response, static_equilibrium)
-from freqdomain.statistics import UnresolvedPeakWarning, variance
-from wind import factorise
+from buffet.freqdomain.statistics import UnresolvedPeakWarning, variance
+from buffet.wind import factorise
 
-BUFFET = [sys.executable, "-c", "import sys; from compare.cli import main; sys.exit(main())"]
+BUFFET = [sys.executable, "-c", "import sys; from buffet.cli import main; sys.exit(main())"]
 
 
 @pytest.fixture(scope="module")

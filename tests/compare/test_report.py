@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
-from compare.report import write_report
-from compare.results import ResultsFile
+from buffet.report.page import write_report
+from buffet.store.results import ResultsFile
 from compare_synthetic import make_case, make_settings, make_stability
 
 PUBLISHED_1_1A = Path(__file__).parents[2] / "reference" / "iabse-tg31" / "published-results-step-1.1a.json"
@@ -16,7 +16,7 @@ PUBLISHED_1_1A = Path(__file__).parents[2] / "reference" / "iabse-tg31" / "publi
 
 def write_synthetic_results(path, rng):
     """Two speeds, three seeds: FD two resonances; TD the FD PSD on a Welch grid with chi-square scatter."""
-    from compare.results import FDSpeedResult, TDSeedResult
+    from buffet.store.results import FDSpeedResult, TDSeedResult
 
     store = ResultsFile.open(path, make_case(published_text=PUBLISHED_1_1A.read_text()), make_settings())
     f = np.linspace(0.001, 1.0, 2000)
@@ -50,7 +50,7 @@ def test_report_refers_to_every_figure_and_embeds_it(tmp_path):
 def test_report_does_not_import_the_solvers(tmp_path):
     path = tmp_path / "r.h5"
     write_synthetic_results(path, np.random.default_rng(5))
-    code = ("import sys; from compare.report import write_report; "
+    code = ("import sys; from buffet.report.page import write_report; "
             f"write_report({str(path)!r}, {str(tmp_path / 'out')!r}); "
             "bad = [m for m in sys.modules if m.split('.')[0] in ('freqdomain', 'timedomain')]; "
             "assert not bad, bad")

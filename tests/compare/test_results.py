@@ -6,7 +6,7 @@ import h5py
 import numpy as np
 import pytest
 
-from compare.results import (
+from buffet.store.results import (
     ATTR_DIMS, ATTR_ENCODING, ATTR_FORMAT_VERSION, ATTR_UNITS, CaseMismatchError, ResultsFile, ResultsFileError,
     read_results, seal_results_file,
 )

@@ -14,12 +14,12 @@ import h5py
 import numpy as np
 import pytest
 
-from compare.case import CASES_DIR, load_case
-from compare.results import ResultsFileError, read_results
-from compare.runner import _prepared_simulation, run_comparison, run_settings, td_task
+from buffet.cases.case import CASES_DIR, load_case
+from buffet.store.results import ResultsFileError, read_results
+from buffet.runs.runner import _prepared_simulation, run_comparison, run_settings, td_task
 
 CASE = "iabse-1.1a"
-BUFFET = [sys.executable, "-c", "import sys; from compare.cli import main; sys.exit(main())"]
+BUFFET = [sys.executable, "-c", "import sys; from buffet.cli import main; sys.exit(main())"]
 
 
 def assert_same_results(a, b):
@@ -124,7 +124,7 @@ def test_static_angle_varying_along_the_deck_reaches_the_simulator(tmp_path):
     path.write_text(text)
     case = load_case(path)
     settings = run_settings(case, 100.0)
-    from freqdomain import mean_state
+    from buffet.freqdomain import mean_state
 
     alpha = mean_state(case.model, case.grid, case.deck, 30.0, case.speed_factor, "static_equilibrium").node_alpha
     assert np.ptp(alpha) > 0.1 * np.max(np.abs(alpha)) > 0

@@ -15,11 +15,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import freqdomain
-import timedomain
-import timedomain.simulation
-from compare.case import load_case
-from compare.same_seed import (
+from buffet import freqdomain, timedomain
+import buffet.timedomain.simulation  # noqa: F401  (timedomain.simulation below)
+from buffet.cases import load_case
+from buffet.analysis.same_seed import (
     HOLD_TOLERANCE,
     agreement,
     run_same_seed,
@@ -88,7 +87,8 @@ def test_no_solver_has_a_random_generator(package):
 
 def test_the_scan_sees_a_generator(tmp_path):
     """The scan is not blind: it finds the generator of wind/amplitudes.py and the usual spellings."""
-    import wind.amplitudes
+    from buffet import wind
+    import buffet.wind.amplitudes  # noqa: F401
 
     assert _random_uses(Path(wind.amplitudes.__file__))
     sample = tmp_path / "sample.py"
@@ -199,7 +199,7 @@ def test_sign_flip_of_one_output_is_located(buffeting_only):
 def test_factor_in_one_band_is_located(buffeting_only):
     """A 5 % scale error on the lines of section.z between 0.065 and 0.075 Hz only (inside the third-octave band
     0.0635-0.08 Hz from f_1 = 1/200 Hz): the diagnosis names the output and that band, and nothing else fails."""
-    from timedomain.histories import lines_to_histories
+    from buffet.timedomain.histories import lines_to_histories
 
     run = buffeting_only
     z = run.outputs.index("section.z")
@@ -233,8 +233,8 @@ def test_sign_error_in_the_td_moment_is_caught(step_11a, monkeypatch):
 # --- results file, report and command line ------------------------------------------------------------------------
 
 def test_results_round_trip_and_overlay_figure(tmp_path):
-    from compare.report import write_report
-    from compare.results import read_results
+    from buffet.report.page import write_report
+    from buffet.store.results import read_results
 
     path = tmp_path / "same.h5"
     (checked,) = run_same_seed("iabse-1.1a", [SPEED], [SEED], path, duration_s=100.0)
@@ -254,7 +254,7 @@ def test_results_round_trip_and_overlay_figure(tmp_path):
 
 
 def test_cli_same_seed(tmp_path, capsys):
-    from compare.cli import main
+    from buffet.cli import main
 
     path = tmp_path / "cli.h5"
     code = main(["compare", "iabse-1.1a", "--same-seed", "--speeds", "30", "--duration", "100", "--seeds", "2",

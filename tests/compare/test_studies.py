@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from compare.case import load_case
-from compare.studies import STUDIES, grid_resolution, harmonic_gust, rigid_deformable, spanwise_mean
-from compare.studies.base import StudyOptions, read_study, run_study, study_module
+from buffet.cases import load_case
+from buffet.studies import STUDIES, grid_resolution, harmonic_gust, rigid_deformable, spanwise_mean
+from buffet.studies.base import StudyOptions, read_study, run_study, study_module
 
 
 def _run(module, task):
@@ -59,8 +59,8 @@ def test_gust_lines_are_a_uniform_vertical_gust():
 # --- grid resolution: runs on a reduced set; its finest grid is a direct FD run --------------------------------------
 
 def test_grid_resolution_finest_grid_equals_direct_fd_run(tmp_path):
-    from freqdomain.response import buffeting_response
-    from structure.grids import wind_grid
+    from buffet.freqdomain.response import buffeting_response
+    from buffet.structure.grids import wind_grid
 
     case = load_case("multisection")
     path = tmp_path / "grid.h5"
@@ -114,7 +114,7 @@ def test_coherence_integrals_match_quadrature():
 
 
 def test_rigid_deformable_ratios_against_closed_forms():
-    from structure.grids import wind_grid
+    from buffet.structure.grids import wind_grid
 
     case = load_case("multisection")
     mode = rigid_deformable.lowest_mode(case.model, "z")
@@ -207,7 +207,7 @@ def test_unknown_parameter_is_named():
 
 
 def test_cli_study_writes_file_and_report(tmp_path):
-    from compare.cli import main
+    from buffet.cli import main
 
     output, report = tmp_path / "gust.h5", tmp_path / "report"
     assert main(["study", "harmonic-gust", "iabse-1.1a", "--speeds", "30", "-o", str(output), "--report",

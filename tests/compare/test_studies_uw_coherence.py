@@ -8,10 +8,10 @@ at every frequency of the study's FD grid, and the sign of the RMS change is the
 import numpy as np
 import pytest
 
-from compare.case import load_case
-from compare.studies import uw_coherence
-from compare.studies.base import StudyOptions
-from wind import spectra
+from buffet.cases import load_case
+from buffet.studies import uw_coherence
+from buffet.studies.base import StudyOptions
+from buffet.wind import spectra
 
 SPEED = 45.0
 # The 1.1c table starts at V* = 5: the FD grid reaches below it, where the end values are held (and said once).
@@ -32,7 +32,7 @@ def _fd(case, rho, decay_models="geometric"):
 def _hand_transfer(case, f):
     """T (n_f, 3, 2): section response per unit (u, w) from the equation of motion written out here,
     ``[-w^2 M + i w (C + R_ae) + K + K_ae] q = A_m (u, w)`` (F_se = -K_ae q - R_ae q', wind weight 1 m)."""
-    from aero.deck import section_matrices
+    from buffet.aero.deck import section_matrices
 
     model = case.model
     omega = 2 * np.pi * f

@@ -7,17 +7,17 @@ import sys
 import numpy as np
 import pytest
 
-from compare.executors import (DaskExecutor, ProcessExecutor, SerialExecutor, Task, make_executor, run_tasks)
-from compare.results import read_results
-from compare.runner import run_comparison
-from compare.sweep import results_path, run_sweep
+from buffet.runs.executors import (DaskExecutor, ProcessExecutor, SerialExecutor, Task, make_executor, run_tasks)
+from buffet.store.results import read_results
+from buffet.runs.runner import run_comparison
+from buffet.runs.sweep import results_path, run_sweep
 from test_runner import assert_same_results
 
 CASES = ("iabse-1.1a", "iabse-1.1c")
 SPEEDS = (15.0, 45.0)
 SEEDS = (1, 2)
 DURATION_S = 200.0
-BUFFET = [sys.executable, "-c", "import sys; from compare.cli import main; sys.exit(main())"]
+BUFFET = [sys.executable, "-c", "import sys; from buffet.cli import main; sys.exit(main())"]
 
 
 @pytest.fixture(scope="module")
@@ -63,9 +63,9 @@ def test_dask_gives_the_serial_numbers_of_the_full_bridge(tmp_path):
 
 
 def test_interrupted_sweep_resumes_to_the_whole_sweep(serial_sweep, tmp_path, monkeypatch):
-    import compare.results
+    import buffet.store.results as stored
 
-    original, written = compare.results.ResultsFile.write_td, []
+    original, written = stored.ResultsFile.write_td, []
 
     def write_then_interrupt(self, result):
         if len(written) == 3:
@@ -73,11 +73,11 @@ def test_interrupted_sweep_resumes_to_the_whole_sweep(serial_sweep, tmp_path, mo
         original(self, result)
         written.append(result)
 
-    monkeypatch.setattr(compare.results.ResultsFile, "write_td", write_then_interrupt)
+    monkeypatch.setattr(stored.ResultsFile, "write_td", write_then_interrupt)
     with pytest.raises(KeyboardInterrupt):
         run_sweep(CASES, tmp_path, speeds=SPEEDS, seeds=SEEDS, duration_s=DURATION_S, executor=ProcessExecutor(2),
                   progress=False)
-    monkeypatch.setattr(compare.results.ResultsFile, "write_td", original)
+    monkeypatch.setattr(stored.ResultsFile, "write_td", original)
     partial = [read_results(results_path(tmp_path, name)) for name in CASES]
     assert sum(len(results.td) for results in partial) == 3
     held = sum((results.stability is not None) + len(results.fd) + len(results.td) for results in partial)
@@ -99,7 +99,7 @@ def _datasets(path):
 
 
 def test_study_in_a_sweep_equals_the_study_run_alone_and_resumes(tmp_path):
-    from compare.studies.base import StudyOptions, run_study
+    from buffet.studies.base import StudyOptions, run_study
 
     settings = dict(speeds=(30.0,), seeds=(1,))
     swept = run_sweep(["iabse-1.1a"], tmp_path / "sweep", studies=[("harmonic-gust", {})], compare=False,

@@ -5,9 +5,9 @@ import warnings
 import numpy as np
 import pytest
 
-from compare.case import load_case
-from compare.cli import main
-from freqdomain import mean_state, spectral_response
+from buffet.cases import load_case
+from buffet.cli import main
+from buffet.freqdomain import mean_state, spectral_response
 
 
 def _run_json(capsys, argv):

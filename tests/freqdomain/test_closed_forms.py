@@ -9,14 +9,14 @@ import dataclasses
 import numpy as np
 import pytest
 
-from aero.admittance import DavenportAdmittance
-from aero.deck import DeckAerodynamics
-from aero.static import StaticCoefficients
-from aero.theodorsen import TheodorsenFlatPlate
-from freqdomain import (TorsionalDivergenceError, frequency_response, impedance, in_wind_modes, resonance_grid,
+from buffet.aero.admittance import DavenportAdmittance
+from buffet.aero.deck import DeckAerodynamics
+from buffet.aero.static import StaticCoefficients
+from buffet.aero.theodorsen import TheodorsenFlatPlate
+from buffet.freqdomain import (TorsionalDivergenceError, frequency_response, impedance, in_wind_modes, resonance_grid,
                         static_equilibrium, variance)
-from structure.grids import wind_grid
-from structure.section import SectionModel
+from buffet.structure.grids import wind_grid
+from buffet.structure.section import SectionModel
 
 MASS = 22740.0          # [kg/m]
 FREQUENCY = 0.1         # [Hz]

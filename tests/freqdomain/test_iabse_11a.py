@@ -9,10 +9,10 @@ import json
 import numpy as np
 import pytest
 
-from compare.case import load_case
-from freqdomain import buffeting_response, flutter, impedance, in_wind_modes, mean_state, modal_aero_matrices
-from freqdomain import spectral_response
-from reference import REFERENCE_DIR
+from buffet.cases import load_case
+from buffet.freqdomain import buffeting_response, flutter, impedance, in_wind_modes, mean_state, modal_aero_matrices
+from buffet.freqdomain import spectral_response
+from buffet.reference import REFERENCE_DIR
 
 PUBLISHED = json.loads((REFERENCE_DIR / "iabse-tg31" / "published-results-step-1.1a.json").read_text())
 HALF_WIDTH = 31.0 / 2  # torsion is published as the equivalent displacement B/2 theta [m]

@@ -5,12 +5,12 @@ import warnings
 import numpy as np
 import pytest
 
-from aero.deck import section_matrices
-from compare.case import load_case
-from freqdomain import (FlutterError, buffeting_response, line_response, mean_state, modal_aero_matrices,
+from buffet.aero.deck import section_matrices
+from buffet.cases import load_case
+from buffet.freqdomain import (FlutterError, buffeting_response, line_response, mean_state, modal_aero_matrices,
                         spectral_response, wind_field)
-from structure.grids import wind_grid
-from wind.amplitudes import line_amplitudes
+from buffet.structure.grids import wind_grid
+from buffet.wind.amplitudes import line_amplitudes
 
 KEYS = ["midspan.z", "midspan.theta", "quarter.y"]
 

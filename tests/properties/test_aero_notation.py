@@ -8,7 +8,7 @@ from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 from hypothesis.extra.numpy import arrays  # noqa: E402
 
-from aero.notation import polimi_to_scanlan, scanlan_to_polimi  # noqa: E402
+from buffet.aero.notation import polimi_to_scanlan, scanlan_to_polimi  # noqa: E402
 
 # Each conversion multiplies or divides by one factor, so a round trip is exact up to two roundings: 2 ulp.
 ROUND_TRIP_RTOL = 4 * np.finfo(float).eps

@@ -7,7 +7,7 @@ import pytest
 hypothesis = pytest.importorskip("hypothesis")
 from hypothesis import given, settings, strategies as st  # noqa: E402
 
-from compare.case import BUNDLED_CASES, CASES_DIR, CaseError, load_case  # noqa: E402
+from buffet.cases.case import BUNDLED_CASES, CASES_DIR, CaseError, load_case  # noqa: E402
 
 # Keys whose absence is valid by design (documented as optional or alternatives in reference/cases/README.md).
 OPTIONAL = {"case.published"}

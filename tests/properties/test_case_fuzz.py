@@ -16,7 +16,7 @@ import pytest
 hypothesis = pytest.importorskip("hypothesis")
 from hypothesis import HealthCheck, given, settings, strategies as st  # noqa: E402
 
-from compare.case import BUNDLED_CASES, CASES_DIR, CaseError, load_case  # noqa: E402
+from buffet.cases.case import BUNDLED_CASES, CASES_DIR, CaseError, load_case  # noqa: E402
 from test_case_faults import _dumps, _paths  # noqa: E402 (the bundled cases' TOML writer)
 
 DOCUMENTS = {name: tomllib.loads((CASES_DIR / f"{name}.toml").read_text()) for name in BUNDLED_CASES}

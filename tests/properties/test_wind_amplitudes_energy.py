@@ -20,8 +20,8 @@ hypothesis = pytest.importorskip("hypothesis")
 from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-from wind import Turbulence, WindField, line_amplitudes, spectra  # noqa: E402
-from wind.spectra import SPECTRUM_MODELS  # noqa: E402
+from buffet.wind import Turbulence, WindField, line_amplitudes, spectra  # noqa: E402
+from buffet.wind.spectra import SPECTRUM_MODELS  # noqa: E402
 
 INTERVAL_REDUCED_WIDTH = 0.02  # df_b L_max / U_min
 MIN_SPACING = 1.0  # [m]: nearly coincident points make the matrix singular to rounding, where the split of the

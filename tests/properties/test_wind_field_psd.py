@@ -15,9 +15,9 @@ hypothesis = pytest.importorskip("hypothesis")
 from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-from wind import Turbulence, WindField  # noqa: E402
-from wind.components import COMPONENTS  # noqa: E402
-from wind.spectra import SPECTRUM_MODELS  # noqa: E402
+from buffet.wind import Turbulence, WindField  # noqa: E402
+from buffet.wind.components import COMPONENTS  # noqa: E402
+from buffet.wind.spectra import SPECTRUM_MODELS  # noqa: E402
 
 FREQUENCIES = np.array([0.0, 1e-3, 0.01, 0.05, 0.2, 1.0, 5.0])  # [Hz], f = 0 included: Davenport is 1 there
 EIGENVALUE_TOL = 1e-10  # relative to the largest eigenvalue: rounding of an n <= 24 matrix is ~1e-15

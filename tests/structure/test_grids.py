@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from structure.grids import integration_weights, wind_grid
-from structure.modal import ModalModel
-from structure.multisection import multisection_model
+from buffet.structure.grids import integration_weights, wind_grid
+from buffet.structure.modal import ModalModel
+from buffet.structure.multisection import multisection_model
 
 RNG = np.random.default_rng(20240611)
 
@@ -84,7 +84,7 @@ def test_multisection_generalised_mass_from_a_fine_wind_grid():
 
 
 def test_section_grid_is_one_node_of_unit_weight():
-    from structure.section import SectionModel
+    from buffet.structure.section import SectionModel
 
     model = SectionModel(("z", "theta"), [1.0, 1.0], [0.1, 0.2], [0.0, 0.0]).as_modal()
     grid = wind_grid(model, rule="rectangular")

@@ -4,10 +4,10 @@ import json
 import numpy as np
 import pytest
 
-from reference import REFERENCE_DIR
-from structure.grids import wind_grid
-from structure.modal import ModalModel
-from structure.modal_io import read_iabse_modal
+from buffet.reference import REFERENCE_DIR
+from buffet.structure.grids import wind_grid
+from buffet.structure.modal import ModalModel
+from buffet.structure.modal_io import read_iabse_modal
 
 STEP_2A = REFERENCE_DIR / "iabse-tg31" / "step-2a-full-bridge.json"
 # Section masses of the Great Belt deck in IABSE steps 1.1 (step-1.1c JSON): m [kg/m], I [kg m^2/m].

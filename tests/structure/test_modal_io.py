@@ -4,8 +4,8 @@ import json
 import numpy as np
 import pytest
 
-from reference import REFERENCE_DIR
-from structure.modal_io import (
+from buffet.reference import REFERENCE_DIR
+from buffet.structure.modal_io import (
     CSV_NODES_FILE,
     read_iabse_modal,
     read_modal_csv,
@@ -13,7 +13,7 @@ from structure.modal_io import (
     write_modal_csv,
     write_modal_hdf5,
 )
-from structure.multisection import multisection_model
+from buffet.structure.multisection import multisection_model
 
 STEP_2A = REFERENCE_DIR / "iabse-tg31" / "step-2a-full-bridge.json"
 

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from structure.multisection import multisection_model, section_centres
+from buffet.structure.multisection import multisection_model, section_centres
 
 MASS = {"z": 22740.0, "theta": 2.47e6}
 

@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from structure.grids import wind_grid
-from structure.section import SectionModel
+from buffet.structure.grids import wind_grid
+from buffet.structure.section import SectionModel
 
 # IABSE TG3.1 step 1.1a (reference/iabse-tg31/step-1.1a-section-2dof-flatplate.json)
 MASS = [22740.0, 2.47e6]

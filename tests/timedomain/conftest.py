@@ -2,10 +2,10 @@
 import numpy as np
 import pytest
 
-from aero.admittance import DavenportAdmittance, UnitAdmittance
-from aero.deck import DeckAerodynamics
-from aero.static import StaticCoefficients
-from aero.theodorsen import TheodorsenFlatPlate
+from buffet.aero.admittance import DavenportAdmittance, UnitAdmittance
+from buffet.aero.deck import DeckAerodynamics
+from buffet.aero.static import StaticCoefficients
+from buffet.aero.theodorsen import TheodorsenFlatPlate
 
 B_FLAT_PLATE = 31.0
 

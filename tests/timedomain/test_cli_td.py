@@ -3,8 +3,8 @@ import json
 
 import pytest
 
-from compare.cli import main
-from compare.cli.td import parse_seeds
+from buffet.cli import main
+from buffet.cli.td import parse_seeds
 
 
 def test_td_json_reports_rms_over_seeds_and_psd(capsys):

@@ -7,12 +7,12 @@ import pytest
 import scipy.signal
 import scipy.stats
 
-from compare.case import load_case
-from wind.amplitudes import default_period, line_amplitudes
-from wind.field import Turbulence, WindField
+from buffet.cases import load_case
+from buffet.wind.amplitudes import default_period, line_amplitudes
+from buffet.wind.field import Turbulence, WindField
 
-import timedomain.histories as histories_module
-from timedomain.histories import generate_wind, interval_histories, lines_to_histories, time_grid
+import buffet.timedomain.histories as histories_module
+from buffet.timedomain.histories import generate_wind, interval_histories, lines_to_histories, time_grid
 
 U = 30.0
 

@@ -3,9 +3,9 @@ pure-Python kernels identical; closed-form variance of a single DOF under white 
 theory)."""
 import numpy as np
 
-from timedomain import _kernels
-from timedomain.histories import lines_to_histories
-from timedomain.integration import discretise_first_order_hold, propagate
+from buffet.timedomain import _kernels
+from buffet.timedomain.histories import lines_to_histories
+from buffet.timedomain.integration import discretise_first_order_hold, propagate
 
 MASS, FREQUENCY, ZETA = 2.0e4, 0.3, 0.02
 OMEGA = 2 * np.pi * FREQUENCY
@@ -83,7 +83,7 @@ def test_white_lines_give_the_closed_form_variance():
 def test_periodic_start_equals_the_closure_of_a_period_integrated_from_rest():
     """PeriodicSolver's line sum against integrating one period from rest and closing it with (I - Phi^N)^-1: the
     same state up to round-off (both are exact for the discrete recursion)."""
-    from timedomain.integration import PeriodicSolver
+    from buffet.timedomain.integration import PeriodicSolver
 
     rng = np.random.default_rng(0)
     A = -0.3 * np.eye(6) + 0.5 * rng.normal(size=(6, 6))

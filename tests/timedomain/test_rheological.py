@@ -3,11 +3,11 @@ for harmonic motion against the frequency-domain self-excited force of aero.deck
 import numpy as np
 import pytest
 
-from aero.deck import section_matrices
-from aero.notation import POLIMI_NAMES
-from structure.dofs import DOFS
+from buffet.aero.deck import section_matrices
+from buffet.aero.notation import POLIMI_NAMES
+from buffet.structure.dofs import DOFS
 
-from timedomain.rheological import RheologicalFit, fit_rheological, self_excited_forces
+from buffet.timedomain.rheological import RheologicalFit, fit_rheological, self_excited_forces
 
 U = 30.0
 
@@ -66,8 +66,8 @@ def test_harmonic_motion_force_matches_the_frequency_domain_force(theodorsen_dec
 
 def _theodorsen_table(axes):
     """A DerivativeTable sampling Theodorsen's derivatives on each name's own V* axis."""
-    from aero.derivatives import DerivativeTable
-    from aero.theodorsen import TheodorsenFlatPlate
+    from buffet.aero.derivatives import DerivativeTable
+    from buffet.aero.theodorsen import TheodorsenFlatPlate
 
     plate = TheodorsenFlatPlate()
     values = {name: plate.values(axes[name])[:, i] for i, name in enumerate(POLIMI_NAMES)}
@@ -102,11 +102,11 @@ def test_step_2a_tables_fit_within_a_few_percent_at_the_modes():
     magnitude at the modes (measured 2.6 % with 6 lags) and within 10 % over its whole measured range (7.8 %:
     h4's last segment steepens fourfold, which no few-pole rational function follows). Checked independently for
     the vertical and torsional derivatives from the fitted Q with the factors of thesis eqs. 1.37-1.38."""
-    from compare.case import load_case
+    from buffet.cases import load_case
 
     case = load_case("iabse-2a")
     modal = 30.0 / (case.model.frequency_Hz * case.deck.B)
-    from timedomain.rheological import OutsideMeasuredRangeWarning
+    from buffet.timedomain.rheological import OutsideMeasuredRangeWarning
 
     with pytest.warns(OutsideMeasuredRangeWarning, match="18.6"):  # the lateral mode, V* beyond 17
         fit = fit_rheological(case.deck, 30.0, modal_reduced_velocity=modal)
@@ -130,8 +130,8 @@ def test_step_2a_tables_fit_within_a_few_percent_at_the_modes():
 
 
 def test_modes_outside_the_measured_range_warn_and_analytic_models_need_a_range(theodorsen_deck):
-    from compare.case import load_case
-    from timedomain.rheological import OutsideMeasuredRangeWarning
+    from buffet.cases import load_case
+    from buffet.timedomain.rheological import OutsideMeasuredRangeWarning
 
     case = load_case("iabse-2a")
     with pytest.warns(OutsideMeasuredRangeWarning, match="outside the V\\* range measured"):
@@ -144,7 +144,7 @@ def test_harmonic_motion_force_matches_the_tabulated_force_at_a_modal_speed():
     """Step 2a tables, torsion and heave at 0.18 Hz and 30 m/s (V* = 5.4, near the modes): the lag states' steady
     response gives Re(Q(omega) q0 exp(i omega t)) of section_matrices within the fit's error there (5 % of the
     entry's scale)."""
-    from compare.case import load_case
+    from buffet.cases import load_case
 
     deck = load_case("iabse-2a").deck
     f0, dt, speed = 0.18, 0.02, 30.0

@@ -8,13 +8,13 @@ import warnings
 import numpy as np
 import pytest
 
-from aero.deck import section_matrices
-from aero.interpolation import ExtrapolationWarning
-from compare.case import load_case
-from freqdomain.frf import frequency_response
-from timedomain import simulation as td
-from timedomain.rheological import OutsideMeasuredRangeWarning
-from wind.amplitudes import LineAmplitudes, line_amplitudes
+from buffet.aero.deck import section_matrices
+from buffet.aero.interpolation import ExtrapolationWarning
+from buffet.cases import load_case
+from buffet.freqdomain.frf import frequency_response
+from buffet.timedomain import simulation as td
+from buffet.timedomain.rheological import OutsideMeasuredRangeWarning
+from buffet.wind.amplitudes import LineAmplitudes, line_amplitudes
 
 pytestmark = pytest.mark.filterwarnings("ignore::aero.interpolation.ExtrapolationWarning")
 

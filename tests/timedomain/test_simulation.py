@@ -6,23 +6,23 @@ import warnings
 import numpy as np
 import pytest
 
-from aero.admittance import UnitAdmittance
-from aero.interpolation import ExtrapolationWarning
-from aero.quasi_steady import QuasiSteadyDerivatives
-from compare.case import load_case
-from freqdomain.frf import frequency_response
-from freqdomain.modes import flutter, in_wind_modes
-from freqdomain.modal_aero import modal_aero_matrices
-from freqdomain.response import buffeting_response
-from structure.grids import wind_grid
-from structure.section import SectionModel
-from wind.field import Turbulence
+from buffet.aero.admittance import UnitAdmittance
+from buffet.aero.interpolation import ExtrapolationWarning
+from buffet.aero.quasi_steady import QuasiSteadyDerivatives
+from buffet.cases import load_case
+from buffet.freqdomain.frf import frequency_response
+from buffet.freqdomain.modes import flutter, in_wind_modes
+from buffet.freqdomain.modal_aero import modal_aero_matrices
+from buffet.freqdomain.response import buffeting_response
+from buffet.structure.grids import wind_grid
+from buffet.structure.section import SectionModel
+from buffet.wind.field import Turbulence
 
 from conftest import flat_plate_deck
-from timedomain.aeroelastic import aeroelastic_system
-from timedomain.integration import discretise_first_order_hold, propagate
-from timedomain.rheological import OutsideMeasuredRangeWarning, fit_rheological
-from timedomain.simulation import prepare_simulation, run_simulation, simulate, simulate_seeds
+from buffet.timedomain.aeroelastic import aeroelastic_system
+from buffet.timedomain.integration import discretise_first_order_hold, propagate
+from buffet.timedomain.rheological import OutsideMeasuredRangeWarning, fit_rheological
+from buffet.timedomain.simulation import prepare_simulation, run_simulation, simulate, simulate_seeds
 
 
 def w_turbulence(intensity=0.05):
@@ -75,7 +75,7 @@ def test_single_dof_under_generated_wind_matches_the_variance_integral(unit_admi
     omega = 2 * np.pi * f
     H = 1 / (model.modal_stiffness[0] - model.modal_mass[0] * omega**2 + 1j * omega * model.modal_damping[0])
     A_zw = 0.5 * 1.22 * U * 31.0 * 2 * np.pi  # (1/2) rho U B (KL + CD), unit admittance
-    from wind.field import WindField
+    from buffet.wind.field import WindField
     G_w = WindField(np.zeros((1, 3)), U, w_turbulence()).point_spectra(f)[:, 0, 0]
     expected = np.trapezoid(np.abs(H) ** 2 * A_zw**2 * G_w, f)
     assert abs(result.response("section.z").var() / expected - 1) < 0.01
@@ -229,11 +229,11 @@ def test_speed_profile_and_node_angles_match_the_fd_response_of_the_same_lines()
     the angle ignored in the TD (alpha = 0) the difference is several times larger."""
     import dataclasses
 
-    from aero.quasi_steady import QuasiSteadyDerivatives
-    from freqdomain.buffeting import line_response, wind_field
-    from freqdomain.static import MeanState
-    from timedomain.histories import lines_to_histories
-    from wind.amplitudes import line_amplitudes
+    from buffet.aero.quasi_steady import QuasiSteadyDerivatives
+    from buffet.freqdomain.buffeting import line_response, wind_field
+    from buffet.freqdomain.static import MeanState
+    from buffet.timedomain.histories import lines_to_histories
+    from buffet.wind.amplitudes import line_amplitudes
 
     case, bridge = load_case("multisection"), load_case("iabse-2a")
     static, turbulence = bridge.deck.static, bridge.turbulence  # u and w: the lift of u is 2 CL(alpha)

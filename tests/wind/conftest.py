@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from wind import WindField
+from buffet.wind import WindField
 from wind_fields import deck_points, uw_turbulence
 
 

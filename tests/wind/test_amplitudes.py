@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from wind import LineAmplitudes, SemiDefiniteWarning, Turbulence, WindField, factorise, line_amplitudes
-from wind.amplitudes import _block_factor, default_period, draw_lines
+from buffet.wind import LineAmplitudes, SemiDefiniteWarning, Turbulence, WindField, factorise, line_amplitudes
+from buffet.wind.amplitudes import _block_factor, default_period, draw_lines
 from wind_fields import deck_points, uw_turbulence
 
 

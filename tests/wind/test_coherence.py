@@ -4,7 +4,7 @@ properties, and the point u-w co-spectrum."""
 import numpy as np
 import pytest
 
-from wind import coherence
+from buffet.wind import coherence
 
 
 def test_decay_distance_weights_each_direction():

@@ -5,8 +5,8 @@ import warnings
 import numpy as np
 import pytest
 
-from wind import SemiDefiniteWarning, Turbulence, WindField, factorise
-from wind.decomposition import _eigen_factor
+from buffet.wind import SemiDefiniteWarning, Turbulence, WindField, factorise
+from buffet.wind.decomposition import _eigen_factor
 from wind_fields import deck_points, uw_turbulence
 
 
@@ -90,7 +90,7 @@ def test_pair_speed_convention_can_be_indefinite_and_the_error_says_where():
 def test_single_threaded_blas_restores_the_thread_count():
     import threadpoolctl
 
-    from wind import _blas
+    from buffet.wind import _blas
 
     def blas_threads():
         return [pool["num_threads"] for pool in threadpoolctl.threadpool_info() if pool["user_api"] == "blas"]

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from wind import Turbulence, WindField, coherence, spectra
-from wind.components import COMPONENTS
+from buffet.wind import Turbulence, WindField, coherence, spectra
+from buffet.wind.components import COMPONENTS
 
 from wind_fields import deck_points, uw_turbulence
 

@@ -4,7 +4,7 @@ the ratios of eqs. 2.6-2.7 and 2.12, against their closed forms."""
 import numpy as np
 import pytest
 
-from wind import profile, turbulence
+from buffet.wind import profile, turbulence
 
 
 def test_logarithmic_profile_closed_form():

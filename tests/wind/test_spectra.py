@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wind import spectra
-from wind.components import COMPONENTS
+from buffet.wind import spectra
+from buffet.wind.components import COMPONENTS
 
 REFERENCE = Path(__file__).resolve().parents[2] / "reference" / "iabse-tg31"
 HIGH_FREQUENCY_SLOPE = 5.0 / 3.0  # every model falls as f^(-5/3) (the inertial subrange)

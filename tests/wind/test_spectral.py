@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from wind import spectra
-from wind.spectral import (one_sided_to_two_sided_angular, propagate_cross_spectrum,
+from buffet.wind import spectra
+from buffet.wind.spectral import (one_sided_to_two_sided_angular, propagate_cross_spectrum,
                            two_sided_angular_to_one_sided)
 
 FS = 10.0  # [Hz]

@@ -1,7 +1,7 @@
 """Small wind fields shared by the wind tests (imported by conftest.py and test modules)."""
 
 import numpy as np
-from wind import Turbulence, WindField
+from buffet.wind import Turbulence, WindField
 
 
 def deck_points(n, span=400.0, z=60.0):

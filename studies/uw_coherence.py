@@ -23,7 +23,7 @@ import dataclasses
 
 import numpy as np
 
-from compare.studies.base import (
+from buffet.studies.base import (
     Parameter, Section, Table, configuration, fmt, make_tasks, parse_float, percent, psd_figure,
     resolve_parameters, rms_agreement_table, standard_run_task, study_module,
 )

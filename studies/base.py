@@ -34,15 +34,15 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from compare import agreement
-from compare.case import BUNDLED_CASES, Case, load_case, resolve_case_path
-from compare.results import (
+from buffet.compare import agreement
+from buffet.cases.case import BUNDLED_CASES, Case, load_case, resolve_case_path
+from buffet.store.results import (
     CaseMismatchError, ResultsFileError, RunSettings, output_units, speed_key, write_group_atomically,
 )
-from compare.executors import Executor, make_executor, run_tasks
-from compare.executors import Task as ExecutorTask
-from compare.report import save_figure
-from compare.runner import (
+from buffet.runs.executors import Executor, make_executor, run_tasks
+from buffet.runs.executors import Task as ExecutorTask
+from buffet.report.page import save_figure
+from buffet.runs.runner import (
     WELCH_SEGMENTS, package_version, run_settings, task_case, torsion_as_equivalent, worker_case_reference,
 )
 
@@ -235,7 +235,7 @@ def make_tasks(study, case: Case, options: StudyOptions, variants, *, td_seeded:
 
 def study_module(name: str):
     """The module of a study by its command name (``grid-resolution`` -> compare.studies.grid_resolution)."""
-    from compare.studies import STUDIES
+    from buffet.studies import STUDIES
 
     if name not in STUDIES:
         raise ValueError(f"study {name!r} is unknown; expected one of {', '.join(STUDIES)}")
@@ -278,7 +278,7 @@ def per_output(name: str, outputs, values, units_suffix: str = "", dims=()) -> d
 def fd_datasets(config: Configuration, settings: RunSettings, speed: float) -> dict:
     """FD buffeting response (spectral method on a resonance-resolving grid up to the TD cut-off, so both solvers
     cover the same band): frequency, psd/<output>, rms/<output>."""
-    from freqdomain.response import buffeting_response
+    from buffet.freqdomain.response import buffeting_response
 
     result = buffeting_response(config.model, config.grid, config.deck, config.turbulence, speed,
                                 speed_factor=config.speed_factor, linearisation=settings.linearisation,
@@ -296,7 +296,7 @@ def td_mean_angle(config: Configuration, settings: RunSettings, speed: float):
     a scalar when it is uniform along the deck and the per-node array otherwise (for a simulator that takes it)."""
     if settings.linearisation == "undeformed":
         return 0.0
-    from freqdomain.static import mean_state
+    from buffet.freqdomain.static import mean_state
 
     alpha = mean_state(config.model, config.grid, config.deck, speed, config.speed_factor,
                        settings.linearisation).node_alpha
@@ -306,7 +306,7 @@ def td_mean_angle(config: Configuration, settings: RunSettings, speed: float):
 def prepare_td(config: Configuration, settings: RunSettings, period_s: float | None, speed: float, *,
                duration_s: float | None = None):
     """The seed-independent TD simulation of a configuration (rheological fit, exact discretisation)."""
-    from timedomain.simulation import prepare_simulation
+    from buffet.timedomain.simulation import prepare_simulation
 
     period = {} if period_s is None else {"period": period_s}
     return prepare_simulation(config.model, config.grid, config.deck, config.turbulence, speed,
@@ -318,7 +318,7 @@ def prepare_td(config: Configuration, settings: RunSettings, period_s: float | N
 
 def td_datasets(simulation, seed: int) -> dict:
     """TD response of one seed: Welch frequency, psd/<output>, rms/<output>, mean/<output>, duration, segments."""
-    from timedomain.simulation import response_statistics, run_simulation
+    from buffet.timedomain.simulation import response_statistics, run_simulation
 
     statistics = response_statistics([run_simulation(simulation, seed)], WELCH_SEGMENTS)
     keys = simulation.keys
@@ -621,7 +621,7 @@ def psd_figure(stored: StoredStudy, speed: float, outputs, variants, directory: 
     """PSD of each output (one panel each) at one speed: FD per variant (solid), TD seed mean (dashed)."""
     import matplotlib.pyplot as plt
 
-    from compare.report import Figure
+    from buffet.report.page import Figure
 
     figure, axes_list = plt.subplots(1, len(outputs), figsize=(5.6 * len(outputs), 4.4), squeeze=False)
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from compare.studies.base import (
+from buffet.studies.base import (
     Parameter, Section, Table, configuration, fmt, make_tasks, parse_float, parse_floats, parse_text, per_output,
     percent, psd_figure, resolve_parameters, rms_agreement_table, save_figure, standard_run_task, study_module,
 )
@@ -102,7 +102,7 @@ def config_of(task):
 def run_task(task):
     result = standard_run_task(task, config_of)
     if task.solver == "fd" and "refused" not in result.attrs:
-        from freqdomain.static import static_equilibrium
+        from buffet.freqdomain.static import static_equilibrium
 
         config = config_of(task)
         static = static_equilibrium(config.model, config.grid, config.deck, task.speed_m_s, config.speed_factor)
@@ -118,7 +118,7 @@ def run_task(task):
 def section(stored, directory):
     import matplotlib.pyplot as plt
 
-    from compare.report import Figure
+    from buffet.report.page import Figure
 
     outputs = stored.outputs
     rows = []

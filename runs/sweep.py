@@ -22,9 +22,9 @@ from pathlib import Path
 
 from collections.abc import Mapping
 
-from compare.case import load_case
-from compare.executors import Executor, make_executor, run_tasks
-from compare.runner import plan_comparison
+from buffet.cases.case import load_case
+from buffet.runs.executors import Executor, make_executor, run_tasks
+from buffet.runs.runner import plan_comparison
 
 
 @dataclass(frozen=True)
@@ -93,7 +93,7 @@ def run_sweep(cases: Sequence[str], directory, *, speeds: Sequence[float] | None
             skipped += plan.skipped
     study_files: dict[tuple[str, str], Path] = {}
     if studies:
-        from compare.studies.base import StudyOptions, plan_study
+        from buffet.studies.base import StudyOptions, plan_study
 
         for name, parameters in studies:
             options = StudyOptions(speeds_m_s=None if speeds is None else tuple(speeds),

@@ -9,8 +9,8 @@ import math
 
 import numpy as np
 
-from compare.case import BUNDLED_CASES, load_case
-from freqdomain import buffeting_response, flutter, in_wind_modes, mean_state, spectral_response
+from buffet.cases.case import BUNDLED_CASES, load_case
+from buffet.freqdomain import buffeting_response, flutter, in_wind_modes, mean_state, spectral_response
 
 CASE_HELP = f"a bundled case ({', '.join(BUNDLED_CASES)}) or the path of a TOML case file"
 

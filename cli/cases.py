@@ -3,7 +3,7 @@ import json
 
 import numpy as np
 
-from compare.case import BUNDLED_CASES, Case, load_case
+from buffet.cases.case import BUNDLED_CASES, Case, load_case
 
 UNITS_NOTE = (
     "Units: frequencies [Hz], damping ratios [-] (fraction of critical), generalised masses [kg] for modes "

@@ -31,7 +31,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from structure.dofs import DOF_UNITS
+from buffet.structure.dofs import DOF_UNITS
 
 FORMAT_NAME = "buffet-results"
 # 2: checksummed storage (module docstring). Files of version 1 (plain storage) are read but not appended to.

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from compare.studies.base import (
+from buffet.studies.base import (
     Parameter, Section, Table, configuration, fmt, make_tasks, psd_figure,
     resolve_parameters, rms_agreement_table, save_figure, standard_run_task, study_module,
 )
@@ -51,7 +51,7 @@ PARAMETERS = {
 
 def lowest_mode(model, dof: str) -> int:
     """Index of the lowest-frequency mode that moves only ``dof`` (ValueError when there is none)."""
-    from structure.dofs import DOFS
+    from buffet.structure.dofs import DOFS
 
     row = DOFS.index(dof)
     moving = np.any(model.shapes != 0.0, axis=0)  # (3, n_m)
@@ -64,9 +64,9 @@ def lowest_mode(model, dof: str) -> int:
 def single_mode_model(model, grid, mode: int, shape: str):
     """The deformable (the model's mode alone) or rigid (uniform shape, same f_n, zeta, m_d) one-mode model, and
     its wind grid (the same wind-node positions and rule as ``grid``)."""
-    from structure.dofs import DOFS
-    from structure.grids import wind_grid
-    from structure.modal import ModalModel
+    from buffet.structure.dofs import DOFS
+    from buffet.structure.grids import wind_grid
+    from buffet.structure.modal import ModalModel
 
     if shape not in SHAPES:
         raise ValueError(f"shape = {shape!r}: expected one of {SHAPES}")
@@ -91,9 +91,9 @@ def generalised_force_psd(grid, deck, turbulence, node_speed, node_alpha, f) -> 
     """One-sided PSD of the generalised buffeting force of each mode, (n_f, n_m) [N^2/Hz per unit coordinate^2]:
     ``conj(B) S_x B^T`` with ``B = w_p Phi_p^T A_m,p`` (``freqdomain.modal_aero_matrices``) over each independent
     block of turbulence processes."""
-    from freqdomain.modal_aero import BUFFETING_COMPONENTS, modal_aero_matrices
-    from wind.field import WindField
-    from wind.spectral import propagate_cross_spectrum
+    from buffet.freqdomain.modal_aero import BUFFETING_COMPONENTS, modal_aero_matrices
+    from buffet.wind.field import WindField
+    from buffet.wind.spectral import propagate_cross_spectrum
 
     field = WindField(grid.points, node_speed, turbulence)
     aero = modal_aero_matrices(grid, deck, node_speed, node_alpha, f)
@@ -161,7 +161,7 @@ def config_of(task):
 def run_task(task):
     result = standard_run_task(task, config_of)
     if task.solver == "fd" and "refused" not in result.attrs:
-        from freqdomain.static import mean_state
+        from buffet.freqdomain.static import mean_state
 
         config = config_of(task)
         dof = task.parameter("dof")
@@ -169,7 +169,7 @@ def run_task(task):
                            task.settings.linearisation)
         f = result.datasets["frequency"][0]
         natural = config.model.frequency_Hz
-        from freqdomain.modal_aero import modal_aero_matrices
+        from buffet.freqdomain.modal_aero import modal_aero_matrices
 
         aero = modal_aero_matrices(config.grid, config.deck, state.node_speed, state.node_alpha, natural)
         # Per unit modal coordinate: [m] for a z mode, [rad] for a theta mode.
@@ -221,7 +221,7 @@ def _ratio_rows(stored, dof):
 def section(stored, directory):
     import matplotlib.pyplot as plt
 
-    from compare.report import Figure
+    from buffet.report.page import Figure
 
     dofs = list(dict.fromkeys(v.split("-", 1)[1] for v in stored.variants))
     header = ("U [m/s]", "M", "C", "K", "K_ae(f_n)", "C_ae(f_n)", "S_Q(f_n)", "S_Q(f_n), continuous closed form",

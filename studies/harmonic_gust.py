@@ -27,7 +27,7 @@ import functools
 
 import numpy as np
 
-from compare.studies.base import (
+from buffet.studies.base import (
     Parameter, Section, Table, configuration, fmt, make_tasks, parse_float, parse_floats, resolve_parameters,
     save_figure, study_module, timed,
 )
@@ -58,7 +58,7 @@ def gust_lines(field, frequencies_Hz, amplitude_m_s: float, period_s: float, cut
     amplitude_m_s : a [m/s]. period_s : T0 [s]. cutoff_Hz : highest line frequency allowed [Hz].
     Phases: 0 for the first harmonic, pi/3 for the second.
     """
-    from wind.amplitudes import DEFAULT_FACTOR_AT, LineAmplitudes
+    from buffet.wind.amplitudes import DEFAULT_FACTOR_AT, LineAmplitudes
 
     if "w" not in field.turbulence.components:
         raise ValueError(f"study {NAME}: the turbulence has components {field.turbulence.components}; a vertical "
@@ -113,7 +113,7 @@ def tasks(case, options):
 
 
 def _inputs(task):
-    from freqdomain.static import mean_state
+    from buffet.freqdomain.static import mean_state
 
     case = task.case
     config = configuration(case)
@@ -126,7 +126,7 @@ def _inputs(task):
 
 def fd_lines(task) -> dict:
     """FD complex response at the gust lines: line frequencies, amplitude and phase per output."""
-    from freqdomain import line_response
+    from buffet.freqdomain import line_response
 
     config, state, lines = _inputs(task)
     result = line_response(config.model, config.grid, config.deck, config.turbulence, state, lines,
@@ -136,7 +136,7 @@ def fd_lines(task) -> dict:
 
 def td_lines(task) -> dict:
     """TD periodic steady state driven by the same lines, and its Fourier coefficients at the gust lines."""
-    from timedomain.simulation import run_lines
+    from buffet.timedomain.simulation import run_lines
 
     config, _, lines = _inputs(task)
     simulation = _simulation(task.case_ref, task.content_hash, task.settings, task.parameter("lines_period_s"),
@@ -155,14 +155,14 @@ def td_lines(task) -> dict:
 @functools.lru_cache(maxsize=2)
 def _simulation(case_ref, content_hash, settings, period, speed):
     """The TD simulation over one period T0 of the lines, prepared once for all gusts at a speed."""
-    from compare.studies.base import prepare_td, refusing, task_case
+    from buffet.studies.base import prepare_td, refusing, task_case
 
     config = configuration(task_case(case_ref, content_hash))
     return refusing(prepare_td, config, dataclasses.replace(settings, td_duration_s=period), period, speed)
 
 
 def _units(output):
-    from compare.results import output_units
+    from buffet.store.results import output_units
 
     return output_units(output)
 
@@ -218,7 +218,7 @@ def agreement_rows(stored):
 def section(stored, directory):
     import matplotlib.pyplot as plt
 
-    from compare.report import Figure
+    from buffet.report.page import Figure
 
     header = ("gust", "U [m/s]", "output", "f [Hz]", "FD amplitude", "FD phase [rad]", "TD amplitude",
               "TD phase [rad]", "TD/FD - 1", "hold: sinc^2(f dt) - 1", "phase TD - FD [rad]", "verdict")

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from compare.studies.base import (
+from buffet.studies.base import (
     Parameter, Section, Table, configuration, fmt, make_tasks, parse_floats, parse_text, percent, psd_figure,
     resolve_parameters, rms_agreement_table, save_figure, standard_run_task, study_module,
 )
@@ -48,7 +48,7 @@ def uniform_wind_x(model, spacing_m: float) -> np.ndarray:
 
 def variant_grid(case, variant: str):
     """The wind grid of a variant: the case's grid for ``structural``, else the uniform grid of ``<k>B``."""
-    from structure.grids import wind_grid
+    from buffet.structure.grids import wind_grid
 
     if variant == STRUCTURAL:
         return case.grid
@@ -97,7 +97,7 @@ def _finest(stored, speed):
 
 
 def section(stored, directory):
-    from compare.report import Figure
+    from buffet.report.page import Figure
     import matplotlib.pyplot as plt
 
     tables, figures = [], []

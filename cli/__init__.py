@@ -4,7 +4,7 @@ import importlib
 import sys
 import warnings
 
-from compare.executors import summarise_warnings
+from buffet.runs.executors import summarise_warnings
 
 # Modules that contribute sub-commands; each defines register(subparsers) -> None.
 COMMAND_MODULES = ("cases", "fd", "td", "run", "sweep", "study")
@@ -18,7 +18,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMAND_MODULES:
-        importlib.import_module(f"compare.cli.{name}").register(subparsers)
+        importlib.import_module(f"buffet.cli.{name}").register(subparsers)
     return parser
 
 

@@ -19,8 +19,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
 import numpy as np  # noqa: E402
 
-from compare import agreement  # noqa: E402
-from compare.results import Results, read_results  # noqa: E402
+from buffet.compare import agreement  # noqa: E402
+from buffet.store.results import Results, read_results  # noqa: E402
 
 INDEX = "index.html"
 FIGURE_DPI = 110

@@ -18,9 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from compare.case import BUNDLED_CASES, Case, load_case
-from compare.executors import Executor, Task, make_executor, run_tasks
-from compare.results import (
+from buffet.cases.case import BUNDLED_CASES, Case, load_case
+from buffet.runs.executors import Executor, Task, make_executor, run_tasks
+from buffet.store.results import (
     CaseRecord, FDSpeedResult, ResultsFile, ResultsFileError, RunSettings, SameSeedResult, StabilityResult,
     TDSeedResult,
 )
@@ -97,7 +97,7 @@ def task_case(case_ref: str, content_hash: str) -> Case:
 def stability_task(case_ref: str, content_hash: str, settings: RunSettings, run_speeds: tuple[float, ...]
                    ) -> StabilityResult:
     """Flutter speed and in-wind modes from still air to beyond the run speeds and the flutter speed."""
-    from freqdomain.modes import flutter, in_wind_modes
+    from buffet.freqdomain.modes import flutter, in_wind_modes
 
     case = task_case(case_ref, content_hash)
     highest = max(run_speeds)
@@ -146,10 +146,10 @@ def fd_task(case_ref: str, content_hash: str, settings: RunSettings, speed: floa
     (:func:`freqdomain.line_response`, PSD per outer interval) is the spectrum the TD records sample, with the
     frequency discretisation of the lines (the double indexing included) and nothing of the time stepping.
     """
-    from freqdomain import line_response, mean_state, wind_field
-    from freqdomain.response import buffeting_response
-    from wind import draw_lines
-    from wind.amplitudes import default_period
+    from buffet.freqdomain import line_response, mean_state, wind_field
+    from buffet.freqdomain.response import buffeting_response
+    from buffet.wind import draw_lines
+    from buffet.wind.amplitudes import default_period
 
     case = task_case(case_ref, content_hash)
     result = buffeting_response(case.model, case.grid, case.deck, case.turbulence, speed,
@@ -174,7 +174,7 @@ def fd_task(case_ref: str, content_hash: str, settings: RunSettings, speed: floa
 @functools.lru_cache(maxsize=2)
 def _prepared_simulation(case_ref: str, content_hash: str, settings: RunSettings, speed: float):
     """The seed-independent part of a TD simulation (rheological fit, discretisation), once per speed."""
-    from timedomain.simulation import prepare_simulation
+    from buffet.timedomain.simulation import prepare_simulation
 
     case = task_case(case_ref, content_hash)
     return prepare_simulation(case.model, case.grid, case.deck, case.turbulence, speed,
@@ -188,14 +188,14 @@ def _td_mean_angle(case: Case, settings: RunSettings, speed: float) -> float | n
     each wind node (n_w,), the same ``freqdomain.mean_state`` the FD solver linearises about."""
     if settings.linearisation == "undeformed":
         return 0.0
-    from freqdomain.static import mean_state
+    from buffet.freqdomain.static import mean_state
 
     return mean_state(case.model, case.grid, case.deck, speed, case.speed_factor, settings.linearisation).node_alpha
 
 
 def td_task(case_ref: str, content_hash: str, settings: RunSettings, speed: float, seed: int) -> TDSeedResult:
     """TD response of every output for one seed at one mean speed: Welch PSD, RMS and mean."""
-    from timedomain.simulation import response_statistics, run_simulation
+    from buffet.timedomain.simulation import response_statistics, run_simulation
 
     simulation = _prepared_simulation(case_ref, content_hash, settings, speed)
     statistics = response_statistics([run_simulation(simulation, seed)], WELCH_SEGMENTS)
@@ -210,7 +210,7 @@ def same_seed_task(case_ref: str, content_hash: str, settings: RunSettings, spee
     """Both solvers on one realisation whose period is the record (:mod:`compare.same_seed`): its hold and fit
     bounds are the deterministic allowance of the statistical checks (:mod:`compare.agreement`). None where the
     same-seed comparison does not apply to the case (it says why in a warning)."""
-    from compare.same_seed import agreement, same_seed_result, same_seed_run
+    from buffet.analysis.same_seed import agreement, same_seed_result, same_seed_run
 
     case = task_case(case_ref, content_hash)
     try:

@@ -6,7 +6,7 @@ from pathlib import Path
 
 
 def _speeds(text: str) -> tuple[float, ...]:
-    from compare.studies.base import parse_floats
+    from buffet.studies.base import parse_floats
 
     try:
         return parse_floats(text)
@@ -25,14 +25,14 @@ def _settings(items) -> dict[str, str]:
 
 
 def _describe() -> str:
-    from compare.studies import STUDIES
+    from buffet.studies import STUDIES
 
     return "; ".join(f"{name}: {title}" for name, (_, title) in STUDIES.items())
 
 
 def register(subparsers) -> None:
-    from compare.executors import add_arguments
-    from compare.studies import STUDIES
+    from buffet.runs.executors import add_arguments
+    from buffet.studies import STUDIES
 
     study = subparsers.add_parser(
         "study",
@@ -65,9 +65,9 @@ def register(subparsers) -> None:
 
 
 def _study(args) -> int:
-    from compare.executors import executor_from_arguments
-    from compare.studies.base import StudyOptions, run_study, study_module
-    from compare.studies.report import write_study_report
+    from buffet.runs.executors import executor_from_arguments
+    from buffet.studies.base import StudyOptions, run_study, study_module
+    from buffet.studies.report import write_study_report
 
     module = study_module(args.name)
     if args.seeds is not None and args.seeds < 1:

@@ -19,18 +19,18 @@ from pathlib import Path
 
 import numpy as np
 
-from aero import admittance as admittances
-from aero.deck import DeckAerodynamics
-from aero.derivatives import DerivativeTable
-from aero.notation import POLIMI_NAMES
-from aero.quasi_steady import QuasiSteadyDerivatives
-from aero.static import StaticCoefficients
-from aero.theodorsen import TheodorsenFlatPlate
-from reference import REFERENCE_DIR
-from structure.dofs import DOFS
-from structure.grids import RULES, WindGrid, wind_grid
-from structure.modal import ModalModel
-from structure.modal_io import (
+from buffet.aero import admittance as admittances
+from buffet.aero.deck import DeckAerodynamics
+from buffet.aero.derivatives import DerivativeTable
+from buffet.aero.notation import POLIMI_NAMES
+from buffet.aero.quasi_steady import QuasiSteadyDerivatives
+from buffet.aero.static import StaticCoefficients
+from buffet.aero.theodorsen import TheodorsenFlatPlate
+from buffet.reference import REFERENCE_DIR
+from buffet.structure.dofs import DOFS
+from buffet.structure.grids import RULES, WindGrid, wind_grid
+from buffet.structure.modal import ModalModel
+from buffet.structure.modal_io import (
     CSV_MODES_FILE,
     CSV_NODES_FILE,
     CSV_OUTPUTS_FILE,
@@ -38,12 +38,12 @@ from structure.modal_io import (
     read_modal_csv,
     read_modal_hdf5,
 )
-from freqdomain.static import LINEARISATIONS
-from structure.multisection import multisection_model
-from structure.section import SectionModel
-from wind.coherence import COHERENCE_MODELS
-from wind.field import Turbulence, WindField
-from wind.spectra import SPECTRUM_MODELS
+from buffet.freqdomain.static import LINEARISATIONS
+from buffet.structure.multisection import multisection_model
+from buffet.structure.section import SectionModel
+from buffet.wind.coherence import COHERENCE_MODELS
+from buffet.wind.field import Turbulence, WindField
+from buffet.wind.spectra import SPECTRUM_MODELS
 
 CASES_DIR = REFERENCE_DIR / "cases"
 BUNDLED_CASES = ("iabse-1.1a", "iabse-1.1c", "iabse-2a", "multisection")

@@ -12,10 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-from compare.case import BUNDLED_CASES, load_case
-from freqdomain.static import mean_state
-from timedomain import generate_wind
-from timedomain.simulation import prepare_simulation, response_statistics, run_simulation
+from buffet.cases.case import BUNDLED_CASES, load_case
+from buffet.freqdomain.static import mean_state
+from buffet.timedomain import generate_wind
+from buffet.timedomain.simulation import prepare_simulation, response_statistics, run_simulation
 
 CASE_HELP = f"a bundled case ({', '.join(BUNDLED_CASES)}) or the path of a TOML case file"
 

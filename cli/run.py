@@ -86,8 +86,8 @@ def register(subparsers) -> None:
 
 
 def _compare(args) -> int:
-    from compare.case import load_case
-    from compare.runner import run_comparison
+    from buffet.cases.case import load_case
+    from buffet.runs.runner import run_comparison
 
     case = load_case(args.case)
     speeds = _speeds(args.speeds) if args.speeds is not None else case.analysis.speeds_m_s
@@ -108,7 +108,7 @@ def _compare(args) -> int:
 
 
 def _same_seed(args, speeds, seeds) -> int:
-    from compare.same_seed import agreements_as_json, run_same_seed
+    from buffet.analysis.same_seed import agreements_as_json, run_same_seed
 
     checked = run_same_seed(args.case, speeds, seeds, args.output, duration_s=args.duration)
     if args.json:
@@ -122,8 +122,8 @@ def _same_seed(args, speeds, seeds) -> int:
 
 
 def _print_outcome(results_path: Path, as_json: bool, headline: str) -> None:
-    from compare import agreement
-    from compare.results import read_results
+    from buffet.compare import agreement
+    from buffet.store.results import read_results
 
     checks = agreement.all_checks(read_results(results_path))
     if as_json:
@@ -139,7 +139,7 @@ def _print_outcome(results_path: Path, as_json: bool, headline: str) -> None:
 
 
 def _report(args) -> int:
-    from compare.report import write_report
+    from buffet.report.page import write_report
 
     index = write_report(args.results, args.output)
     _print_outcome(args.results, args.json, f"report: {index.resolve()}")
@@ -147,8 +147,8 @@ def _report(args) -> int:
 
 
 def _demo(args) -> int:
-    from compare.report import write_report
-    from compare.runner import run_comparison
+    from buffet.report.page import write_report
+    from buffet.runs.runner import run_comparison
 
     start = time.perf_counter()
     directory = Path(args.output)

@@ -40,7 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.fft
 
-from compare.case import Case, load_case
+from buffet.cases.case import Case, load_case
 
 #: Relative RMS allowance for round-off on top of the bound (float64 through a few thousand time steps).
 ROUND_OFF = 1e-6
@@ -117,7 +117,7 @@ class SameSeedRun:
     @property
     def fd(self) -> np.ndarray:
         """The FD response of the realisation on the TD samples, (N, n_out): the inverse transform of its lines."""
-        from timedomain.histories import lines_to_histories
+        from buffet.timedomain.histories import lines_to_histories
 
         return lines_to_histories(self.fd_lines, self.n_samples)
 
@@ -151,10 +151,10 @@ def same_seed_run(case: Case | str, speed_m_s, seed, *, duration_s=None, dt_s=No
     -------
     SameSeedRun
     """
-    from freqdomain import frequency_response, line_response, mean_state, modal_aero_matrices, wind_field
-    from timedomain.loads import buffeting_matrices, modal_buffeting_lines, turbulence_lines
-    from timedomain.simulation import prepare_simulation, run_simulation
-    from wind.amplitudes import line_amplitudes
+    from buffet.freqdomain import frequency_response, line_response, mean_state, modal_aero_matrices, wind_field
+    from buffet.timedomain.loads import buffeting_matrices, modal_buffeting_lines, turbulence_lines
+    from buffet.timedomain.simulation import prepare_simulation, run_simulation
+    from buffet.wind.amplitudes import line_amplitudes
 
     case = load_case(case) if isinstance(case, str) else case
     analysis = case.analysis
@@ -217,7 +217,7 @@ def same_seed_run(case: Case | str, speed_m_s, seed, *, duration_s=None, dt_s=No
 def _check_same_turbulence(td_wind, amplitude) -> None:
     """The TD simulator draws its lines itself from the seed: check they are the FD's (same period, cut-off, field
     and evaluation), else the comparison would be of two realisations."""
-    from timedomain.histories import lines_to_histories
+    from buffet.timedomain.histories import lines_to_histories
 
     fd_wind = lines_to_histories(amplitude, td_wind.shape[0])
     scale = np.max(np.abs(fd_wind))
@@ -231,7 +231,7 @@ def _modal_fit_error(case, fit, speed, alpha, f) -> np.ndarray:
     """``dQ = sum_i w_i Phi_i^T (Q_fit - Q_ex)(f) Phi_i`` [N per unit modal coordinate], (n_f, n_m, n_m) complex:
     the rheological fit's error on the self-excited transfer ``Q_ex = -(K_aero + i omega R_aero)`` of
     :func:`aero.deck.section_matrices` at the uniform mean speed the TD self-excited forces require."""
-    from aero.deck import section_matrices
+    from buffet.aero.deck import section_matrices
 
     matrices = section_matrices(case.deck, speed, f, alpha)
     omega = 2.0 * np.pi * f[:, None, None]
@@ -437,7 +437,7 @@ def time_step_study(case: Case | str, speed_m_s, seed, dts, *, duration_s=None, 
 def same_seed_result(checked: SameSeedAgreement):
     """The storable summary of a checked run (:class:`compare.results.SameSeedResult`), with a history window of
     :data:`OVERLAY_WINDOW_S` centred on the largest relative difference, for the overlay figure."""
-    from compare.results import SameSeedResult
+    from buffet.store.results import SameSeedResult
 
     run = checked.run
     fd = run.fd
@@ -461,8 +461,8 @@ def run_same_seed(case_ref: str, speeds, seeds, path, *, duration_s: float | Non
     """Same-seed check of a case at each speed [m/s] and seed, in this process, stored in the results file ``path``
     (the period of the lines is the record, ``duration_s`` or the case's). Results already in the file are run
     again and not rewritten."""
-    from compare.results import ResultsFile
-    from compare.runner import case_record, run_settings
+    from buffet.store.results import ResultsFile
+    from buffet.runs.runner import case_record, run_settings
 
     case = load_case(case_ref)
     speeds = tuple(float(speed) for speed in speeds)

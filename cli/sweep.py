@@ -5,10 +5,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from compare.case import BUNDLED_CASES
-from compare.cli.run import _speeds
-from compare.cli.td import parse_seeds
-from compare.executors import add_arguments, executor_from_arguments
+from buffet.cases.case import BUNDLED_CASES
+from buffet.cli.run import _speeds
+from buffet.cli.td import parse_seeds
+from buffet.runs.executors import add_arguments, executor_from_arguments
 
 
 def register(subparsers) -> None:
@@ -47,7 +47,7 @@ def register(subparsers) -> None:
 
 
 def _sweep(args) -> int:
-    from compare.sweep import run_sweep
+    from buffet.runs.sweep import run_sweep
 
     speeds = None if args.speeds is None else _speeds(args.speeds)
     seeds = None if args.seeds is None else parse_seeds(args.seeds)
@@ -74,7 +74,7 @@ def _sweep(args) -> int:
 
 def _studies(names, settings) -> list[tuple[str, dict[str, str]]]:
     """(study, parameters) from --study NAME and --set STUDY:NAME=VALUE."""
-    from compare.studies import STUDIES
+    from buffet.studies import STUDIES
 
     for name in names:
         if name not in STUDIES:

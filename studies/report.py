@@ -5,8 +5,8 @@ from __future__ import annotations
 import html
 from pathlib import Path
 
-from compare.report import STYLE, figure_html
-from compare.studies.base import Section, Table, read_study, study_module
+from buffet.report.page import STYLE, figure_html
+from buffet.studies.base import Section, Table, read_study, study_module
 
 INDEX = "index.html"
 

@@ -1,0 +1,1 @@
+"""Runs: executors, the tasks of a comparison, and sweeps over cases."""
