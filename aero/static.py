@@ -16,6 +16,10 @@ from buffet.aero.interpolation import check_axis, describe_outside, interpolate_
 
 COEFFICIENTS = ("CD", "CL", "CM")
 SLOPES = ("KD", "KL", "KM")
+#: The mean angle the aerodynamic forces of the dynamic problem are linearised about: the static equilibrium under
+#: the mean wind (the local rotation theta_0 at every wind node), or the undeformed deck with the coefficients as
+#: given (what the IABSE TG3.1 steps specify).
+LINEARISATIONS = ("static_equilibrium", "undeformed")
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,10 @@
 """Case files: one TOML file per bridge and analysis, read and validated in one place into the shared objects of
-aero, wind and structure that both solvers take. Imports none of the solvers."""
-from buffet.cases.case import BUNDLED_CASES, AnalysisSettings, Case, CaseError, load_case
+aero, wind and structure that both solvers take, with the analysis settings and the published values to check
+against. Imports none of the solvers."""
+from buffet.cases.case import BUNDLED_CASES, Case, load_case, resolve_case_path
+from buffet.cases.published import PublishedValues
+from buffet.cases.settings import AnalysisSettings, SettingsError
+from buffet.cases.tables import CaseError
 
-__all__ = ["BUNDLED_CASES", "AnalysisSettings", "Case", "CaseError", "load_case"]
+__all__ = ["BUNDLED_CASES", "AnalysisSettings", "Case", "CaseError", "PublishedValues", "SettingsError",
+           "load_case", "resolve_case_path"]

@@ -4,14 +4,13 @@ analysis settings, turned in this one place into the shared objects both solvers
 Every key, its unit and its choices are documented in reference/cases/README.md. Loading validates everything: a
 missing key, an unknown key, a wrong type, a wrong shape or a non-physical value raises :class:`CaseError` naming the
 file, the dotted key (``structure.damping_ratio[1]``) and what was expected. Bulky data (derivative tables, mode
-shapes) stay in the files the case refers to; their paths are relative to the case file, and they are validated with
-the same messages (naming that file and the key inside it).
+shapes, published results) stay in the files the case refers to; their paths are relative to the case file, and they
+are validated with the same messages (naming that file and the key inside it).
 
 Bundled cases (reference/cases/<name>.toml) are found by name: :data:`BUNDLED_CASES`; any other argument is a path.
 """
 import contextlib
 import hashlib
-import json
 import math
 import tomllib
 from dataclasses import dataclass, field
@@ -24,9 +23,12 @@ from buffet.aero.deck import DeckAerodynamics
 from buffet.aero.derivatives import DerivativeTable
 from buffet.aero.notation import POLIMI_NAMES
 from buffet.aero.quasi_steady import QuasiSteadyDerivatives
-from buffet.aero.static import StaticCoefficients
+from buffet.aero.static import LINEARISATIONS, StaticCoefficients
 from buffet.aero.theodorsen import TheodorsenFlatPlate
-from buffet.reference import REFERENCE_DIR
+from buffet.cases.published import PublishedValues, read_published
+from buffet.cases.settings import FD_DERIVATIVES, AnalysisSettings, SettingsError
+from buffet.cases.tables import CaseError, Table, damping_ratio, load_json, nonnegative, positive, wrap
+from buffet.reference import BUNDLED_CASES, REFERENCE_DIR
 from buffet.structure.dofs import DOFS
 from buffet.structure.grids import RULES, WindGrid, wind_grid
 from buffet.structure.modal import ModalModel
@@ -38,7 +40,6 @@ from buffet.structure.modal_io import (
     read_modal_csv,
     read_modal_hdf5,
 )
-from buffet.freqdomain.static import LINEARISATIONS
 from buffet.structure.multisection import multisection_model
 from buffet.structure.section import SectionModel
 from buffet.wind.coherence import COHERENCE_MODELS
@@ -46,7 +47,6 @@ from buffet.wind.field import Turbulence, WindField
 from buffet.wind.spectra import SPECTRUM_MODELS
 
 CASES_DIR = REFERENCE_DIR / "cases"
-BUNDLED_CASES = ("iabse-1.1a", "iabse-1.1c", "iabse-2a", "multisection")
 
 STRUCTURE_KINDS = ("section", "modal", "multisection")
 MODAL_FORMATS = ("iabse-tg31-json", "csv", "hdf5")
@@ -58,91 +58,24 @@ ADMITTANCE_MODELS = ("unit", "davenport", "sears", "liepmann")
 WIND_COMPONENTS = ("u", "v", "w")
 CROSS_SPECTRUM_UW = ("none", "point_cospectrum")
 MEAN_SPEED_PROFILES = ("uniform", "linear")
-# Sizes past which a case is refused at load time rather than failing later deep inside numpy (memory): the wind
-# field holds n_w x n_w cross-spectra per component and frequency (10^4 nodes: 1.6 GB per frequency), the FD base
-# grid n_frequencies points, a TD record duration / dt samples per process.
+#: Wind nodes past which a case is refused at load time: the wind field holds n_w x n_w cross-spectra per
+#: component and frequency (10^4 nodes: 1.6 GB per frequency).
 MAX_WIND_NODES = 10_000
-MAX_FREQUENCIES = 1_000_000
-MAX_TD_SAMPLES = 100_000_000
-
-
-class CaseError(ValueError):
-    """A case file (or a file it refers to) is invalid; the message names the file, the key and the expectation."""
-
-
-@dataclass(frozen=True)
-class AnalysisSettings:
-    """What to compute for a case.
-
-    Parameters
-    ----------
-    speeds_m_s : tuple of float [m/s]
-        Reference mean wind speeds U, positive and strictly increasing.
-    linearisation : str
-        ``"undeformed"``: aerodynamics about the undeformed deck with the coefficients as given (what the IABSE
-        steps specify); ``"static_equilibrium"``: about the static equilibrium under the mean wind.
-    frequency_min_Hz, frequency_max_Hz : float [Hz]
-        Range of the frequency-domain base grid, 0 < min < max.
-    n_frequencies : int
-        Number of points of the frequency-domain base grid (linear spacing), >= 2.
-    td_duration_s : float [s]
-        Length of each time-domain record, positive.
-    td_dt_s : float [s]
-        Time step, positive, at most 1 / (2 td_cutoff_Hz).
-    td_cutoff_Hz : float [Hz]
-        Highest turbulence frequency generated in the time domain, positive.
-    td_seeds : tuple of int
-        Seeds of the time-domain records (one record per seed), non-negative, distinct.
-    self_excited : bool
-        Whether the self-excited (motion-dependent) forces are included.
-    """
-
-    speeds_m_s: tuple[float, ...]
-    linearisation: str
-    frequency_min_Hz: float
-    frequency_max_Hz: float
-    n_frequencies: int
-    td_duration_s: float
-    td_dt_s: float
-    td_cutoff_Hz: float
-    td_seeds: tuple[int, ...]
-    self_excited: bool
-
-    def __post_init__(self):
-        speeds = tuple(float(u) for u in self.speeds_m_s)
-        if not speeds or any(not math.isfinite(u) or u <= 0 for u in speeds):
-            raise ValueError(f"speeds_m_s = {speeds}: expected positive finite speeds [m/s]")
-        if any(b <= a for a, b in zip(speeds, speeds[1:])):
-            raise ValueError(f"speeds_m_s = {speeds}: expected strictly increasing speeds")
-        object.__setattr__(self, "speeds_m_s", speeds)
-        if self.linearisation not in LINEARISATIONS:
-            raise ValueError(f"linearisation = {self.linearisation!r}: expected one of {LINEARISATIONS}")
-        if not 0 < self.frequency_min_Hz < self.frequency_max_Hz < math.inf:
-            raise ValueError(f"frequency range [{self.frequency_min_Hz}, {self.frequency_max_Hz}] Hz: expected "
-                             "0 < frequency_min_Hz < frequency_max_Hz")
-        if isinstance(self.n_frequencies, bool) or not isinstance(self.n_frequencies, int) or self.n_frequencies < 2:
-            raise ValueError(f"n_frequencies = {self.n_frequencies!r}: expected an integer >= 2")
-        for name in ("td_duration_s", "td_dt_s", "td_cutoff_Hz"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise ValueError(f"{name} = {value!r}: expected a positive finite number")
-        if self.td_dt_s > 0.5 / self.td_cutoff_Hz:
-            raise ValueError(f"td_dt_s = {self.td_dt_s} s: expected at most 1 / (2 td_cutoff_Hz) = "
-                             f"{0.5 / self.td_cutoff_Hz} s (no aliasing of the generated turbulence)")
-        if self.td_dt_s >= self.td_duration_s:
-            raise ValueError(f"td_dt_s = {self.td_dt_s} s: expected less than td_duration_s = {self.td_duration_s} s")
-        seeds = tuple(self.td_seeds)
-        if not seeds or any(isinstance(s, bool) or not isinstance(s, int) or s < 0 for s in seeds) \
-                or len(set(seeds)) != len(seeds):
-            raise ValueError(f"td_seeds = {seeds}: expected distinct non-negative integers, at least one")
-        object.__setattr__(self, "td_seeds", seeds)
-        if not isinstance(self.self_excited, bool):
-            raise ValueError(f"self_excited = {self.self_excited!r}: expected true or false")
-
-    @property
-    def frequencies_Hz(self) -> np.ndarray:
-        """The frequency-domain base grid [Hz], (n_frequencies,), linear from min to max."""
-        return np.linspace(self.frequency_min_Hz, self.frequency_max_Hz, self.n_frequencies)
+#: The dotted key of the case file that holds each setting (messages of AnalysisSettings name it).
+SETTING_KEYS = {
+    "speeds_m_s": "analysis.speeds_m_s",
+    "linearisation": "analysis.linearisation",
+    "self_excited": "analysis.self_excited",
+    "frequency_min_Hz": "analysis.frequency_min_Hz",
+    "frequency_max_Hz": "analysis.frequency_max_Hz",
+    "n_frequencies": "analysis.n_frequencies",
+    "fd_derivatives": "analysis.fd_derivatives",
+    "td_duration_s": "analysis.time_domain.duration_s",
+    "td_dt_s": "analysis.time_domain.dt_s",
+    "td_cutoff_Hz": "analysis.time_domain.cutoff_Hz",
+    "td_seeds": "analysis.time_domain.seeds",
+    "td_period_s": "analysis.time_domain.period_s",
+}
 
 
 @dataclass(frozen=True)
@@ -171,12 +104,15 @@ class Case:
     outputs : tuple of str
         Response keys ``"<point>.<dof>"``: every output point of ``analysis`` (``output_points``) times every DOF
         of the model, e.g. ``("section.z", "section.theta")`` or ``("midspan.y", "midspan.z", ...)``.
-    published : Path or None
-        Published results to compare with, if any.
+    published : PublishedValues or None
+        Published results to compare with, validated (:mod:`buffet.cases.published`).
     description, source : str
         One-line description and where the case comes from.
     files : tuple of Path
         Every file the case refers to (hashed into ``content_hash``).
+    torsion_as_equivalent : bool
+        Report torsion as the equivalent displacement B/2 theta [m] (the IABSE benchmark's convention); the
+        solvers work in radians either way.
     """
 
     name: str
@@ -190,10 +126,11 @@ class Case:
     speed_factor: np.ndarray
     analysis: AnalysisSettings
     outputs: tuple[str, ...]
-    published: Path | None
+    published: PublishedValues | None
     description: str = ""
     source: str = ""
     files: tuple[Path, ...] = field(default=())
+    torsion_as_equivalent: bool = False
 
     def wind_field(self, U: float) -> WindField:
         """The wind field at reference mean speed ``U`` [m/s]: points = grid.points, mean speed = U * speed_factor."""
@@ -215,181 +152,18 @@ def resolve_case_path(name_or_path) -> Path:
     return path
 
 
-_MISSING = object()
-
-
-class _Table:
-    """Typed access to one table of a parsed file, so every error names the file and the dotted key; keys never
-    asked for are reported by :meth:`finish` as unknown."""
-
-    def __init__(self, data, path: str, file: Path):
-        self.data, self.path, self.file = data, path, file
-        self.known: list[str] = []
-
-    def key(self, name) -> str:
-        if isinstance(name, int):
-            return f"{self.path}[{name}]"
-        return f"{self.path}.{name}" if self.path else str(name)
-
-    def error(self, name, expected: str, got=_MISSING) -> CaseError:
-        text = f"{self.file}: {self.key(name)}: expected {expected}"
-        return CaseError(text if got is _MISSING else f"{text}, got {got!r}")
-
-    def has(self, name: str) -> bool:
-        if name not in self.known:
-            self.known.append(name)
-        return name in self.data
-
-    def raw(self, name: str, expected: str, required: bool = True):
-        if not self.has(name):
-            if required:
-                raise CaseError(f"{self.file}: {self.key(name)}: missing key; expected {expected}")
-            return _MISSING
-        return self.data[name]
-
-    def finish(self) -> None:
-        unknown = [k for k in self.data if k not in self.known]
-        if unknown:
-            raise CaseError(f"{self.file}: {self.key(unknown[0])}: unknown key; expected one of "
-                            f"{', '.join(self.known) or '(no keys)'}")
-
-    def string(self, name: str, choices=None, required: bool = True):
-        expected = f"one of {', '.join(map(repr, choices))}" if choices else "a string"
-        value = self.raw(name, expected, required)
-        if value is _MISSING:
-            return None
-        if not isinstance(value, str) or (choices and value not in choices):
-            raise self.error(name, expected, value)
-        return value
-
-    def boolean(self, name: str) -> bool:
-        value = self.raw(name, "true or false")
-        if not isinstance(value, bool):
-            raise self.error(name, "true or false", value)
-        return value
-
-    def _check_number(self, name, value, expected, check):
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.error(name, expected, value)
-        if not math.isfinite(value):
-            raise self.error(name, f"a finite number ({expected})", value)
-        if check is not None and not check(value):
-            raise self.error(name, expected, value)
-        return float(value)
-
-    def number(self, name: str, expected: str = "a number", check=None, required: bool = True):
-        value = self.raw(name, expected, required)
-        if value is _MISSING:
-            return None
-        return self._check_number(name, value, expected, check)
-
-    def integer(self, name: str, expected: str, minimum: int, maximum: int | None = None):
-        value = self.raw(name, expected)
-        if isinstance(value, bool) or not isinstance(value, int) or value < minimum or (
-                maximum is not None and value > maximum):
-            raise self.error(name, expected, value)
-        return value
-
-    def numbers(self, name: str, expected: str, check=None, length: int | None = None, increasing: bool = False,
-                required: bool = True):
-        shape = f" of length {length}" if length is not None else ""
-        described = f"a list{shape} of numbers, each {expected}"
-        value = self.raw(name, described, required)
-        if value is _MISSING:
-            return None
-        if not isinstance(value, list) or not value or (length is not None and len(value) != length):
-            raise self.error(name, described, value)
-        items = _Table(value, self.key(name), self.file)
-        numbers = [items._check_number(i, v, expected, check) for i, v in enumerate(value)]
-        if increasing:
-            for i in range(1, len(numbers)):
-                if numbers[i] <= numbers[i - 1]:
-                    raise items.error(i, f"strictly increasing values (after {numbers[i - 1]} at "
-                                         f"{items.key(i - 1)})", numbers[i])
-        return numbers
-
-    def strings(self, name: str, choices, what: str = "names") -> list[str]:
-        listed = ", ".join(map(repr, choices))
-        expected = f"a non-empty list of distinct {what} from {listed}, in that order"
-        value = self.raw(name, expected)
-        if not isinstance(value, list) or not value:
-            raise self.error(name, expected, value)
-        for i, item in enumerate(value):
-            if not isinstance(item, str) or item not in choices:
-                raise _Table(value, self.key(name), self.file).error(i, f"one of the {what} {listed}", item)
-        if value != sorted(set(value), key=list(choices).index):
-            raise self.error(name, expected, value)
-        return value
-
-    def table(self, name: str, expected: str = "a table", required: bool = True):
-        value = self.raw(name, expected, required)
-        if value is _MISSING:
-            return None
-        if not isinstance(value, dict):
-            raise self.error(name, expected, value)
-        return _Table(value, self.key(name), self.file)
-
-    def tables(self, name: str, expected: str) -> list["_Table"]:
-        value = self.raw(name, expected)
-        if not isinstance(value, list) or not value or not all(isinstance(v, dict) for v in value):
-            raise self.error(name, expected, value)
-        return [_Table(v, f"{self.key(name)}[{i}]", self.file) for i, v in enumerate(value)]
-
-    def keyed_numbers(self, name: str, keys, expected: str, check=None) -> dict[str, float]:
-        """A table with exactly the given keys, each a number."""
-        described = f"a table with exactly the keys {', '.join(keys)}"
-        sub = self.table(name, described)
-        result = {k: sub.number(k, expected, check) for k in keys}
-        sub.finish()
-        return result
-
-    def path_to(self, name: str, expected: str, directory: bool = False) -> Path:
-        """A path relative to the case file that must exist."""
-        text = self.string(name)
-        path = (self.file.parent / text).resolve()
-        if not (path.is_dir() if directory else path.is_file()):
-            raise self.error(name, f"{expected} (relative to the case file); {path} does not exist", text)
-        return path
-
-
-def _positive(value):
-    return value > 0
-
-
-def _nonnegative(value):
-    return value >= 0
-
-
-def _damping(value):
-    return 0 <= value < 1
-
-
-def _wrap(file: Path, key: str, error: Exception) -> CaseError:
-    text = str(error)
-    if str(file) in text:
-        return CaseError(text)
-    return CaseError(f"{file}: {key}: {text}")
-
-
-def _load_json(path: Path, key: str, file: Path):
-    try:
-        return json.loads(path.read_text())
-    except json.JSONDecodeError as error:
-        raise CaseError(f"{path}: not valid JSON ({error}); referred to by {file}: {key}") from None
-
-
-def _structure(case: _Table, name: str, files: list[Path]) -> ModalModel:
+def _structure(case: Table, name: str, files: list[Path]) -> ModalModel:
     table = case.table("structure", f"a table with kind = one of {STRUCTURE_KINDS}")
     kind = table.string("kind", STRUCTURE_KINDS)
     if kind == "section":
         dofs = table.strings("dofs", DOFS)
         n = len(dofs)
-        mass = table.numbers("mass", "positive [kg/m for y and z, kg m^2/m for theta]", _positive, n)
-        frequency = table.numbers("frequency_Hz", "positive [Hz]", _positive, n, required=False)
-        stiffness = table.numbers("stiffness", "positive [N/m/m, N m/rad/m]", _positive, n, required=False)
+        mass = table.numbers("mass", "positive [kg/m for y and z, kg m^2/m for theta]", positive, n)
+        frequency = table.numbers("frequency_Hz", "positive [Hz]", positive, n, required=False)
+        stiffness = table.numbers("stiffness", "positive [N/m/m, N m/rad/m]", positive, n, required=False)
         if (frequency is None) == (stiffness is None):
             raise table.error("frequency_Hz", "exactly one of frequency_Hz or stiffness")
-        damping = table.numbers("damping_ratio", "in [0, 1)", _damping, n)
+        damping = table.numbers("damping_ratio", "in [0, 1)", damping_ratio, n)
         table.finish()
         section = SectionModel(tuple(dofs), mass, frequency, damping, stiffness=stiffness)
         return section.as_modal(name)
@@ -407,12 +181,12 @@ def _structure(case: _Table, name: str, files: list[Path]) -> ModalModel:
             files.append(path)
             return read_modal_hdf5(path, name)
         except (ValueError, OSError) as error:
-            raise _wrap(case.file, table.key("file"), error) from None
-    span = table.number("span_m", "a positive length [m]", _positive)
+            raise wrap(case.file, table.key("file"), error) from None
+    span = table.number("span_m", "a positive length [m]", positive)
     n_sections = table.integer("n_sections", f"an integer in [1, {MAX_WIND_NODES}]", 1, MAX_WIND_NODES)
     elevation = table.number("elevation_m", "a height [m]")
     mass_table = table.table("mass", f"a table DOF -> mass per unit length, DOFs from {DOFS}")
-    mass = {dof: mass_table.number(dof, "positive [kg/m for y and z, kg m^2/m for theta]", _positive,
+    mass = {dof: mass_table.number(dof, "positive [kg/m for y and z, kg m^2/m for theta]", positive,
                                    required=False) for dof in DOFS}
     mass_table.finish()
     mass = {dof: value for dof, value in mass.items() if value is not None}
@@ -426,9 +200,9 @@ def _structure(case: _Table, name: str, files: list[Path]) -> ModalModel:
         half_waves = mode.integer("half_waves", f"an integer in [1, n_sections = {n_sections}]", 1)
         if half_waves > n_sections:
             raise mode.error("half_waves", f"an integer in [1, n_sections = {n_sections}]", half_waves)
-        modes.append((dof, half_waves, mode.number("frequency_Hz", "positive [Hz]", _positive)))
+        modes.append((dof, half_waves, mode.number("frequency_Hz", "positive [Hz]", positive)))
         mode.finish()
-    damping = table.numbers("damping_ratio", "in [0, 1)", _damping, len(modes))
+    damping = table.numbers("damping_ratio", "in [0, 1)", damping_ratio, len(modes))
     outputs_table = table.table("outputs_m", "a table output point -> x along the span [m]")
     spacing = span / (n_sections + 1)
     node_position = f"a node position: a multiple of L / (N + 1) = {spacing} m in [0, {span}] m"
@@ -441,10 +215,10 @@ def _structure(case: _Table, name: str, files: list[Path]) -> ModalModel:
     try:
         return multisection_model(span, n_sections, mass, modes, damping, outputs, elevation, name)
     except ValueError as error:
-        raise _wrap(case.file, table.path, error) from None
+        raise wrap(case.file, table.path, error) from None
 
 
-def _grid(case: _Table, model: ModalModel) -> WindGrid:
+def _grid(case: Table, model: ModalModel) -> WindGrid:
     if model.nodes.shape[0] == 1:
         if case.has("grid"):
             raise case.error("grid", "no [grid] table for a section (its wind grid is its node, weight 1 m)")
@@ -461,7 +235,7 @@ def _grid(case: _Table, model: ModalModel) -> WindGrid:
     return wind_grid(model, x, rule)
 
 
-def _static(deck: _Table, B: float, D: float):
+def _static(deck: Table, B: float, D: float):
     table = deck.table("static", "a table of static coefficients at alpha = 0 and their slopes per rad")
     table.string("kind", ("linear",))
     values = {ours: table.number(key, f"a number [{unit}]") for key, ours, unit in (
@@ -474,37 +248,37 @@ def _static(deck: _Table, B: float, D: float):
     try:
         return StaticCoefficients.linear(B=B, **values, **references)
     except ValueError as error:
-        raise _wrap(deck.file, table.path, error) from None
+        raise wrap(deck.file, table.path, error) from None
 
 
-def _derivative_table(table: _Table, files: list[Path]):
+def _derivative_table(table: Table, files: list[Path]):
     table.string("format", TABLE_FORMATS)
     path = table.path_to("file", "an existing benchmark JSON file")
     table.string("interpolation", ("linear",))
     table.string("extrapolation", ("hold",))
     files.append(path)
-    data = _load_json(path, table.key("file"), table.file)
-    root = _Table(data, "", path)
+    data = load_json(path, table.key("file"), table.file)
+    root = Table(data, "", path)
     aerodynamics = root.table("aerodynamics", "a table with flutter_derivatives")
     entries = aerodynamics.table("flutter_derivatives", "a table of the 18 PoliMi derivatives")
     entries.has("note")
     for name in POLIMI_NAMES:
         entry = entries.table(name, "a table with reduced_velocity and value")
-        axis = entry.numbers("reduced_velocity", "positive [-], strictly increasing", _positive, increasing=True)
+        axis = entry.numbers("reduced_velocity", "positive [-], strictly increasing", positive, increasing=True)
         entry.numbers("value", "a number [-]", length=len(axis))
         entry.finish()
     entries.finish()
     try:
         return DerivativeTable.from_benchmark(entries.data)
     except ValueError as error:
-        raise _wrap(path, entries.path, error) from None
+        raise wrap(path, entries.path, error) from None
 
 
-def _deck(case: _Table, files: list[Path]):
+def _deck(case: Table, files: list[Path]):
     deck = case.table("deck", "a table with B_m, D_m, air_density_kg_m3, static, derivatives, admittance")
-    B = deck.number("B_m", "a positive width [m]", _positive)
-    D = deck.number("D_m", "a positive depth [m]", _positive)
-    rho = deck.number("air_density_kg_m3", "a positive density [kg/m^3]", _positive)
+    B = deck.number("B_m", "a positive width [m]", positive)
+    D = deck.number("D_m", "a positive depth [m]", positive)
+    rho = deck.number("air_density_kg_m3", "a positive density [kg/m^3]", positive)
     static = _static(deck, B, D)
     table = deck.table("derivatives", f"a table with model = one of {DERIVATIVE_MODELS}")
     model = table.string("model", DERIVATIVE_MODELS)
@@ -529,18 +303,18 @@ def _deck(case: _Table, files: list[Path]):
         return DeckAerodynamics(B=B, D=D, air_density=rho, static=static, derivatives=derivatives,
                                 admittance=admittance)
     except (ValueError, TypeError) as error:
-        raise _wrap(case.file, "deck", error) from None
+        raise wrap(case.file, "deck", error) from None
 
 
-def _decay_triples(table: _Table, name: str, components) -> dict[str, tuple[float, float, float]]:
+def _decay_triples(table: Table, name: str, components) -> dict[str, tuple[float, float, float]]:
     described = f"a table with exactly the keys {', '.join(components)}, each [C_x, C_y, C_z]"
     sub = table.table(name, described)
-    triples = {c: tuple(sub.numbers(c, "a non-negative decay coefficient [-]", _nonnegative, 3)) for c in components}
+    triples = {c: tuple(sub.numbers(c, "a non-negative decay coefficient [-]", nonnegative, 3)) for c in components}
     sub.finish()
     return triples
 
 
-def _wind(case: _Table, grid: WindGrid):
+def _wind(case: Table, grid: WindGrid):
     """(turbulence, speed_factor) from the [wind] table."""
     wind = case.table("wind", "a table with components, spectrum, turbulence_intensity, length_scale_m, "
                               "coherence, cross_spectrum_uw, mean_speed")
@@ -551,7 +325,7 @@ def _wind(case: _Table, grid: WindGrid):
     intensity = wind.keyed_numbers("turbulence_intensity", components, "an intensity in [0, 1] [-] (sigma = I U at "
                                    "most the mean speed: buffeting theory linearises in small turbulence)",
                                    lambda i: 0 <= i <= 1)
-    length_scale = wind.keyed_numbers("length_scale_m", components, "a positive length [m]", _positive)
+    length_scale = wind.keyed_numbers("length_scale_m", components, "a positive length [m]", positive)
     coherence = wind.table("coherence", "a table with model and decay")
     coherence_model = coherence.string("model", COHERENCE_MODELS)
     decay = _decay_triples(coherence, "decay", components)
@@ -562,7 +336,7 @@ def _wind(case: _Table, grid: WindGrid):
         if not ("u" in components and "w" in components):
             raise cross.error("model", "'none' unless components include u and w", "point_cospectrum")
         uw_correlation = cross.number("correlation", "a correlation in [0, 1)", lambda r: 0 <= r < 1)
-        uw_decay = tuple(cross.numbers("decay", "a non-negative decay coefficient [-]", _nonnegative, 3))
+        uw_decay = tuple(cross.numbers("decay", "a non-negative decay coefficient [-]", nonnegative, 3))
     cross.finish()
     mean_speed = wind.table("mean_speed", f"a table with profile = one of {MEAN_SPEED_PROFILES}")
     profile = mean_speed.string("profile", MEAN_SPEED_PROFILES)
@@ -571,8 +345,8 @@ def _wind(case: _Table, grid: WindGrid):
     else:
         if grid.n_points < 2:
             raise mean_speed.error("profile", "'uniform' for a section (one wind node)", profile)
-        start = mean_speed.number("factor_start", "a positive factor [-]", _positive)
-        end = mean_speed.number("factor_end", "a positive factor [-]", _positive)
+        start = mean_speed.number("factor_start", "a positive factor [-]", positive)
+        end = mean_speed.number("factor_end", "a positive factor [-]", positive)
         speed_factor = start + (end - start) * (grid.x - grid.x[0]) / (grid.x[-1] - grid.x[0])
     mean_speed.finish()
     wind.finish()
@@ -582,35 +356,41 @@ def _wind(case: _Table, grid: WindGrid):
                                 spectrum=spectrum, coherence=coherence_model, decay=decay,
                                 uw_correlation=uw_correlation, uw_decay=uw_decay)
     except (ValueError, TypeError) as error:
-        raise _wrap(case.file, "wind", error) from None
+        raise wrap(case.file, "wind", error) from None
     return turbulence, speed_factor
 
 
-def _analysis(case: _Table, model: ModalModel) -> tuple[AnalysisSettings, tuple[str, ...]]:
+def _analysis(case: Table, model: ModalModel) -> tuple[AnalysisSettings, tuple[str, ...]]:
+    """The [analysis] table: its types and keys checked here, its values by AnalysisSettings (the limits shared with
+    the command line), whose messages are given the file and the key."""
     table = case.table("analysis", "a table with speeds_m_s, linearisation, self_excited, frequency range, "
                                    "output_points and time_domain")
-    speeds = table.numbers("speeds_m_s", "positive [m/s], strictly increasing", _positive, increasing=True)
+    speeds = table.numbers("speeds_m_s", "positive [m/s], strictly increasing", positive, increasing=True)
     linearisation = table.string("linearisation", LINEARISATIONS)
     self_excited = table.boolean("self_excited")
-    f_min = table.number("frequency_min_Hz", "a positive frequency [Hz]", _positive)
-    f_max = table.number("frequency_max_Hz", f"a frequency above frequency_min_Hz = {f_min} [Hz]",
-                         lambda f: f > f_min)
-    n_frequencies = table.integer("n_frequencies", f"an integer in [2, {MAX_FREQUENCIES}]", 2, MAX_FREQUENCIES)
+    f_min = table.number("frequency_min_Hz", "a positive frequency [Hz]")
+    f_max = table.number("frequency_max_Hz", "a frequency above frequency_min_Hz [Hz]")
+    n_frequencies = table.raw("n_frequencies", "an integer: points of the FD base grid")
+    fd_derivatives = table.string("fd_derivatives", FD_DERIVATIVES, required=False) or "tables"
     points = table.strings("output_points", tuple(model.outputs), "output points of the model")
     td = table.table("time_domain", "a table with duration_s, dt_s, cutoff_Hz, seeds")
-    duration = td.number("duration_s", "a positive duration [s]", _positive)
-    cutoff = td.number("cutoff_Hz", "a positive frequency [Hz]", _positive)
-    dt = td.number("dt_s", f"a positive time step of at most 1 / (2 cutoff_Hz) = {0.5 / cutoff} s (Nyquist) and "
-                           f"at least duration_s / {MAX_TD_SAMPLES:.0e} = {duration / MAX_TD_SAMPLES:.3g} s",
-                   lambda v: 0 < v <= 0.5 / cutoff and v < duration and duration / v <= MAX_TD_SAMPLES)
+    duration = td.number("duration_s", "a positive duration [s]")
+    cutoff = td.number("cutoff_Hz", "a positive frequency [Hz]")
+    dt = td.number("dt_s", "a positive time step [s]")
+    period = td.number("period_s", "a period [s] of at least duration_s", required=False)
     seeds = td.raw("seeds", "a non-empty list of distinct non-negative integers")
-    if not isinstance(seeds, list) or not seeds or len(set(map(repr, seeds))) != len(seeds) or any(
-            isinstance(s, bool) or not isinstance(s, int) or s < 0 for s in seeds):
+    if not isinstance(seeds, list):
         raise td.error("seeds", "a non-empty list of distinct non-negative integers", seeds)
     td.finish()
     table.finish()
-    settings = AnalysisSettings(tuple(speeds), linearisation, f_min, f_max, n_frequencies, duration, dt, cutoff,
-                                tuple(seeds), self_excited)
+    try:
+        settings = AnalysisSettings(speeds_m_s=tuple(speeds), linearisation=linearisation,
+                                    self_excited=self_excited, frequency_min_Hz=f_min, frequency_max_Hz=f_max,
+                                    n_frequencies=n_frequencies, td_duration_s=duration, td_dt_s=dt,
+                                    td_cutoff_Hz=cutoff, td_seeds=tuple(seeds), fd_derivatives=fd_derivatives,
+                                    td_period_s=period)
+    except SettingsError as error:
+        raise CaseError(f"{case.file}: {error.named(SETTING_KEYS)}") from None
     outputs = tuple(f"{point}.{dof}" for point in points for dof in model.dofs)
     return settings, outputs
 
@@ -631,11 +411,12 @@ def _arithmetic(file: Path, key: str):
 def _check_modal_values(file: Path, model: ModalModel) -> None:
     """Modal stiffness and damping derived from the given masses and frequencies stay finite and the stiffness
     positive (a frequency of 1e-300 Hz underflows it to zero)."""
-    for name, values, positive in (("modal stiffness M (2 pi f)^2", model.modal_stiffness, True),
-                                   ("modal damping 2 zeta omega M", model.modal_damping, False)):
-        if not np.all(np.isfinite(values)) or (positive and not np.all(values > 0)):
+    for name, values, must_be_positive in (("modal stiffness M (2 pi f)^2", model.modal_stiffness, True),
+                                           ("modal damping 2 zeta omega M", model.modal_damping, False)):
+        if not np.all(np.isfinite(values)) or (must_be_positive and not np.all(values > 0)):
             raise CaseError(f"{file}: structure: the {name} is {values.tolist()}; expected finite"
-                            f"{' positive' if positive else ''} values: masses [kg/m] or frequency_Hz out of range")
+                            f"{' positive' if must_be_positive else ''} values: masses [kg/m] or frequency_Hz out of "
+                            "range")
 
 
 def load_case(name_or_path) -> Case:
@@ -656,12 +437,14 @@ def load_case(name_or_path) -> Case:
         data = tomllib.loads(source_text)
     except (UnicodeDecodeError, tomllib.TOMLDecodeError) as error:
         raise CaseError(f"{path}: not a valid TOML file: {error}") from None
-    root = _Table(data, "", path)
+    root = Table(data, "", path)
     info = root.table("case", "a table with name, description, source")
     name = info.string("name")
     description = info.string("description")
     source = info.string("source")
-    published = info.path_to("published", "an existing results file") if info.has("published") else None
+    published_path = info.path_to("published", "an existing results file") if info.has("published") else None
+    equivalent = info.boolean("torsion_as_equivalent_displacement") if info.has(
+        "torsion_as_equivalent_displacement") else False
     info.finish()
     files: list[Path] = []
     with _arithmetic(path, "structure"):
@@ -671,15 +454,17 @@ def load_case(name_or_path) -> Case:
         with _arithmetic(path, "grid"):
             grid = _grid(root, model)
     except ValueError as error:
-        raise _wrap(path, "grid", error) from None
+        raise wrap(path, "grid", error) from None
     with _arithmetic(path, "deck"):
         deck = _deck(root, files)
     with _arithmetic(path, "wind"):
         turbulence, speed_factor = _wind(root, grid)
     analysis, outputs = _analysis(root, model)
     root.finish()
-    if published is not None:
-        files.append(published)
+    published = None
+    if published_path is not None:
+        published = read_published(published_path, path, "case.published")
+        files.append(published_path)
     files = list(dict.fromkeys(files))
     digest = hashlib.sha256(source_bytes)
     for file in files:
@@ -687,4 +472,5 @@ def load_case(name_or_path) -> Case:
         digest.update(file.read_bytes())
     return Case(name=name, path=path, source_text=source_text, content_hash=digest.hexdigest(), model=model,
                 grid=grid, deck=deck, turbulence=turbulence, speed_factor=speed_factor, analysis=analysis,
-                outputs=outputs, published=published, description=description, source=source, files=tuple(files))
+                outputs=outputs, published=published, description=description, source=source, files=tuple(files),
+                torsion_as_equivalent=equivalent)

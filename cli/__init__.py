@@ -1,25 +1,30 @@
-"""The ``buffet`` command line. Each sub-command lives in its own module exposing ``register(subparsers)``."""
-import argparse
+"""The ``buffet`` command: parse the options (:mod:`buffet.cli.commands`), run the command's handler, and turn every
+failure the user can act on into one line naming the file, key or option, with a non-zero exit status.
+
+Warnings are reported once per kind with a count when the command ends (a sweep over frequencies or speeds can raise
+the same warning hundreds of times).
+"""
 import importlib
 import sys
 import warnings
 
-from buffet.runs.executors import summarise_warnings
+from buffet.cli.commands import build_parser
 
-# Modules that contribute sub-commands; each defines register(subparsers) -> None.
-COMMAND_MODULES = ("cases", "fd", "td", "run", "sweep", "study")
+# Failures that are the input's or the machine's (a bad value, a missing or damaged file, a full disk, a read-only
+# folder, a refused state such as flutter): one line, exit status 1. Anything else is a defect and keeps its
+# traceback.
+USER_ERRORS = (ValueError, OSError, RuntimeError)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="buffet",
-        description="Wind buffeting and flutter of long-span bridges: frequency-domain and time-domain solvers "
-        "on one set of definitions, compared with each other and with published benchmarks. SI units throughout.",
-    )
-    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for name in COMMAND_MODULES:
-        importlib.import_module(f"buffet.cli.{name}").register(subparsers)
-    return parser
+def summarise_warnings(recorded, stream=None) -> None:
+    """Print each kind of warning (category and the message up to its first colon) once, with its first message
+    and the number of occurrences, on stderr."""
+    kinds: dict[tuple[str, str], list[str]] = {}
+    for category, message in recorded:
+        kinds.setdefault((category, message.split(":")[0]), []).append(message)
+    for (category, _), messages in kinds.items():
+        more = f" (and {len(messages) - 1} more like it)" if len(messages) > 1 else ""
+        print(f"warning: {category}: {messages[0]}{more}", file=stream or sys.stderr)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -28,15 +33,19 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
-    # A sweep over frequencies or speeds can raise the same warning hundreds of times (a derivative table held
-    # beyond its range at every low frequency): each kind is reported once, with a count, when the command ends.
+    module, _, function = args.handler.partition(":")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            status = int(args.handler(args) or 0)
-        except (ValueError, FileNotFoundError, RuntimeError) as error:
+            handler = getattr(importlib.import_module(f"buffet.cli.{module}"), function)
+            status = int(handler(args) or 0)
+        except USER_ERRORS as error:
             print(f"buffet {args.command}: error: {error}", file=sys.stderr)
             status = 1
+        except KeyboardInterrupt:
+            print(f"buffet {args.command}: interrupted; finished results are kept, nothing partial is left",
+                  file=sys.stderr)
+            status = 130
     summarise_warnings([(item.category.__name__, str(item.message)) for item in caught])
     return status
 

@@ -5,36 +5,8 @@ import numpy as np
 
 from buffet.cases.case import BUNDLED_CASES, Case, load_case
 
-UNITS_NOTE = (
-    "Units: frequencies [Hz], damping ratios [-] (fraction of critical), generalised masses [kg] for modes "
-    "in y or z, [kg m^2] for torsion modes (per unit modal coordinate; per metre of deck for a section), "
-    "B and D [m], air density [kg/m^3], speeds [m/s], length scales [m], durations and steps [s]."
-)
 
-
-def register(subparsers) -> None:
-    cases = subparsers.add_parser(
-        "cases",
-        help="list the bundled cases",
-        description="List the bundled cases (reference/cases/*.toml): name, one-line description, source. "
-        "Any command that takes CASE accepts these names or the path of a TOML case file. "
-        "Case files are in SI units (reference/cases/README.md): " + UNITS_NOTE[len("Units: "):],
-    )
-    cases.add_argument("--json", action="store_true", help="print a JSON list instead of a table")
-    cases.set_defaults(handler=_cases)
-
-    show = subparsers.add_parser(
-        "show",
-        help="summarise a case (structure, deck, wind, analysis settings)",
-        description="Load and validate a case, then print its summary: natural frequencies, damping and "
-        "generalised masses, deck and aerodynamic models, wind, analysis settings and output keys. " + UNITS_NOTE,
-    )
-    show.add_argument("case", metavar="CASE", help=f"a bundled case ({', '.join(BUNDLED_CASES)}) or a TOML path")
-    show.add_argument("--json", action="store_true", help="print the summary as JSON (SI units as in the keys)")
-    show.set_defaults(handler=_show)
-
-
-def _cases(args) -> int:
+def list_cases(args) -> int:
     rows = []
     for name in BUNDLED_CASES:
         case = load_case(name)
@@ -63,7 +35,10 @@ def case_summary(case: Case) -> dict:
         "path": str(case.path),
         "content_hash_sha256": case.content_hash,
         "files": [str(f) for f in case.files],
-        "published": None if case.published is None else str(case.published),
+        "published": None if case.published is None else sorted(
+            name for name, present in (("flutter_speed_m_s", case.published.flutter_speed_m_s is not None),
+                                       ("rms_m", bool(case.published.rms)), ("response_psd", bool(case.published.psd)),
+                                       ("in_wind_modes", case.published.in_wind_modes is not None)) if present),
         "structure": {
             "name": model.name,
             "dofs": list(model.dofs),
@@ -107,16 +82,18 @@ def case_summary(case: Case) -> dict:
             "frequency_min_Hz": analysis.frequency_min_Hz,
             "frequency_max_Hz": analysis.frequency_max_Hz,
             "n_frequencies": analysis.n_frequencies,
+            "fd_derivatives": analysis.fd_derivatives,
             "td_duration_s": analysis.td_duration_s,
             "td_dt_s": analysis.td_dt_s,
             "td_cutoff_Hz": analysis.td_cutoff_Hz,
+            "td_period_s": analysis.td_period_s,
             "td_seeds": list(analysis.td_seeds),
         },
         "outputs": list(case.outputs),
     }
 
 
-def _show(args) -> int:
+def show(args) -> int:
     case = load_case(args.case)
     summary = case_summary(case)
     if args.json:
@@ -127,7 +104,7 @@ def _show(args) -> int:
     print(f"  source: {case.source}")
     print(f"  file: {case.path}  (sha256 {case.content_hash[:16]}...)")
     if case.published is not None:
-        print(f"  published results: {case.published}")
+        print(f"  published results: {', '.join(summary['published'])}")
     print(f"structure: {s['n_modes']} modes over DOFs {', '.join(s['dofs'])}, {s['n_nodes']} node(s)")
     print("  mode  frequency [Hz]  damping [-]  generalised mass [kg | kg m^2]")
     for j, (f, zeta, m) in enumerate(zip(s["frequency_Hz"], s["damping_ratio"], s["modal_mass"]), start=1):
@@ -149,9 +126,10 @@ def _show(args) -> int:
           f"to {w['speed_factor_range'][1]:g}")
     print(f"analysis: speeds {', '.join(f'{u:g}' for u in a['speeds_m_s'])} m/s; linearisation "
           f"{a['linearisation']}; self-excited forces {'on' if a['self_excited'] else 'off'}")
-    print(f"  frequency domain: {a['n_frequencies']} frequencies from {a['frequency_min_Hz']:g} to "
-          f"{a['frequency_max_Hz']:g} Hz")
+    print(f"  frequency domain: {a['frequency_min_Hz']:g} to {a['frequency_max_Hz']:g} Hz, {a['n_frequencies']} "
+          f"geometric base points refined around every resonance; derivatives: {a['fd_derivatives']}")
+    period = "the default" if a["td_period_s"] is None else f"{a['td_period_s']:g} s"
     print(f"  time domain: {a['td_duration_s']:g} s records, dt = {a['td_dt_s']:g} s, cut-off "
-          f"{a['td_cutoff_Hz']:g} Hz, seeds {a['td_seeds']}")
+          f"{a['td_cutoff_Hz']:g} Hz, period of the lines {period}, seeds {a['td_seeds']}")
     print(f"outputs: {', '.join(summary['outputs'])}")
     return 0

@@ -1,28 +1,14 @@
-"""Frequency-domain sub-commands: ``buffet flutter``, ``buffet modes`` and ``buffet fd``.
-
-Each loads a case (a bundled name or a TOML path) and calls the public API of :mod:`freqdomain` with the case's
-model, wind grid, deck, turbulence, span-wise speed factor and analysis settings (linearisation, self-excited
-forces, frequency range).
-"""
+"""Frequency-domain commands: ``buffet flutter``, ``buffet modes`` and ``buffet fd``, through the solver-call layer
+:mod:`buffet.analysis.fd` with the case's settings and the command line's overrides. Imports no time-domain code."""
 import json
 import math
 
 import numpy as np
 
-from buffet.cases.case import BUNDLED_CASES, load_case
-from buffet.freqdomain import buffeting_response, flutter, in_wind_modes, mean_state, spectral_response
-
-CASE_HELP = f"a bundled case ({', '.join(BUNDLED_CASES)}) or the path of a TOML case file"
-
-
-def _floats(text: str) -> list[float]:
-    try:
-        values = [float(item) for item in text.split(",") if item.strip()]
-    except ValueError:
-        raise ValueError(f"expected comma-separated numbers, got {text!r}") from None
-    if not values:
-        raise ValueError(f"expected at least one number, got {text!r}")
-    return values
+from buffet.analysis import fd
+from buffet.analysis.configuration import Configuration
+from buffet.cases.syntax import parse_numbers
+from buffet.cli.common import case_and_settings, require_finite
 
 
 def _finite_or_none(value):
@@ -30,99 +16,63 @@ def _finite_or_none(value):
     return value if math.isfinite(value) else None
 
 
-def register(subparsers) -> None:
-    flutter_parser = subparsers.add_parser(
-        "flutter", help="flutter speed [m/s], frequency [Hz] and unstable mode of a case",
-        description="Flutter onset by the p-k method: in-wind modes tracked over mean speed, the first zero "
-        "crossing of a damping ratio bracketed and bisected to 0.05 m/s. Prints the flutter speed [m/s] "
-        "(reference speed U of the case), the in-wind frequency [Hz] at flutter and the mode that goes unstable "
-        "(1-based number of the dry mode it continues).")
-    flutter_parser.add_argument("case", metavar="CASE", help=CASE_HELP)
-    flutter_parser.add_argument("--speed-max", type=float, default=200.0, metavar="U",
-                                help="highest mean speed searched [m/s] (default 200)")
-    flutter_parser.add_argument("--json", action="store_true", help="print JSON: flutter_speed_m_s, "
-                                "flutter_frequency_Hz, mode")
-    flutter_parser.set_defaults(handler=_flutter)
-
-    modes_parser = subparsers.add_parser(
-        "modes", help="in-wind frequency [Hz] and damping ratio [-] of every mode versus mean speed [m/s]",
-        description="In-wind modes by the p-k method (frequency-dependent aerodynamic matrices iterated to each "
-        "mode's own frequency): frequency Im(lambda)/(2 pi) [Hz] and damping ratio -Re(lambda)/|lambda| [-] "
-        "(fraction of critical, structural plus aerodynamic) per mode and mean speed [m/s]. A mode whose p-k "
-        "iteration finds no consistent frequency is reported as null.")
-    modes_parser.add_argument("case", metavar="CASE", help=CASE_HELP)
-    modes_parser.add_argument("--speeds", metavar="U1,U2,...", help="mean speeds [m/s], comma-separated "
-                              "(default: the case's analysis.speeds_m_s)")
-    modes_parser.add_argument("--json", action="store_true", help="print JSON")
-    modes_parser.set_defaults(handler=_modes)
-
-    fd_parser = subparsers.add_parser(
-        "fd", help="buffeting response at one mean speed: RMS of every output, PSD where asked",
-        description="Multimode buffeting by the spectral method at reference mean speed U [m/s]. For every output "
-        "of the case (keys '<point>.<dof>': y, z in m, theta in rad) prints the RMS [m or rad], the RMS "
-        "acceleration [m/s^2 or rad/s^2] and Davenport's expected extreme in 600 s [m or rad], integrated on a "
-        "grid that resolves every in-wind resonance; with --psd-at, the one-sided PSD [m^2/Hz or rad^2/Hz] at "
-        "exactly those frequencies [Hz], in that order. Refused at or above the flutter speed.")
-    fd_parser.add_argument("case", metavar="CASE", help=CASE_HELP)
-    fd_parser.add_argument("--speed", type=float, required=True, metavar="U", help="reference mean speed [m/s]")
-    fd_parser.add_argument("--psd-at", metavar="F1,F2,...", help="frequencies [Hz] at which to print the PSD")
-    fd_parser.add_argument("--json", action="store_true", help="print JSON: case, speed_m_s, psd_frequency_Hz, "
-                           "outputs{key: {rms, rms_acceleration, expected_extreme, psd}}")
-    fd_parser.set_defaults(handler=_fd)
+def _configuration(args) -> Configuration:
+    case, settings = case_and_settings(args)
+    return Configuration.of(case, settings)
 
 
-def _settings(case):
-    return dict(speed_factor=case.speed_factor, linearisation=case.analysis.linearisation)
-
-
-def _flutter(args) -> int:
-    case = load_case(args.case)
-    result = flutter(case.model, case.grid, case.deck, speed_max=args.speed_max, **_settings(case))
-    report = {"case": case.name, "flutter_speed_m_s": float(result.speed_m_s),
+def flutter(args) -> int:
+    try:
+        speed_max = float(args.speed_max)
+    except ValueError:
+        raise ValueError(f"--speed-max {args.speed_max!r}: expected a number [m/s]") from None
+    if not (math.isfinite(speed_max) and speed_max > 0):
+        raise ValueError(f"--speed-max {args.speed_max!r}: expected a positive finite speed [m/s]")
+    config = _configuration(args)
+    result = fd.flutter(config, speed_max)
+    report = {"case": config.name, "flutter_speed_m_s": float(result.speed_m_s),
               "flutter_frequency_Hz": float(result.frequency_Hz), "mode": result.mode + 1}
     if args.json:
         print(json.dumps(report, indent=1))
     else:
-        print(f"{case.name}: flutter at U = {report['flutter_speed_m_s']:.2f} m/s, "
+        print(f"{config.name}: flutter at U = {report['flutter_speed_m_s']:.2f} m/s, "
               f"f = {report['flutter_frequency_Hz']:.4f} Hz, mode {report['mode']} "
-              f"(dry {case.model.frequency_Hz[result.mode]:.4f} Hz)")
+              f"(dry {config.model.frequency_Hz[result.mode]:.4f} Hz)")
     return 0
 
 
-def _modes(args) -> int:
-    case = load_case(args.case)
-    speeds = _floats(args.speeds) if args.speeds else list(case.analysis.speeds_m_s)
-    modes = in_wind_modes(case.model, case.grid, case.deck, speeds, **_settings(case))
-    report = {"case": case.name, "speeds_m_s": [float(u) for u in speeds], "modes": [
-        {"mode": j + 1, "dry_frequency_Hz": float(case.model.frequency_Hz[j]),
-         "frequency_Hz": [_finite_or_none(v) for v in modes.frequency_Hz[:, j]],
-         "damping_ratio": [_finite_or_none(v) for v in modes.damping_ratio[:, j]]}
-        for j in range(case.model.n_modes)]}
+def modes(args) -> int:
+    config = _configuration(args)
+    speeds = config.settings.speeds_m_s
+    result = fd.in_wind_modes(config, speeds)
+    n_modes = config.model.n_modes
+    report = {"case": config.name, "speeds_m_s": list(speeds), "modes": [
+        {"mode": j + 1, "dry_frequency_Hz": float(config.model.frequency_Hz[j]),
+         "frequency_Hz": [_finite_or_none(v) for v in result.frequency_Hz[:, j]],
+         "damping_ratio": [_finite_or_none(v) for v in result.damping_ratio[:, j]]} for j in range(n_modes)]}
     if args.json:
         print(json.dumps(report, indent=1))
-        return 0
-    print(f"{case.name}: in-wind frequency [Hz] / damping ratio [-] per mode")
-    print(f"{'U [m/s]':>8}  " + "  ".join(f"{'mode ' + str(j + 1):>17}" for j in range(case.model.n_modes)))
-    for u, speed in enumerate(speeds):
-        cells = "  ".join(f"{modes.frequency_Hz[u, j]:8.4f} {modes.damping_ratio[u, j]:8.4f}"
-                          for j in range(case.model.n_modes))
-        print(f"{speed:8.2f}  {cells}")
+    else:
+        print(f"{config.name}: in-wind frequency [Hz] / damping ratio [-] per mode")
+        print(f"{'U [m/s]':>8}  " + "  ".join(f"{'mode ' + str(j + 1):>17}" for j in range(n_modes)))
+        for u, speed in enumerate(speeds):
+            cells = "  ".join(f"{result.frequency_Hz[u, j]:8.4f} {result.damping_ratio[u, j]:8.4f}"
+                              for j in range(n_modes))
+            print(f"{speed:8.2f}  {cells}")
+    missing = [(speed, j + 1) for u, speed in enumerate(speeds) for j in range(n_modes)
+               if not np.isfinite(result.frequency_Hz[u, j])]
+    if missing:
+        raise RuntimeError(f"the p-k iteration found no consistent frequency for {len(missing)} mode(s) and "
+                           f"speed(s), e.g. mode {missing[0][1]} at {missing[0][0]:g} m/s (printed as null)")
     return 0
 
 
-def _fd(args) -> int:
-    case = load_case(args.case)
-    settings = _settings(case)
-    analysis = case.analysis
-    result = buffeting_response(case.model, case.grid, case.deck, case.turbulence, args.speed,
-                                outputs=case.outputs, self_excited=analysis.self_excited,
-                                f_min=analysis.frequency_min_Hz, f_max=analysis.frequency_max_Hz, **settings)
-    psd_frequency = _floats(args.psd_at) if args.psd_at else []
-    psd = None
-    if psd_frequency:
-        state = mean_state(case.model, case.grid, case.deck, args.speed, **settings)
-        psd = spectral_response(case.model, case.grid, case.deck, case.turbulence, state, psd_frequency,
-                                case.outputs, self_excited=analysis.self_excited)
+def response(args) -> int:
+    config = _configuration(args)
+    speed = config.settings.speeds_m_s[0]
+    psd_frequency = [] if args.psd_at is None else list(_frequencies(args.psd_at))
+    result = fd.response(config, speed)
+    psd = fd.psd_at(config, speed, psd_frequency) if psd_frequency else None
     outputs = {}
     for i, key in enumerate(result.outputs):
         entry = {"rms": float(result.rms[i]), "rms_acceleration": float(result.rms_acceleration[i]),
@@ -130,15 +80,26 @@ def _fd(args) -> int:
         if psd is not None:
             entry["psd"] = [float(v) for v in psd.auto(key)]
         outputs[key] = entry
-    report = {"case": case.name, "speed_m_s": float(args.speed), "psd_frequency_Hz": psd_frequency,
-              "outputs": outputs}
+    require_finite({f"{key}.{name}": value for key, entry in outputs.items() for name, value in entry.items()},
+                   f"{config.name} at U = {speed:g} m/s")
+    report = {"case": config.name, "speed_m_s": speed, "psd_frequency_Hz": psd_frequency, "outputs": outputs}
     if args.json:
         print(json.dumps(report, indent=1))
         return 0
-    print(f"{case.name} at U = {args.speed:g} m/s (y, z in m; theta in rad; PSD per Hz)")
+    print(f"{config.name} at U = {speed:g} m/s (y, z in m; theta in rad; PSD per Hz)")
     header = f"{'output':<16} {'RMS':>11} {'RMS accel.':>11} {'extreme':>11}"
     print(header + "".join(f" {'PSD@' + format(f, 'g'):>11}" for f in psd_frequency))
     for key, entry in outputs.items():
         row = f"{key:<16} {entry['rms']:11.4g} {entry['rms_acceleration']:11.4g} {entry['expected_extreme']:11.4g}"
         print(row + "".join(f" {v:11.4g}" for v in entry.get("psd", [])))
     return 0
+
+
+def _frequencies(text: str) -> tuple[float, ...]:
+    try:
+        values = parse_numbers(text)
+    except ValueError as error:
+        raise ValueError(f"--psd-at {error}") from None
+    if any(v <= 0 for v in values):
+        raise ValueError(f"--psd-at {text!r}: expected positive frequencies [Hz]")
+    return values

@@ -1,8 +1,8 @@
-"""Agreement between the frequency-domain (FD) and time-domain (TD) results of a run, and with published values.
+"""Agreement between the frequency-domain (FD) and time-domain (TD) results of a run.
 
 Every check is a :class:`Check`: an estimate with an interval around it and a target that passes when it lies
-inside the interval, so a verdict never comes without its numbers. The statistics (METHODS.md "Verification
-theory"; Bendat & Piersol, Random Data, 4th ed. 2010, sections 8.2 and 8.5):
+inside the interval, so a verdict never comes without its numbers. The statistics are :mod:`buffet.compare.statistics`
+(Bendat & Piersol, Random Data, 4th ed. 2010, sections 8.2 and 8.5; ``docs/verification.md``):
 
 - The normalised random error of a mean-square estimate from a record of length T of a Gaussian process is
   ``1 / sqrt(B_s T)`` with the statistical bandwidth ``B_s = (int G df)^2 / int G^2 df`` (B&P eq. 8.52 with
@@ -20,33 +20,24 @@ expectation: the FD response on the TD's own wind lines (``FDSpeedResult.line_ps
 and double indexing of the lines), the variance a record of length T keeps after its mean is removed (a line at f
 keeps ``1 - sinc^2(f T)`` of its variance), and for the PSD the Welch estimator's Hann window and per-segment mean
 removal (:func:`welch_kernel`). The one deterministic allowance is the bound of the same-seed comparison in the
-file (``Results.same_seed``, :mod:`compare.same_seed`): the time stepping's first-order hold and the rheological
+file (``Results.same_seed``, :mod:`buffet.compare.same_seed`): the time stepping's first-order hold and the rheological
 fit's departure from the derivative tables, derived there from the TD state space and the fit.
 
 This module reads result objects only; it computes no physics.
 """
+
 from __future__ import annotations
 
 import json
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
 
+from buffet.compare.statistics import (
+    CONFIDENCE, Interval, band_energy, expected_welch_of_lines, mean_square_error, mean_square_interval,
+    record_is_random, record_variance_share, variance_interval, welch_kernel,
+)
 from buffet.store.results import Results, output_units
-
-CONFIDENCE = 0.95
-
-# IABSE TG3.1 participants' scatter of the RMS values: "about 5-10 % (vertical) and 10-25 % (torsional)".
-# The upper ends are used as the band. The source quotes no scatter for the flutter speed; the lower end of the
-# quoted RMS scatter is used for it, since flutter of the flat plate is a deterministic eigenvalue problem.
-PUBLISHED_BAND_VERTICAL = 0.10
-PUBLISHED_BAND_TORSIONAL = 0.25
-PUBLISHED_BAND_FLUTTER = 0.05
-
-# compare.studies still adds this fixed allowance to its RMS intervals; the comparison of a run uses the derived
-# same-seed bound instead (module docstring).
-TD_RMS_ALLOWANCE = 0.01
 
 # Half-width of the PSD band around an in-wind frequency f_i: the largest of this fraction of f_i, three TD
 # frequency bins and the half-power bandwidth 2 zeta_i f_i; never more than half the gap to the neighbouring mode.
@@ -55,24 +46,13 @@ MODE_BAND_MIN_BINS = 3
 
 
 @dataclass(frozen=True)
-class Interval:
-    """An estimate with its confidence interval [low, high] and how the interval was made."""
-
-    estimate: float
-    low: float
-    high: float
-    method: str
-
-    def contains(self, value: float) -> bool:
-        return bool(self.low <= value <= self.high)
-
-
-@dataclass(frozen=True)
 class Check:
     """One row of the agreement table: passes when ``target`` lies inside ``interval``.
 
-    group: kind of check; item: output and speed; quantity: what is compared, with units; target: the value under
-    test (e.g. the FD RMS); target_label: what it is; passed: None when the item cannot be judged (see note).
+    group: kind of check; item: output and speed (and band) in words; quantity: what is compared, with units;
+    target: the value under test (e.g. the FD RMS); target_label: what it is; passed: None when the item cannot be
+    judged (see note); output and speed_m_s: the output ``"<point>.<dof>"`` and mean speed [m/s] checked (None for a
+    check of the whole case, such as the flutter speed).
     """
 
     group: str
@@ -83,216 +63,14 @@ class Check:
     target_label: str
     passed: bool | None
     note: str = ""
-
-
-def statistical_bandwidth(frequency_Hz, psd) -> float:
-    """Statistical bandwidth ``B_s = (int G df)^2 / int G^2 df`` of a one-sided PSD [Hz] (B&P eq. 8.53).
-
-    frequency_Hz : (n_f,) [Hz]; psd : (n_f,) one-sided PSD [unit^2/Hz]. For a lightly damped single-DOF response
-    to white noise it tends to ``pi zeta f_n`` (METHODS.md "Verification theory").
-    """
-    frequency_Hz, psd = np.asarray(frequency_Hz, float), np.asarray(psd, float)
-    variance = np.trapezoid(psd, frequency_Hz)
-    square = np.trapezoid(psd**2, frequency_Hz)
-    if not square > 0:
-        raise ValueError("statistical_bandwidth: the PSD is zero everywhere; no bandwidth")
-    return float(variance**2 / square)
-
-
-def mean_square_error(frequency_Hz, psd, duration_s: float) -> float:
-    """Normalised random error of a mean-square estimate from one record, ``1 / sqrt(B_s T)`` [1] (B&P eq. 8.52).
-
-    duration_s : record length T [s].
-    """
-    if not duration_s > 0:
-        raise ValueError(f"mean_square_error: duration_s = {duration_s}; expected a positive record length [s]")
-    return float(1.0 / np.sqrt(statistical_bandwidth(frequency_Hz, psd) * duration_s))
-
-
-def seed_interval(values, single_record_error: float, confidence: float = CONFIDENCE,
-                  allowance: float = 0.0) -> Interval:
-    """Interval for the mean of per-seed estimates of one quantity.
-
-    values : (n_seeds,) per-seed estimates. With two or more seeds: Student t on their scatter. With one seed:
-    ``value * (1 +- z single_record_error)``, z the normal quantile, the error taken from the record length.
-    allowance : deterministic error [1, relative to the mean] added to the statistical half-width.
-    """
-    values = np.asarray(values, float)
-    if values.ndim != 1 or values.size == 0:
-        raise ValueError(f"seed_interval: values must be a non-empty 1-D array, got shape {values.shape}")
-    mean = float(values.mean())
-    if values.size >= 2:
-        half = stats.t.ppf(0.5 + confidence / 2, values.size - 1) * values.std(ddof=1) / np.sqrt(values.size)
-        method = f"Student t on {values.size} seeds"
-    else:
-        half = stats.norm.ppf(0.5 + confidence / 2) * single_record_error * abs(mean)
-        method = f"one record: error 1/sqrt(B_s T) = {single_record_error:.3g}"
-    if allowance:
-        half += allowance * abs(mean)
-        method += f", + {allowance:.0%} TD discretisation allowance"
-    return Interval(mean, mean - half, mean + half, f"{confidence:.0%} CI, {method}")
-
-
-def band_energy(frequency_Hz, psd, f_low: float, f_high: float) -> np.ndarray:
-    """Integral of a PSD over [f_low, f_high] [unit^2], linear interpolation between bins.
-
-    psd : (n_f, ...) with frequency the leading axis.
-    """
-    frequency_Hz, psd = np.asarray(frequency_Hz, float), np.asarray(psd, float)
-    inside = (frequency_Hz > f_low) & (frequency_Hz < f_high)
-    grid = np.concatenate([[f_low], frequency_Hz[inside], [f_high]])
-    flat = psd.reshape(psd.shape[0], -1)
-    values = np.stack([np.interp(grid, frequency_Hz, column) for column in flat.T], axis=-1)
-    return np.trapezoid(values, grid, axis=0).reshape(psd.shape[1:])
-
-
-def variance_interval(values, record_error: float | None, confidence: float = CONFIDENCE) -> Interval:
-    """Interval for the expected value of mean-square estimates (variances, band energies) from n seeds.
-
-    values : (n_seeds,) per-seed estimates. record_error : the normalised random error of one record's estimate,
-    ``1 / sqrt(B_s T)`` (B&P eq. 8.52), or None where the records' estimates are not random (one period of lines,
-    one process: the phases do not change the variance).
-
-    A mean-square estimate of a Gaussian record is a scaled chi-square variable with ``nu = 2 / error^2`` degrees
-    of freedom (B&P section 8.2), skewed when nu is small (a resonance narrower than 1/T): the mean of n seeds has
-    n nu, and the interval for the expected value is ``[m n nu / chi2_hi, m n nu / chi2_lo]``. With two or more
-    seeds, the Student t interval on their scatter is used too, and the union of both is returned (a few seeds of a
-    skewed estimate understate the scatter; a near-deterministic one has less than the record error says).
-    """
-    values = np.asarray(values, float)
-    if values.ndim != 1 or values.size == 0:
-        raise ValueError(f"variance_interval: values must be a non-empty 1-D array, got shape {values.shape}")
-    n, mean = values.size, float(values.mean())
-    low, high, methods = np.inf, -np.inf, []
-    if n >= 2:
-        half = stats.t.ppf(0.5 + confidence / 2, n - 1) * values.std(ddof=1) / np.sqrt(n)
-        low, high = mean - half, mean + half
-        methods.append(f"Student t on {n} seeds")
-    if record_error is not None and record_error > 0:
-        dof = n * 2.0 / record_error**2
-        chi_low, chi_high = stats.chi2.ppf([0.5 - confidence / 2, 0.5 + confidence / 2], dof)
-        low, high = min(low, mean * dof / chi_high), max(high, mean * dof / chi_low)
-        methods.append(f"chi-square, {dof:.3g} degrees of freedom (record error 1/sqrt(B_s T) = {record_error:.3g})")
-    if not methods:  # one seed of a deterministic estimate: nothing statistical to allow for
-        low = high = mean
-        methods.append("one record of deterministic variance")
-    return Interval(mean, float(low), float(high), f"{confidence:.0%} CI, {' or '.join(methods)}")
-
-
-def mean_square_interval(rms_values, record_error: float | None, confidence: float = CONFIDENCE,
-                         allowance: float = 0.0, allowance_note: str = "") -> Interval:
-    """Interval for the RMS of the seeds' mean square, ``sqrt(mean(rms^2))``: :func:`variance_interval` of the
-    mean squares mapped by the square root, then widened by ``allowance`` [1, relative to the RMS] on each side.
-
-    rms_values : (n_seeds,) per-seed RMS [unit]; record_error as for :func:`variance_interval`.
-    """
-    rms_values = np.asarray(rms_values, float)
-    if rms_values.ndim != 1 or rms_values.size == 0:
-        raise ValueError(f"mean_square_interval: rms_values must be a non-empty 1-D array, got {rms_values.shape}")
-    squares = variance_interval(rms_values**2, record_error, confidence)
-    rms = np.sqrt(squares.estimate)
-    low, high = np.sqrt(max(squares.low, 0.0)), np.sqrt(squares.high)
-    method = squares.method.replace("seeds", "seeds' mean squares", 1)
-    if allowance:
-        low, high = low - allowance * rms, high + allowance * rms
-        method += f", + {100 * allowance:.2g} % {allowance_note}".rstrip()
-    return Interval(float(rms), float(low), float(high), method)
-
-
-def record_is_random(seeds) -> bool:
-    """Whether the seeds' records have random variances: their lines' period is longer than the record (the
-    record is a part of it), or unknown (files without the period). One period of lines of one process has the
-    same variance whatever the phases."""
-    return any(seed.period_s is None or seed.period_s > seed.duration_s * (1 + 1e-9) for seed in seeds)
-
-
-def record_variance_share(frequency_Hz, duration_s: float) -> np.ndarray:
-    """Share of a line's variance that a record of length T keeps once its mean is removed, ``1 - sinc^2(f T)``.
-
-    A line ``a cos(2 pi f t + phi)`` with a uniform phase has over [0, T] the mean ``a sinc(f T) cos(pi f T + phi)``
-    (sinc(x) = sin(pi x) / (pi x)), whose mean square over the phase is ``a^2 sinc^2(f T) / 2``: the part of its
-    variance a^2 / 2 that the record's standard deviation does not see.
-    """
-    return 1.0 - np.sinc(np.asarray(frequency_Hz, float) * duration_s) ** 2
-
-
-def hann_spectral_window(frequency_Hz, segment_duration_s: float) -> np.ndarray:
-    """Spectral window |W(f)|^2 / int w^2 dt of a Hann segment of length T [1/Hz]; it integrates to 1 over f.
-
-    w(t) = (1 - cos(2 pi t / T)) / 2 on [0, T] has W(f) = T exp(-i pi f T) [sinc(fT) / 2 + sinc(fT - 1) / 4 +
-    sinc(fT + 1) / 4] (sinc(x) = sin(pi x) / (pi x)) and int w^2 dt = 3 T / 8.
-    """
-    x = np.asarray(frequency_Hz, float) * segment_duration_s
-    amplitude = np.sinc(x) / 2 + np.sinc(x - 1) / 4 + np.sinc(x + 1) / 4
-    return segment_duration_s * amplitude**2 / (3.0 / 8.0)
-
-
-def _hann_amplitude(x):
-    """``W(f) / (T exp(-i pi f T))`` of the Hann window on [0, T] at ``x = f T`` (real)."""
-    return np.sinc(x) / 2 + np.sinc(x - 1) / 4 + np.sinc(x + 1) / 4
-
-
-def welch_kernel(at_frequency_Hz, line_frequency_Hz, segment_duration_s: float, detrend: bool = True) -> np.ndarray:
-    """Mean one-sided Welch PSD at ``at`` [1/Hz] of a unit-variance line at ``nu`` (Hann window, segment length T).
-
-    A segment of ``exp(2 pi i nu t)`` less its mean ``D(nu) = exp(i pi nu T) sinc(nu T)`` (scipy's default
-    ``detrend="constant"``), windowed, has the transform ``W(f - nu) - D(nu) W(f)``, which with W of
-    :func:`hann_spectral_window` is ``T exp(-i pi (f - nu) T) [a((f - nu) T) - sinc(nu T) a(f T)]``. Divided by
-    ``int w^2 dt = 3 T / 8`` and adding the image line at -nu, a cosine of variance 1 at nu gives on average
-    ``K(f, nu) + K(f, -nu)`` with ``K = T [a((f - nu) T) - sinc(nu T) a(f T)]^2 / (3/8)``. Without detrending it is
-    the plain window (B&P section 11.5). at (n_b,) and nu (n_l,) [Hz] -> (n_b, n_l).
-    """
-    T = float(segment_duration_s)
-    x = np.asarray(at_frequency_Hz, float)[:, np.newaxis] * T
-    y = np.asarray(line_frequency_Hz, float)[np.newaxis, :] * T
-    mean_part = np.sinc(y) * _hann_amplitude(x) if detrend else 0.0
-    return T * ((_hann_amplitude(x - y) - mean_part) ** 2 + (_hann_amplitude(x + y) - mean_part) ** 2) / (3.0 / 8.0)
-
-
-def expected_welch_of_lines(line_frequency_Hz, line_variance, segment_duration_s: float, at_frequency_Hz,
-                            detrend: bool = True) -> np.ndarray:
-    """What a Hann-window Welch estimate returns on average for a sum of lines of random phase.
-
-    line_frequency_Hz (n_l,) [Hz], line_variance (n_l, ...) [unit^2] (variance of each line) ->
-    (n_b, ...) [unit^2/Hz] at at_frequency_Hz (n_b,) [Hz]: ``sum_l var_l [K(f, nu_l) + K(f, -nu_l)]``
-    (:func:`welch_kernel`).
-    """
-    kernel = welch_kernel(at_frequency_Hz, line_frequency_Hz, segment_duration_s, detrend)
-    return np.tensordot(kernel, np.asarray(line_variance, float), axes=(1, 0))
-
-
-def trapezoid_weights(frequency_Hz) -> np.ndarray:
-    """Weights [Hz] of the trapezoidal rule on a grid: ``sum w_i G_i`` integrates G."""
-    frequency_Hz = np.asarray(frequency_Hz, float)
-    weights = np.zeros_like(frequency_Hz)
-    weights[:-1] += np.diff(frequency_Hz) / 2
-    weights[1:] += np.diff(frequency_Hz) / 2
-    return weights
-
-
-def expected_welch_psd(frequency_Hz, psd, segment_duration_s: float, at_frequency_Hz, detrend: bool = True
-                       ) -> np.ndarray:
-    """What a Hann-window Welch estimate with segments of length T returns on average for a one-sided PSD.
-
-    E[G_welch(f)] = int_0^inf G(nu) [K(f, nu) + K(f, -nu)] d nu with K of :func:`welch_kernel` (with
-    ``detrend=False`` the plain Hann spectral window, :func:`hann_spectral_window`; the second term is the image of
-    the negative frequencies); Bendat & Piersol, Random Data, 4th ed., section 11.5. The PSD is integrated by the
-    trapezoidal rule on its own grid.
-
-    frequency_Hz (n_f,) [Hz], psd (n_f, ...) [unit^2/Hz], at_frequency_Hz (n_b,) [Hz] -> (n_b, ...) [unit^2/Hz].
-    """
-    psd = np.asarray(psd, float)
-    variance = psd * trapezoid_weights(frequency_Hz).reshape((-1,) + (1,) * (psd.ndim - 1))
-    return expected_welch_of_lines(frequency_Hz, variance, segment_duration_s, at_frequency_Hz, detrend)
+    output: str | None = None
+    speed_m_s: float | None = None
 
 
 def sampled_lines(fd) -> tuple[np.ndarray, np.ndarray, str]:
     """The FD spectrum as the TD samples it, as lines: (frequency (n_l,) [Hz], variance (n_l, n_out) [unit^2],
-    what they are). The FD response on the TD's own lines where the file has it (one line per outer interval),
-    else the FD PSD on its grid (trapezoidal weights)."""
-    if fd.has_lines:
-        return fd.line_frequency_Hz, fd.line_psd * fd.line_width_Hz, "FD on the TD's lines"
-    return fd.frequency_Hz, fd.psd * trapezoid_weights(fd.frequency_Hz)[:, np.newaxis], "FD"
+    what they are): the FD response on the TD's own lines, one line per outer interval."""
+    return fd.line_frequency_Hz, fd.line_psd * fd.line_width_Hz, "FD on the TD's lines"
 
 
 def same_seed_bound(results: Results, speed: float) -> np.ndarray | None:
@@ -311,7 +89,7 @@ def display_scale(results: Results, output: str) -> tuple[float, str, str]:
     return 1.0, output, units
 
 
-def _item(output: str, speed: float) -> str:
+def item_label(output: str, speed: float) -> str:
     return f"{output} at {speed:g} m/s"
 
 
@@ -336,8 +114,9 @@ def rms_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
             allowance = 0.0 if bound is None else float(bound[column])
             interval = mean_square_interval([seed.rms[column] * scale for seed in seeds], error, confidence,
                                             allowance, "same-seed bound (hold + fit)")
-            notes = [f"FD RMS {fd.rms[column] * scale:.4g}; {source} {100 * (expected[column] / fd.rms[column] - 1):+.2g}"
-                     f" % as a {duration:g} s record sees it"]
+            change = 100 * (expected[column] / fd.rms[column] - 1)
+            notes = [f"FD RMS {fd.rms[column] * scale:.4g}; {source} {change:+.2g} % as a {duration:g} s record "
+                     "sees it"]
             if bound is None:
                 notes.append("no same-seed run in the file: no allowance for the time step and the rheological fit")
             elif allowance > 0.01:
@@ -348,13 +127,15 @@ def rms_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
                 notes.append(resolution)
             checks.append(Check(
                 group="RMS: FD inside TD interval",
-                item=_item(label, speed),
+                item=item_label(label, speed),
                 quantity=f"RMS [{units}]",
                 interval=interval,
                 target=float(expected[column] * scale),
                 target_label="FD RMS as the TD samples it",
                 passed=interval.contains(expected[column] * scale),
                 note="; ".join(notes),
+                output=output,
+                speed_m_s=speed,
             ))
     return checks
 
@@ -449,7 +230,7 @@ def psd_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
             td_energy = np.array([_segments_energy(seed.frequency_Hz, seed.psd, band.segments) for seed in seeds])
             for column, output in enumerate(results.case.outputs):
                 _, label, _ = display_scale(results, output)
-                item = f"{_item(label, speed)}, {band.label}"
+                item = f"{item_label(label, speed)}, {band.label}"
                 if not fd_energy[column] > 0:
                     continue
                 band_psd = np.where(_in_segments(fd.frequency_Hz, band.segments), fd.psd[:, column], 0.0)
@@ -474,6 +255,8 @@ def psd_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
                     passed=interval.contains(1.0),
                     note="" if bound is not None else "no same-seed run in the file: no allowance for the time step "
                     "and the rheological fit",
+                    output=output,
+                    speed_m_s=speed,
                 ))
                 if band.mode is not None:
                     checks.append(_peak_check(results, fd, td_mean_psd, fd_as_welch, band, column, item, bin_width))
@@ -515,124 +298,14 @@ def _peak_check(results, fd, td_mean_psd, fd_as_welch, band: Band, column: int, 
         passed=None if at_edge else interval.contains(fd_peak),
         note="no peak inside the band in the FD spectrum, in it as the Welch estimator sees it or in the TD mean "
         "(this output barely responds in this mode; the band energy is checked)" if at_edge else "",
+        output=results.case.outputs[column],
+        speed_m_s=fd.speed_m_s,
     )
 
 
-def published_checks(results: Results) -> list[Check]:
-    """FD RMS, TD mean RMS and flutter speed against published values (IABSE TG3.1 step 1.1a format).
-
-    The band is the source's own scatter (module constants), relative to the published value.
-    """
-    published = results.case.published
-    if not published:
-        return []
-    checks = []
-    rms_table = published.get("rms_m")
-    if rms_table:
-        columns = rms_table["columns"]
-        kinds = {"vertical": ("z", PUBLISHED_BAND_VERTICAL, "vertical 5-10 %"),
-                 "torsional_equivalent": ("theta", PUBLISHED_BAND_TORSIONAL, "torsional 10-25 %")}
-        for row in rms_table["rows"]:
-            values = dict(zip(columns, row))
-            speed = _matching_speed(results, float(values["U_m_s"]))
-            if speed is None:
-                continue
-            for kind, (dof, band, scatter) in kinds.items():
-                output = _first_output_with_dof(results, dof)
-                if output is None or kind not in values:
-                    continue
-                column = results.case.outputs.index(output)
-                scale, label, units = display_scale(results, output)
-                reference = float(values[kind])
-                interval = Interval(reference, reference * (1 - band), reference * (1 + band),
-                                    f"published +- {band:.0%} (upper end of the quoted scatter, {scatter})")
-                candidates = []
-                if speed in results.fd:
-                    candidates.append(("FD RMS", float(results.fd[speed].rms[column] * scale)))
-                seeds = results.td_at(speed)
-                if seeds:
-                    candidates.append((f"TD mean RMS ({len(seeds)} seeds)",
-                                       float(np.mean([seed.rms[column] for seed in seeds]) * scale)))
-                for target_label, target in candidates:
-                    checks.append(Check(
-                        group="published RMS (IABSE)",
-                        item=_item(label, speed),
-                        quantity=f"RMS [{units}]",
-                        interval=interval,
-                        target=target,
-                        target_label=target_label,
-                        passed=interval.contains(target),
-                    ))
-    flutter = published.get("flutter_speed_m_s")
-    if flutter is not None and results.stability is not None:
-        target = results.stability.flutter_speed_m_s
-        interval = Interval(float(flutter), flutter * (1 - PUBLISHED_BAND_FLUTTER),
-                            flutter * (1 + PUBLISHED_BAND_FLUTTER),
-                            f"published +- {PUBLISHED_BAND_FLUTTER:.0%} (no scatter quoted for the flutter speed)")
-        found = np.isfinite(target)
-        checks.append(Check(
-            group="published flutter speed (IABSE)",
-            item="flutter onset",
-            quantity="flutter speed [m/s]",
-            interval=interval,
-            target=float(target),
-            target_label="FD flutter speed",
-            passed=interval.contains(target) if found else False,
-            note="" if found else "no flutter found in the speed range searched",
-        ))
-    return checks
-
-
-def published_rms_series(results: Results, output: str) -> tuple[np.ndarray, np.ndarray, float] | None:
-    """Published RMS of an output in display units: (speeds [m/s], values, relative band), or None."""
-    published = results.case.published or {}
-    table = published.get("rms_m")
-    dof = output.rpartition(".")[2]
-    kind = {"z": "vertical", "theta": "torsional_equivalent"}.get(dof)
-    if not table or kind not in table["columns"] or output != _first_output_with_dof(results, dof):
-        return None
-    columns = table["columns"]
-    rows = np.array(table["rows"], float)
-    band = PUBLISHED_BAND_VERTICAL if dof == "z" else PUBLISHED_BAND_TORSIONAL
-    return rows[:, columns.index("U_m_s")], rows[:, columns.index(kind)], band
-
-
-def published_psd(results: Results, output: str, speed: float) -> tuple[np.ndarray, np.ndarray] | None:
-    """Published response PSD points of an output at a speed in display units: (f [Hz], PSD), or None."""
-    table = (results.case.published or {}).get("response_psd")
-    dof = output.rpartition(".")[2]
-    kind = {"z": "vertical_m2_per_Hz", "theta": "torsional_equivalent_m2_per_Hz"}.get(dof)
-    if not table or kind not in table or output != _first_output_with_dof(results, dof):
-        return None
-    values = table[kind].get(format(speed, "g"))
-    if values is None:
-        return None
-    return np.array(table["frequency_Hz"], float), np.array(values, float)
-
-
-def published_modes(results: Results) -> dict[str, np.ndarray] | None:
-    """Published in-wind modes table as columns (e.g. U_m_s, f_z_Hz, zeta_z, ...), or None."""
-    table = (results.case.published or {}).get("in_wind_modes")
-    if not table:
-        return None
-    rows = np.array(table["rows"], float)
-    return {name: rows[:, k] for k, name in enumerate(table["columns"])}
-
-
-def _matching_speed(results: Results, speed: float) -> float | None:
-    for candidate in results.speeds:
-        if abs(candidate - speed) <= 1e-9 * max(1.0, abs(speed)):
-            return candidate
-    return None
-
-
-def _first_output_with_dof(results: Results, dof: str) -> str | None:
-    return next((output for output in results.case.outputs if output.rpartition(".")[2] == dof), None)
-
-
-def all_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
-    """Every check of a run: RMS, PSD bands and peaks, published values."""
-    return rms_checks(results, confidence) + psd_checks(results, confidence) + published_checks(results)
+def agreement_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
+    """Every FD/TD check of a run: RMS, PSD bands and peaks."""
+    return rms_checks(results, confidence) + psd_checks(results, confidence)
 
 
 def checks_as_json(checks: list[Check]) -> str:
@@ -642,7 +315,7 @@ def checks_as_json(checks: list[Check]) -> str:
             "group": check.group, "item": check.item, "quantity": check.quantity,
             "estimate": check.interval.estimate, "low": check.interval.low, "high": check.interval.high,
             "interval": check.interval.method, "target": check.target, "target_label": check.target_label,
-            "passed": check.passed, "note": check.note,
+            "passed": check.passed, "note": check.note, "output": check.output, "speed_m_s": check.speed_m_s,
         }
         for check in checks
     ]

@@ -244,6 +244,9 @@ def flutter(model, grid, deck, *, speed_factor=None, linearisation="static_equil
     """
     if not tolerance_m_s > 0.0:
         raise ValueError(f"tolerance_m_s = {tolerance_m_s!r}: expected > 0 [m/s]")
+    if not (np.isfinite(speed_max) and speed_max > 0.0):
+        raise ValueError(f"speed_max = {speed_max!r}: expected a positive finite speed [m/s] (the search steps up "
+                         "to it)")
     tracker = _Tracker(model, grid, deck, speed_factor, linearisation, p_k_tolerance, max_iterations)
     stable = tracker.dry()
     while True:

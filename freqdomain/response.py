@@ -64,7 +64,7 @@ class BuffetingResult:
 
 def buffeting_response(model, grid, deck, turbulence, U, *, speed_factor=None,
                        linearisation="static_equilibrium", outputs=None, self_excited=True, f_min=1e-3,
-                       f_max=None, duration_s=600.0, chunk=DEFAULT_CHUNK) -> BuffetingResult:
+                       f_max=None, n_base=400, duration_s=600.0, chunk=DEFAULT_CHUNK) -> BuffetingResult:
     """Buffeting response statistics at reference mean speed U (module docstring).
 
     Parameters
@@ -85,6 +85,9 @@ def buffeting_response(model, grid, deck, turbulence, U, *, speed_factor=None,
     f_min, f_max : float
         [Hz] Range of the integration grid; default f_max is four times the highest in-wind frequency (at least
         1 Hz). Below f_min the spectrum is taken flat (``statistics.variance``).
+    n_base : int
+        Points of the geometric base grid over [f_min, f_max], refined around every in-wind resonance
+        (``statistics.resonance_grid``).
     duration_s : float
         [s] Duration for the expected extremes.
     chunk : int
@@ -105,7 +108,7 @@ def buffeting_response(model, grid, deck, turbulence, U, *, speed_factor=None,
     frequency, damping = modes.frequency_Hz[0], modes.damping_ratio[0]
     if f_max is None:
         f_max = max(1.0, 4.0 * float(np.nanmax(frequency)))
-    f = resonance_grid(f_min, f_max, frequency, damping)
+    f = resonance_grid(f_min, f_max, frequency, damping, n_base=n_base)
     spectra = spectral_response(model, grid, deck, turbulence, state, f, outputs, self_excited=self_excited,
                                 chunk=chunk)
     auto = np.real(np.einsum("fii->fi", spectra.psd))

@@ -15,12 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from buffet.aero.static import LINEARISATIONS
 from buffet.structure.dofs import dof_index
-
-#: How the aerodynamic matrices of the dynamic problem are linearised (Case.analysis.linearisation):
-#: about the static equilibrium (local theta_0 at every wind node), or about the undeformed deck with the
-#: coefficients as given (what the IABSE TG3.1 steps specify).
-LINEARISATIONS = ("static_equilibrium", "undeformed")
 
 _THETA = dof_index("theta")
 

@@ -11,9 +11,9 @@ Executors are context managers: leaving the ``with`` block shuts down the pool o
 the executor started). :func:`make_executor` builds one from the command-line choices (:func:`add_arguments`).
 
 :func:`run_tasks` is the engine every run uses (``buffet compare``, ``buffet sweep``, the studies): it sends a list of
-:class:`Task` to an executor, records the warnings each task raises (reported once per kind in the parent, not once
-per task and process), and hands each result to its task's ``store`` callable in the parent as soon as it arrives,
-so an interrupted run keeps everything finished before the interruption.
+:class:`Task` to an executor, raises again in the parent the warnings the tasks raised (wherever they ran, once per
+kind), and hands each result to its task's ``store`` callable in the parent as soon as it arrives, so an interrupted
+run keeps everything finished before the interruption.
 
 Dask (``dask.distributed``) is optional (extra ``sweep``): it is imported only when a Dask executor is made, and a
 clear error says how to install it when it is missing.
@@ -26,7 +26,11 @@ import warnings
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Protocol
+
+from threadpoolctl import threadpool_limits
+from tqdm import tqdm
 
 DASK_INSTALL_HINT = "pip install 'buffet[sweep]' (or: pip install distributed)"
 
@@ -239,30 +243,15 @@ TASK_BLAS_THREADS = 1
 
 def _recording(function, *args):
     """Run a task with TASK_BLAS_THREADS BLAS threads, returning its result and the warnings it raised as
-    (category name, message) pairs, so the parent can report each kind once instead of a flood from every speed,
-    seed and process."""
-    from threadpoolctl import threadpool_limits
-
+    (category, message) pairs, so the parent can raise them again where the caller sees them (the command line
+    reports each kind once, instead of a flood from every speed, seed and process)."""
     with warnings.catch_warnings(record=True) as caught, threadpool_limits(limits=TASK_BLAS_THREADS, user_api="blas"):
         warnings.simplefilter("always")
         result = function(*args)
-    return result, [(item.category.__name__, str(item.message)) for item in caught]
-
-
-def summarise_warnings(recorded: Sequence[tuple[str, str]], stream=None) -> None:
-    """Print each kind of warning (category and the message up to its first colon) once, with its first message
-    and the number of occurrences, on stderr."""
-    kinds: dict[tuple[str, str], list[str]] = {}
-    for category, message in recorded:
-        kinds.setdefault((category, message.split(":")[0]), []).append(message)
-    for (category, _), messages in kinds.items():
-        more = f" (and {len(messages) - 1} more like it)" if len(messages) > 1 else ""
-        print(f"warning: {category}: {messages[0]}{more}", file=stream or sys.stderr)
+    return result, [(item.category, str(item.message)) for item in caught]
 
 
 def _progress(total: int, description: str, enabled: bool | None):
-    from tqdm import tqdm
-
     return tqdm(total=total, desc=description, unit="task",
                 disable=not sys.stderr.isatty() if enabled is None else not enabled)
 
@@ -271,21 +260,49 @@ def run_tasks(tasks: Sequence[Task], executor: Executor, *, description: str = "
               progress: bool | None = None) -> None:
     """Run every task on ``executor`` (entered here), storing each result in the parent as it arrives.
 
-    progress : a tqdm bar on stderr; None = only on a terminal. The warnings the tasks raised are summarised on
-    stderr at the end, also when a task fails; the first failure is raised as the task raised it, after the
-    results that arrived before it were stored.
+    progress : a tqdm bar on stderr; None = only on a terminal. The warnings the tasks raised (in whatever process)
+    are raised again here at the end, once per kind (category and the message up to its first colon) with a count,
+    also when a task fails; the first failure is raised as the task raised it, after the results that arrived
+    before it were stored.
     """
     tasks = list(tasks)
-    recorded: list[tuple[str, str]] = []
+    kinds: dict[tuple, list[str]] = {}
     try:
         with executor, _progress(len(tasks), description, progress) as bar:
             outcomes = executor.imap_unordered(_recording, [(task.function, *task.arguments) for task in tasks])
             try:
                 for index, (result, caught) in outcomes:
                     tasks[index].store(result)
-                    recorded.extend(caught)
+                    for category, message in caught:
+                        kinds.setdefault((category, message.split(":")[0]), []).append(message)
                     bar.update()
             finally:
                 outcomes.close()  # cancels what has not started when a store or a task failed
     finally:
-        summarise_warnings(recorded)
+        for (category, _), messages in kinds.items():
+            more = f" (and {len(messages) - 1} more like it in the run)" if len(messages) > 1 else ""
+            warnings.warn(messages[0] + more, category, stacklevel=2)
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The work of one file: the tasks it does not hold yet (each storing into it), how many it holds already, and
+    the open store (a context manager holding the file's writer lock), closed when the plan has run."""
+
+    label: str
+    path: Path
+    tasks: tuple[Task, ...]
+    skipped: int
+    store: Any
+
+
+def run_plans(plans: Sequence[Plan], executor: Executor, *, description: str = "tasks",
+              progress: bool | None = None) -> None:
+    """Run the tasks of every plan on one executor (:func:`run_tasks`), then close every plan's store, also when a
+    task fails."""
+    try:
+        run_tasks([task for plan in plans for task in plan.tasks], executor, description=description,
+                  progress=progress)
+    finally:
+        for plan in plans:
+            plan.store.close()

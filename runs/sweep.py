@@ -1,111 +1,79 @@
 """Sweeps at scale: several cases x mean speeds x seeds on one executor, one resumable results file per case.
 
-A sweep is the union of the comparison runs of its cases (:func:`compare.runner.plan_comparison`): per case the
-stability sweep, FD at each speed and TD at each (speed, seed), each task a pure function of (case, speed[, seed])
-and the run settings. All tasks of all cases go to one executor (:mod:`compare.executors`: in this process, a local
-process pool or a Dask cluster), so the workers stay busy across cases; the parent writes each result into
-``DIRECTORY/<case name>.h5`` (the layout of ``buffet compare``, :mod:`compare.results`) as it arrives. Running the
-same sweep again computes only what the files do not hold yet, so an interrupted sweep resumes; a file of another
-case or of other settings, or a corrupt one, is refused before any task runs.
-
-Study parameters: each study of :mod:`compare.studies` (``studies=[(name, parameters)]``) adds, per case, the tasks
-of its variants (``compare.studies.base.plan_study``: pure ``run_task`` of (case, variant parameters, speed, seed))
-to the same executor, stored in ``DIRECTORY/study-<name>-<case name>.h5`` (the study file layout).
+A sweep is the union of the comparison plans of its cases (:func:`buffet.runs.runner.comparison_plan`), and of any
+other plans given (a study's, :func:`buffet.studies.base.study_plan`): all their tasks go to one executor (in this
+process, a local process pool or a Dask cluster), so the workers stay busy across cases; the parent writes each
+result into ``DIRECTORY/<case name>.h5`` (the layout of ``buffet compare``) as it arrives. Running the same sweep
+again computes only what the files do not hold yet, so an interrupted sweep resumes; a file of another case or of
+other settings, a damaged one, or one another process is writing is refused before any task runs.
 """
 from __future__ import annotations
 
 import re
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from collections.abc import Mapping
-
-from buffet.cases.case import load_case
-from buffet.runs.executors import Executor, make_executor, run_tasks
-from buffet.runs.runner import plan_comparison
+from buffet.cases.case import Case
+from buffet.cases.settings import AnalysisSettings
+from buffet.runs.executors import Executor, Plan, make_executor, run_plans
+from buffet.runs.runner import comparison_plan
 
 
 @dataclass(frozen=True)
 class SweepSummary:
-    """What a sweep did: the results file of each case (``files``; keys the case names) and of each study run
-    (``study_files``; keys ``(study, case name)``), tasks computed and skipped, where they ran, wall time [s]."""
+    """What a sweep did: the file of every plan (keys its labels), tasks computed and skipped, where they ran,
+    wall time [s]."""
 
     files: dict[str, Path]
-    study_files: dict[tuple[str, str], Path]
     computed: int
     skipped: int
     executor: str
     wall_time_s: float
 
 
-def results_path(directory, case_name: str) -> Path:
-    """The results file of a case in a sweep's directory: ``<case name>.h5``, characters other than letters,
+def results_path(directory, name: str) -> Path:
+    """The file of a case (or another plan) in a sweep's directory: ``<name>.h5``, characters other than letters,
     digits, '.', '-' and '_' replaced by '_'."""
-    return Path(directory) / f"{re.sub(r'[^A-Za-z0-9._-]', '_', case_name)}.h5"
+    return Path(directory) / f"{re.sub(r'[^A-Za-z0-9._-]', '_', name)}.h5"
 
 
-def study_path(directory, study: str, case_name: str) -> Path:
-    """The study file of a study run on a case in a sweep's directory: ``study-<study>-<case name>.h5``."""
-    return results_path(directory, f"study-{study}-{case_name}")
-
-
-def run_sweep(cases: Sequence[str], directory, *, speeds: Sequence[float] | None = None,
-              seeds: Sequence[int] | None = None, duration_s: float | None = None,
-              studies: Sequence[tuple[str, Mapping[str, object]]] = (), compare: bool = True,
-              executor: Executor | None = None, progress: bool | None = None) -> SweepSummary:
-    """Run FD and TD for every case at every speed [m/s] and seed into ``directory/<case>.h5``.
-
-    cases : bundled case names or TOML paths. speeds, seeds, duration_s : the same for every case; None takes
-    each case's own (``analysis.speeds_m_s``, ``analysis.time_domain.seeds``, ``duration_s``).
-    studies : (study name, its parameters as for ``buffet study --set``) pairs, each run on every case.
-    compare : whether to run the FD/TD comparison of each case (False: the studies only).
-    executor : where the tasks run (default: a local process pool, one worker per core).
-    Raises ValueError for an empty sweep or two cases of the same name (they would share a file), and
-    :class:`compare.results.ResultsFileError` for a corrupt file or one of another case or settings, before any
-    task runs.
-    """
-    start = time.perf_counter()
-    if not cases:
-        raise ValueError("cases: expected at least one case (a bundled name or a TOML path)")
-    if not compare and not studies:
-        raise ValueError("compare = False and no studies: the sweep would have nothing to run")
+def comparison_plans(cases: Sequence[Case], directory, settings_of: Callable[[Case], AnalysisSettings]
+                     ) -> list[Plan]:
+    """The comparison plan of every case into ``directory/<case>.h5`` with ``settings_of(case)``. ValueError for
+    two cases of one name (they would share a file) or a directory that is a file, before any file is opened."""
     directory = Path(directory)
     if directory.exists() and not directory.is_dir():
         raise ValueError(f"{directory} exists and is not a directory; expected the folder of the results files")
-    loaded = [load_case(case_ref) for case_ref in cases]
-    files: dict[str, Path] = {}
-    for case_ref, case in zip(cases, loaded):
+    paths: dict[Path, str] = {}
+    for case in cases:
         path = results_path(directory, case.name)
-        if path in files.values():
-            raise ValueError(f"case {case_ref!r} is named {case.name!r} like another case of the sweep; both would "
+        if path in paths:
+            raise ValueError(f"cases {paths[path]!r} and {str(case.path)!r} are both named {case.name!r}; both would "
                              f"write {path}: give the cases distinct [case] names")
-        files[case.name] = path
+        paths[path] = str(case.path)
     directory.mkdir(parents=True, exist_ok=True)
-    tasks, skipped = [], 0
-    if compare:
-        for case_ref, case in zip(cases, loaded):
-            plan = plan_comparison(case_ref, case.analysis.speeds_m_s if speeds is None else speeds,
-                                   case.analysis.td_seeds if seeds is None else seeds, files[case.name],
-                                   duration_s=duration_s, case=case)
-            tasks += plan.tasks
-            skipped += plan.skipped
-    study_files: dict[tuple[str, str], Path] = {}
-    if studies:
-        from buffet.studies.base import StudyOptions, plan_study
+    plans: list[Plan] = []
+    try:
+        for case, path in zip(cases, paths):
+            plans.append(comparison_plan(case, path, settings_of(case)))
+    except BaseException:
+        for plan in plans:
+            plan.store.close()
+        raise
+    return plans
 
-        for name, parameters in studies:
-            options = StudyOptions(speeds_m_s=None if speeds is None else tuple(speeds),
-                                   seeds=None if seeds is None else tuple(seeds), duration_s=duration_s,
-                                   parameters=dict(parameters))
-            for case_ref, case in zip(cases, loaded):
-                path = study_files[(name, case.name)] = study_path(directory, name, case.name)
-                pending, done = plan_study(name, case_ref, path, options)
-                tasks += pending
-                skipped += done
+
+def run_sweep(plans: Sequence[Plan], executor: Executor | None = None, *, progress: bool | None = None
+              ) -> SweepSummary:
+    """Run the tasks of all ``plans`` on one executor (default: a local process pool, one worker per core)."""
+    start = time.perf_counter()
+    if not plans:
+        raise ValueError("the sweep has nothing to run: no case comparisons and no studies")
     executor = make_executor() if executor is None else executor
-    description = executor.description
-    run_tasks(tasks, executor, description=f"sweep of {len(loaded)} case(s)", progress=progress)
-    return SweepSummary(files=files if compare else {}, study_files=study_files, computed=len(tasks),
-                        skipped=skipped, executor=description, wall_time_s=time.perf_counter() - start)
+    run_plans(plans, executor, description=f"sweep of {len(plans)} file(s)", progress=progress)
+    return SweepSummary(files={plan.label: plan.path for plan in plans},
+                        computed=sum(len(plan.tasks) for plan in plans),
+                        skipped=sum(plan.skipped for plan in plans), executor=executor.description,
+                        wall_time_s=time.perf_counter() - start)

@@ -14,11 +14,13 @@ and the TD-FD agreement on every grid.
 """
 from __future__ import annotations
 
+import matplotlib.pyplot as plt
 import numpy as np
 
+from buffet.structure.grids import wind_grid
 from buffet.studies.base import (
-    Parameter, Section, Table, configuration, fmt, make_tasks, parse_floats, parse_text, percent, psd_figure,
-    resolve_parameters, rms_agreement_table, save_figure, standard_run_task, study_module,
+    Parameter, Section, Table, fmt, make_tasks, parse_floats, parse_text, percent, psd_figure, resolve_parameters,
+    rms_agreement_table, standard_run_task, study_module,
 )
 
 NAME = "grid-resolution"
@@ -48,8 +50,6 @@ def uniform_wind_x(model, spacing_m: float) -> np.ndarray:
 
 def variant_grid(case, variant: str):
     """The wind grid of a variant: the case's grid for ``structural``, else the uniform grid of ``<k>B``."""
-    from buffet.structure.grids import wind_grid
-
     if variant == STRUCTURAL:
         return case.grid
     multiple = float(variant[:-1])
@@ -66,26 +66,25 @@ def _variants(parameters):
     return names + ([STRUCTURAL] if parameters["structural"] == "yes" else [])
 
 
-def tasks(case, options):
-    study = study_module(NAME)
-    parameters = resolve_parameters(study, options.parameters)
+def tasks(case, settings, given):
+    parameters = resolve_parameters(study_module(NAME), given)
     if case.model.nodes.shape[0] == 1:
         raise ValueError(f"study {NAME}: case {case.name!r} is a section (one wind node); expected a bridge or "
                          "multi-sectional case")
-    return make_tasks(study, case, options, [(name, {}) for name in _variants(parameters)])
+    return make_tasks(study_module(NAME), case, settings, [(name, {}) for name in _variants(parameters)])
 
 
 def config_of(task):
-    case = task.case
-    grid = variant_grid(case, task.variant)
-    factor = np.interp(grid.x, case.grid.x, case.speed_factor) if grid is not case.grid else case.speed_factor
-    return configuration(case, grid=grid, speed_factor=np.asarray(factor, float))
+    base = task.base
+    grid = variant_grid(base, task.variant)
+    factor = np.interp(grid.x, base.grid.x, base.speed_factor) if grid is not base.grid else base.speed_factor
+    return task.configuration(grid=grid, speed_factor=np.asarray(factor, float))
 
 
 def run_task(task):
     result = standard_run_task(task, config_of)
     if task.solver == "fd":
-        grid = variant_grid(task.case, task.variant)
+        grid = variant_grid(task.base, task.variant)
         result.datasets["wind_x"] = (grid.x, "m", ("wind_node",))
     return result
 
@@ -96,10 +95,7 @@ def _finest(stored, speed):
     return max(sizes, key=sizes.get) if sizes else None
 
 
-def section(stored, directory):
-    from buffet.report.page import Figure
-    import matplotlib.pyplot as plt
-
+def section(stored, folder):
     tables, figures = [], []
     outputs = stored.outputs
     for speed in stored.speeds:
@@ -130,7 +126,7 @@ def section(stored, directory):
     point_outputs = [o for o in outputs if o.startswith(outputs[0].rpartition(".")[0] + ".")]
     for speed in stored.speeds:
         figures.append(psd_figure(stored, speed, [o for o in point_outputs if not o.endswith(".y")] or point_outputs,
-                                  stored.variants, directory, f"grid_psd_U{speed:g}.png",
+                                  stored.variants, folder, f"grid psd U{speed:g}",
                                   f"{stored.case_name}: wind grids", td=False))
     columns = min(3, len(outputs))
     rows_of_panels = -(-len(outputs) // columns)
@@ -157,7 +153,6 @@ def section(stored, directory):
         axes.set_title(stored.display(output)[1], fontsize=9)
         axes.grid(True, which="both", alpha=0.3)
     axes_list.flat[0].legend(fontsize=7)
-    save_figure(figure, directory, "grid_error.png")
-    figures.append(Figure("grid_error.png", "FD RMS error against the finest grid as a function of the mean "
+    figures.append(folder.save(figure, "grid error", "FD RMS error against the finest grid as a function of the mean "
                           "wind-node spacing (as thesis figs. 6.17 and 6.19)."))
     return Section(TITLE, (__doc__.split("\n\n", 1)[1].strip(),), tuple(tables), tuple(figures))

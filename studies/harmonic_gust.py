@@ -22,14 +22,18 @@ that factor beside the measured TD/FD ratio. Defaults: ``mono`` at 0.9 f_1,
 """
 from __future__ import annotations
 
-import dataclasses
 import functools
 
+import matplotlib.pyplot as plt
 import numpy as np
 
+from buffet.analysis import fd, td
+from buffet.analysis.configuration import Configuration
+from buffet.store.results import output_units
+from buffet.wind.amplitudes import DEFAULT_FACTOR_AT, LineAmplitudes
 from buffet.studies.base import (
-    Parameter, Section, Table, configuration, fmt, make_tasks, parse_float, parse_floats, resolve_parameters,
-    save_figure, study_module, timed,
+    Parameter, Section, Table, fmt, make_tasks, parse_float, parse_floats, refusing, resolve_parameters, study_module,
+    timed,
 )
 
 NAME = "harmonic-gust"
@@ -58,8 +62,6 @@ def gust_lines(field, frequencies_Hz, amplitude_m_s: float, period_s: float, cut
     amplitude_m_s : a [m/s]. period_s : T0 [s]. cutoff_Hz : highest line frequency allowed [Hz].
     Phases: 0 for the first harmonic, pi/3 for the second.
     """
-    from buffet.wind.amplitudes import DEFAULT_FACTOR_AT, LineAmplitudes
-
     if "w" not in field.turbulence.components:
         raise ValueError(f"study {NAME}: the turbulence has components {field.turbulence.components}; a vertical "
                          "gust needs w")
@@ -90,9 +92,8 @@ def default_frequencies(model) -> dict[str, tuple[float, ...]]:
     return {MONO: (DEFAULT_FRACTION * natural[0],), BI: (DEFAULT_FRACTION * natural[0], DEFAULT_FRACTION * natural[1])}
 
 
-def tasks(case, options):
-    study = study_module(NAME)
-    parameters = resolve_parameters(study, options.parameters)
+def tasks(case, settings, given):
+    parameters = resolve_parameters(study_module(NAME), given)
     period = parameters["lines_period_s"]
     if not (np.isfinite(period) and period > 0):
         raise ValueError(f"study {NAME}: lines_period_s = {period!r}: expected a positive period [s]")
@@ -105,66 +106,46 @@ def tasks(case, options):
         if len(values) != (1 if name == MONO else 2):
             raise ValueError(f"study {NAME}: {name}_Hz = {values!r}: expected {1 if name == MONO else 2} "
                              "frequency(ies)")
-        gust_lines(case.wind_field(case.analysis.speeds_m_s[0]), values, parameters["amplitude_m_s"], period,
-                   case.analysis.td_cutoff_Hz)
+        gust_lines(fd.td_field(Configuration.of(case, settings), settings.speeds_m_s[0]), values,
+                   parameters["amplitude_m_s"], period, settings.td_cutoff_Hz)
     variants = [(name, {"frequencies_Hz": values, "amplitude_m_s": parameters["amplitude_m_s"],
                         "lines_period_s": period}) for name, values in frequencies.items()]
-    return make_tasks(study, case, options, variants, td_seeded=False)
+    return make_tasks(study_module(NAME), case, settings, variants, td_seeded=False)
 
 
-def _inputs(task):
-    from buffet.freqdomain.static import mean_state
+def _configuration(task) -> Configuration:
+    """The case with the record and the period of its lines equal to the gusts' period T0 (one period is
+    simulated, its periodic steady state)."""
+    period = task.parameter("lines_period_s")
+    return task.configuration(settings=task.settings.replace(td_duration_s=period, td_period_s=period))
 
-    case = task.case
-    config = configuration(case)
-    state = mean_state(config.model, config.grid, config.deck, task.speed_m_s, config.speed_factor,
-                       task.settings.linearisation)
-    lines = gust_lines(case.wind_field(task.speed_m_s), task.parameter("frequencies_Hz"),
-                       task.parameter("amplitude_m_s"), task.parameter("lines_period_s"), task.settings.td_cutoff_Hz)
-    return config, state, lines
+
+def _lines(task, config: Configuration):
+    return gust_lines(fd.td_field(config, task.speed_m_s), task.parameter("frequencies_Hz"),
+                      task.parameter("amplitude_m_s"), task.parameter("lines_period_s"), task.settings.td_cutoff_Hz)
 
 
 def fd_lines(task) -> dict:
     """FD complex response at the gust lines: line frequencies, amplitude and phase per output."""
-    from buffet.freqdomain import line_response
-
-    config, state, lines = _inputs(task)
-    result = line_response(config.model, config.grid, config.deck, config.turbulence, state, lines,
-                           config.outputs, self_excited=task.settings.self_excited)
-    return _line_datasets(lines, config.outputs, result.response_lines)
+    config = _configuration(task)
+    lines = _lines(task, config)
+    return _line_datasets(lines, config.outputs, fd.on_lines(config, task.speed_m_s, lines).response_lines)
 
 
 def td_lines(task) -> dict:
     """TD periodic steady state driven by the same lines, and its Fourier coefficients at the gust lines."""
-    from buffet.timedomain.simulation import run_lines
-
-    config, _, lines = _inputs(task)
-    simulation = _simulation(task.case_ref, task.content_hash, task.settings, task.parameter("lines_period_s"),
-                             task.speed_m_s)
+    config = _configuration(task)
+    lines = _lines(task, config)
+    simulation = refusing(td.simulation, config, task.speed_m_s)
     # The periodic steady state under the prescribed lines (the simulator's linear path, no start-up transient).
-    responses = run_lines(simulation, lines).responses
+    responses = td.on_lines(simulation, lines).responses
     n = responses.shape[0]
     coefficients = 2.0 / n * np.fft.rfft(responses, axis=0)[1:lines.frequency.size + 1]
     data = _line_datasets(lines, config.outputs, coefficients)
     data["time"] = (simulation.time_grid.time, "s", ("time",))
     for k, output in enumerate(config.outputs):
-        data[f"history/{output}"] = (responses[:, k], _units(output), ("time",))
+        data[f"history/{output}"] = (responses[:, k], output_units(output), ("time",))
     return data
-
-
-@functools.lru_cache(maxsize=2)
-def _simulation(case_ref, content_hash, settings, period, speed):
-    """The TD simulation over one period T0 of the lines, prepared once for all gusts at a speed."""
-    from buffet.studies.base import prepare_td, refusing, task_case
-
-    config = configuration(task_case(case_ref, content_hash))
-    return refusing(prepare_td, config, dataclasses.replace(settings, td_duration_s=period), period, speed)
-
-
-def _units(output):
-    from buffet.store.results import output_units
-
-    return output_units(output)
 
 
 def _line_datasets(lines, outputs, response_lines) -> dict:
@@ -172,7 +153,7 @@ def _line_datasets(lines, outputs, response_lines) -> dict:
     data = {"line_frequency": (lines.frequency[used], "Hz", ("line",))}
     for k, output in enumerate(outputs):
         values = np.asarray(response_lines)[used, k]
-        data[f"amplitude/{output}"] = (np.abs(values), _units(output), ("line",))
+        data[f"amplitude/{output}"] = (np.abs(values), output_units(output), ("line",))
         data[f"phase/{output}"] = (np.angle(values), "rad", ("line",))
     return data
 
@@ -192,19 +173,19 @@ def agreement_rows(stored):
     rows = []
     for variant in stored.variants:
         for speed in stored.speeds:
-            fd, td = stored.get(variant, "fd", speed), stored.get(variant, "td", speed)
-            if fd is None:
+            fd_data, td_data = stored.get(variant, "fd", speed), stored.get(variant, "td", speed)
+            if fd_data is None:
                 continue
             for output in stored.outputs:
                 scale, label, units = stored.display(output)
-                for i, f in enumerate(fd["line_frequency"]):
-                    a_fd, p_fd = float(fd[f"amplitude/{output}"][i]), float(fd[f"phase/{output}"][i])
-                    if td is None:
+                for i, f in enumerate(fd_data["line_frequency"]):
+                    a_fd, p_fd = float(fd_data[f"amplitude/{output}"][i]), float(fd_data[f"phase/{output}"][i])
+                    if td_data is None:
                         refused = stored.refusal(variant, "td", speed)
                         rows.append((variant, f"{speed:g}", label, fmt(f), fmt(a_fd * scale), fmt(p_fd), "n/a",
                                      "n/a", "n/a", "n/a", "n/a", "TD refused: " + refused if refused else "no TD"))
                         continue
-                    a_td, p_td = float(td[f"amplitude/{output}"][i]), float(td[f"phase/{output}"][i])
+                    a_td, p_td = float(td_data[f"amplitude/{output}"][i]), float(td_data[f"phase/{output}"][i])
                     d_amp = a_td / a_fd - 1
                     d_phase = float(np.angle(np.exp(1j * (p_td - p_fd))))
                     ok = abs(d_amp) <= AMPLITUDE_TOLERANCE and abs(d_phase) <= PHASE_TOLERANCE_RAD
@@ -215,11 +196,7 @@ def agreement_rows(stored):
     return rows
 
 
-def section(stored, directory):
-    import matplotlib.pyplot as plt
-
-    from buffet.report.page import Figure
-
+def section(stored, folder):
     header = ("gust", "U [m/s]", "output", "f [Hz]", "FD amplitude", "FD phase [rad]", "TD amplitude",
               "TD phase [rad]", "TD/FD - 1", "hold: sinc^2(f dt) - 1", "phase TD - FD [rad]", "verdict")
     tables = [Table(f"Response at each gust line: FD transfer function against the TD steady state (required: "
@@ -228,27 +205,26 @@ def section(stored, directory):
     figures = []
     speed = max(stored.speeds)
     for variant in stored.variants:
-        td, fd = stored.get(variant, "td", speed), stored.get(variant, "fd", speed)
-        if td is None or fd is None:
+        td_data, fd_data = stored.get(variant, "td", speed), stored.get(variant, "fd", speed)
+        if td_data is None or fd_data is None:
             continue
         outputs = stored.outputs
         figure, axes_list = plt.subplots(len(outputs), 1, figsize=(7.6, 2.4 * len(outputs)), sharex=True,
                                          squeeze=False)
-        t = td["time"]
+        t = td_data["time"]
         for axes, output in zip(axes_list[:, 0], outputs):
             scale, label, units = stored.display(output)
-            rebuilt = sum(fd[f"amplitude/{output}"][i] * np.cos(2 * np.pi * f * t + fd[f"phase/{output}"][i])
-                          for i, f in enumerate(fd["line_frequency"]))
-            axes.plot(t, td[f"history/{output}"] * scale, color="tab:red", lw=1.6, label="TD steady state")
+            rebuilt = sum(fd_data[f"amplitude/{output}"][i] * np.cos(2 * np.pi * f * t + fd_data[f"phase/{output}"][i])
+                          for i, f in enumerate(fd_data["line_frequency"]))
+            axes.plot(t, td_data[f"history/{output}"] * scale, color="tab:red", lw=1.6, label="TD steady state")
             axes.plot(t, rebuilt * scale, color="black", lw=0.8, ls="--", label="FD lines")
             axes.set_ylabel(f"{label} [{units}]")
             axes.grid(True, alpha=0.3)
         axes_list[0, 0].legend(fontsize=8, loc="upper right")
         axes_list[-1, 0].set_xlabel("t [s] (one period T0)")
         axes_list[0, 0].set_title(f"{stored.case_name}: {variant}-harmonic gust at "
-                                  f"{', '.join(f'{f:.4g}' for f in fd['line_frequency'])} Hz, U = {speed:g} m/s")
-        name = f"gust_{variant}_U{speed:g}.png"
-        save_figure(figure, directory, name)
-        figures.append(Figure(name, f"{variant}-harmonic gust: TD steady-state response over one period (red) and "
-                              "the FD line response rebuilt as cosines (dashed)."))
+                                  f"{', '.join(f'{f:.4g}' for f in fd_data['line_frequency'])} Hz, U = {speed:g} m/s")
+        figures.append(folder.save(figure, f"gust {variant} U{speed:g}",
+                                   f"{variant}-harmonic gust: TD steady-state response over one period (red) and "
+                                   "the FD line response rebuilt as cosines (dashed)."))
     return Section(TITLE, (__doc__.split("\n\n", 1)[1].strip(),), tuple(tables), tuple(figures))

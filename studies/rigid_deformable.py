@@ -32,11 +32,16 @@ speed and reports every ratio next to its closed form.
 """
 from __future__ import annotations
 
+import matplotlib.pyplot as plt
 import numpy as np
 
+from buffet.analysis import fd
+from buffet.structure.dofs import DOFS
+from buffet.structure.grids import wind_grid
+from buffet.structure.modal import ModalModel
 from buffet.studies.base import (
-    Parameter, Section, Table, configuration, fmt, make_tasks, psd_figure,
-    resolve_parameters, rms_agreement_table, save_figure, standard_run_task, study_module,
+    Parameter, Section, Table, fmt, make_tasks, psd_figure, resolve_parameters, rms_agreement_table,
+    standard_run_task, study_module,
 )
 
 NAME = "rigid-deformable"
@@ -51,8 +56,6 @@ PARAMETERS = {
 
 def lowest_mode(model, dof: str) -> int:
     """Index of the lowest-frequency mode that moves only ``dof`` (ValueError when there is none)."""
-    from buffet.structure.dofs import DOFS
-
     row = DOFS.index(dof)
     moving = np.any(model.shapes != 0.0, axis=0)  # (3, n_m)
     only = [j for j in range(model.n_modes) if moving[row, j] and moving.sum(axis=0)[j] == 1]
@@ -64,10 +67,6 @@ def lowest_mode(model, dof: str) -> int:
 def single_mode_model(model, grid, mode: int, shape: str):
     """The deformable (the model's mode alone) or rigid (uniform shape, same f_n, zeta, m_d) one-mode model, and
     its wind grid (the same wind-node positions and rule as ``grid``)."""
-    from buffet.structure.dofs import DOFS
-    from buffet.structure.grids import wind_grid
-    from buffet.structure.modal import ModalModel
-
     if shape not in SHAPES:
         raise ValueError(f"shape = {shape!r}: expected one of {SHAPES}")
     shapes = model.shapes[:, :, [mode]]
@@ -85,29 +84,6 @@ def single_mode_model(model, grid, mode: int, shape: str):
                         damping_ratio=model.damping_ratio[[mode]], modal_mass=mass, shapes=shapes,
                         outputs=model.outputs, dofs=model.dofs)
     return single, wind_grid(single, x=grid.x, rule=grid.rule)
-
-
-def generalised_force_psd(grid, deck, turbulence, node_speed, node_alpha, f) -> np.ndarray:
-    """One-sided PSD of the generalised buffeting force of each mode, (n_f, n_m) [N^2/Hz per unit coordinate^2]:
-    ``conj(B) S_x B^T`` with ``B = w_p Phi_p^T A_m,p`` (``freqdomain.modal_aero_matrices``) over each independent
-    block of turbulence processes."""
-    from buffet.freqdomain.modal_aero import BUFFETING_COMPONENTS, modal_aero_matrices
-    from buffet.wind.field import WindField
-    from buffet.wind.spectral import propagate_cross_spectrum
-
-    field = WindField(grid.points, node_speed, turbulence)
-    aero = modal_aero_matrices(grid, deck, node_speed, node_alpha, f)
-    n_p = field.n_points
-    forcing = np.zeros((f.size, grid.shapes.shape[2], field.n_processes), dtype=complex)
-    for c, name in enumerate(turbulence.components):
-        if name in BUFFETING_COMPONENTS:
-            forcing[:, :, c * n_p:(c + 1) * n_p] = aero.buffeting[:, :, :, BUFFETING_COMPONENTS.index(name)]
-    psd = np.zeros((f.size, forcing.shape[1], forcing.shape[1]), dtype=complex)
-    for b, processes in enumerate(field.blocks()):
-        block = forcing[:, :, list(processes)]
-        if np.any(block):
-            psd += propagate_cross_spectrum(block, field.cross_spectral_matrix(f, block=b))
-    return np.real(np.einsum("fii->fi", psd))
 
 
 def uniform_coherence_integral(c, length: float) -> np.ndarray:
@@ -135,9 +111,8 @@ def force_ratio_closed_form(f, speed: float, decay_x: float, length: float) -> n
     return uniform_coherence_integral(c, length) / sine_coherence_integral(c, length, 1)
 
 
-def tasks(case, options):
-    study = study_module(NAME)
-    parameters = resolve_parameters(study, options.parameters)
+def tasks(case, settings, given):
+    parameters = resolve_parameters(study_module(NAME), given)
     if case.model.nodes.shape[0] == 1:
         raise ValueError(f"study {NAME}: case {case.name!r} is a section; expected a multi-sectional model")
     if np.ptp(case.speed_factor) > 0:
@@ -147,31 +122,25 @@ def tasks(case, options):
     for dof in parameters["dofs"]:
         mode = lowest_mode(case.model, dof)
         variants += [(f"{shape}-{dof}", {"mode": mode, "shape": shape, "dof": dof}) for shape in SHAPES]
-    return make_tasks(study, case, options, variants)
+    return make_tasks(study_module(NAME), case, settings, variants)
 
 
 def config_of(task):
-    case = task.case
-    model, grid = single_mode_model(case.model, case.grid, task.parameter("mode"), task.parameter("shape"))
+    base = task.base
+    model, grid = single_mode_model(base.model, base.grid, task.parameter("mode"), task.parameter("shape"))
     dof = task.parameter("dof")
-    outputs = tuple(key for key in case.outputs if key.endswith(f".{dof}"))
-    return configuration(case, model=model, grid=grid, outputs=outputs)
+    outputs = tuple(key for key in base.outputs if key.endswith(f".{dof}"))
+    return task.configuration(model=model, grid=grid, outputs=outputs)
 
 
 def run_task(task):
     result = standard_run_task(task, config_of)
     if task.solver == "fd" and "refused" not in result.attrs:
-        from buffet.freqdomain.static import mean_state
-
         config = config_of(task)
         dof = task.parameter("dof")
-        state = mean_state(config.model, config.grid, config.deck, task.speed_m_s, config.speed_factor,
-                           task.settings.linearisation)
         f = result.datasets["frequency"][0]
         natural = config.model.frequency_Hz
-        from buffet.freqdomain.modal_aero import modal_aero_matrices
-
-        aero = modal_aero_matrices(config.grid, config.deck, state.node_speed, state.node_alpha, natural)
+        aero = fd.modal_aero(config, task.speed_m_s, natural)
         # Per unit modal coordinate: [m] for a z mode, [rad] for a theta mode.
         per = "m" if dof != "theta" else "rad"
         result.datasets.update({
@@ -182,8 +151,7 @@ def run_task(task):
             "aero_damping": (float(aero.damping[0, 0, 0].real), f"N m s/{per}^2", ()),
             "closed_form_decay_x": (_closed_form_decay(config), "1", ()),
             "natural_frequency": (float(natural[0]), "Hz", ()),
-            "force_psd": (generalised_force_psd(config.grid, config.deck, config.turbulence, state.node_speed,
-                                                state.node_alpha, f)[:, 0],
+            "force_psd": (np.real(fd.modal_force_psd(config, task.speed_m_s, f)[:, 0, 0]),
                           "N^2/Hz" if dof != "theta" else "N^2 m^2/Hz", ("frequency",)),
             "span": (float(config.grid.length), "m", ()),
         })
@@ -218,11 +186,7 @@ def _ratio_rows(stored, dof):
     return rows
 
 
-def section(stored, directory):
-    import matplotlib.pyplot as plt
-
-    from buffet.report.page import Figure
-
+def section(stored, folder):
     dofs = list(dict.fromkeys(v.split("-", 1)[1] for v in stored.variants))
     header = ("U [m/s]", "M", "C", "K", "K_ae(f_n)", "C_ae(f_n)", "S_Q(f_n)", "S_Q(f_n), continuous closed form",
               "var Q", "FD RMS midspan",
@@ -252,15 +216,15 @@ def section(stored, directory):
         axes.set_title(f"generalised buffeting force, lowest {dof} mode", fontsize=10)
         axes.grid(True, which="both", alpha=0.3)
         axes.legend(fontsize=7)
-    save_figure(figure, directory, "rigid_force_ratio.png")
-    figures.append(Figure("rigid_force_ratio.png", "Ratio of the generalised buffeting force PSDs, rigid / deformable, "
-                          "on the wind grid (solid) and the continuous closed form (dashed); grey lines at 2 and "
-                          "pi^2/4 (the limits)."))
+    figures.append(folder.save(figure, "rigid force ratio",
+                               "Ratio of the generalised buffeting force PSDs, rigid / deformable, on the wind grid "
+                               "(solid) and the continuous closed form (dashed); grey lines at 2 and pi^2/4 (the "
+                               "limits)."))
     for speed in stored.speeds:
         for dof in dofs:
             output = [o for o in stored.outputs if o.startswith("midspan.") and o.endswith(f".{dof}")]
-            figures.append(psd_figure(stored, speed, output, [f"deformable-{dof}", f"rigid-{dof}"], directory,
-                                      f"rigid_psd_{dof}_U{speed:g}.png", f"{stored.case_name}: rigid and deformable"))
+            figures.append(psd_figure(stored, speed, output, [f"deformable-{dof}", f"rigid-{dof}"], folder,
+                                      f"rigid psd {dof} U{speed:g}", f"{stored.case_name}: rigid and deformable"))
     return Section(TITLE, (__doc__.split("\n\n", 1)[1].strip(),), tuple(tables), tuple(figures))
 
 

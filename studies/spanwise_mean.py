@@ -20,11 +20,13 @@ and the report shows its message instead of a TD result.
 """
 from __future__ import annotations
 
+import matplotlib.pyplot as plt
 import numpy as np
 
+from buffet.analysis import fd
 from buffet.studies.base import (
-    Parameter, Section, Table, configuration, fmt, make_tasks, parse_float, parse_floats, parse_text, per_output,
-    percent, psd_figure, resolve_parameters, rms_agreement_table, save_figure, standard_run_task, study_module,
+    Parameter, Section, Table, fmt, make_tasks, parse_float, parse_floats, parse_text, per_output, percent,
+    psd_figure, resolve_parameters, rms_agreement_table, standard_run_task, study_module,
 )
 
 NAME = "spanwise-mean"
@@ -77,9 +79,8 @@ def read_profile(path, x) -> np.ndarray:
     return np.interp(x, px, factor)
 
 
-def tasks(case, options):
-    study = study_module(NAME)
-    parameters = resolve_parameters(study, options.parameters)
+def tasks(case, settings, given):
+    parameters = resolve_parameters(study_module(NAME), given)
     x = case.grid.x
     if x.size == 1:
         raise ValueError(f"study {NAME}: case {case.name!r} is a section (one wind node); expected a bridge")
@@ -92,20 +93,18 @@ def tasks(case, options):
                           "amplitude": parameters["amplitude"], "main_span_m": tuple(span)})]
     if parameters["profile_file"] is not None:
         variants.append((PROFILE, {"speed_factor": base * read_profile(parameters["profile_file"], x)}))
-    return make_tasks(study, case, options, variants)
+    return make_tasks(study_module(NAME), case, settings, variants)
 
 
 def config_of(task):
-    return configuration(task.case, speed_factor=np.asarray(task.parameter("speed_factor"), float))
+    return task.configuration(speed_factor=np.asarray(task.parameter("speed_factor"), float))
 
 
 def run_task(task):
     result = standard_run_task(task, config_of)
     if task.solver == "fd" and "refused" not in result.attrs:
-        from buffet.freqdomain.static import static_equilibrium
-
         config = config_of(task)
-        static = static_equilibrium(config.model, config.grid, config.deck, task.speed_m_s, config.speed_factor)
+        static = fd.static_state(config, task.speed_m_s)
         result.datasets.update({
             "wind_x": (config.grid.x, "m", ("wind_node",)),
             "speed_factor": (config.speed_factor, "1", ("wind_node",)),
@@ -115,25 +114,22 @@ def run_task(task):
     return result
 
 
-def section(stored, directory):
-    import matplotlib.pyplot as plt
-
-    from buffet.report.page import Figure
-
+def section(stored, folder):
     outputs = stored.outputs
     rows = []
     for speed in stored.speeds:
         uniform = stored.get(UNIFORM, "fd", speed)
         for variant in stored.variants:
-            fd = stored.get(variant, "fd", speed)
-            if fd is None or uniform is None:
+            stored_fd = stored.get(variant, "fd", speed)
+            if stored_fd is None or uniform is None:
                 continue
-            midspan = int(np.argmin(np.abs(fd["wind_x"] - 0.5 * (fd["wind_x"][0] + fd["wind_x"][-1]))))
-            cells = [f"{speed:g}", variant, fmt(float(np.degrees(fd["static_rotation"][midspan]))),
-                     fmt(float(np.degrees(np.max(np.abs(fd["static_rotation"])))))]
+            x = stored_fd["wind_x"]
+            midspan = int(np.argmin(np.abs(x - 0.5 * (x[0] + x[-1]))))
+            cells = [f"{speed:g}", variant, fmt(float(np.degrees(stored_fd["static_rotation"][midspan]))),
+                     fmt(float(np.degrees(np.max(np.abs(stored_fd["static_rotation"])))))]
             for output in outputs:
                 scale = stored.display(output)[0]
-                value = float(fd[f"rms/{output}"])
+                value = float(stored_fd[f"rms/{output}"])
                 cells.append(f"{fmt(value * scale)} ({percent(value / float(uniform[f'rms/{output}']) - 1)})")
             rows.append(tuple(cells))
     header = ("U [m/s]", "mean-speed profile", "static rotation at mid-deck [deg]", "max |static rotation| [deg]") + \
@@ -145,11 +141,11 @@ def section(stored, directory):
     speed = max(stored.speeds)
     figure, (top, bottom) = plt.subplots(2, 1, figsize=(7.0, 6.0), sharex=True)
     for variant in stored.variants:
-        fd = stored.get(variant, "fd", speed)
-        if fd is None:
+        stored_fd = stored.get(variant, "fd", speed)
+        if stored_fd is None:
             continue
-        top.plot(fd["wind_x"], fd["speed_factor"], lw=1.3, label=variant)
-        bottom.plot(fd["wind_x"], np.degrees(fd["static_rotation"]), lw=1.3, label=variant)
+        top.plot(stored_fd["wind_x"], stored_fd["speed_factor"], lw=1.3, label=variant)
+        bottom.plot(stored_fd["wind_x"], np.degrees(stored_fd["static_rotation"]), lw=1.3, label=variant)
     top.set_ylabel("U(x) / U [-]")
     bottom.set_ylabel(f"static rotation at {speed:g} m/s [deg]")
     bottom.set_xlabel("x along the deck [m]")
@@ -157,11 +153,11 @@ def section(stored, directory):
         axes.grid(True, alpha=0.3)
         axes.legend(fontsize=8)
     top.set_title(f"{stored.case_name}: mean-speed profiles and static rotation")
-    save_figure(figure, directory, "spanwise_static.png")
-    figures.append(Figure("spanwise_static.png", f"Mean-speed profiles (top) and the FD static rotation along the "
-                          f"deck at U = {speed:g} m/s (bottom), as thesis figs. 6.28 and 6.33."))
+    figures.append(folder.save(figure, "spanwise static",
+                               f"Mean-speed profiles (top) and the FD static rotation along the deck at U = {speed:g} "
+                               "m/s (bottom), as thesis figs. 6.28 and 6.33."))
     point = outputs[0].rpartition(".")[0]
     shown = [o for o in outputs if o.startswith(point + ".") and not o.endswith(".y")]
-    figures += [psd_figure(stored, speed, shown, stored.variants, directory, f"spanwise_psd_U{speed:g}.png",
+    figures += [psd_figure(stored, speed, shown, stored.variants, folder, f"spanwise psd U{speed:g}",
                            f"{stored.case_name}: span-wise mean speed") for speed in stored.speeds]
     return Section(TITLE, (__doc__.split("\n\n", 1)[1].strip(),), tuple(tables), tuple(figures))

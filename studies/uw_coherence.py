@@ -24,8 +24,8 @@ import dataclasses
 import numpy as np
 
 from buffet.studies.base import (
-    Parameter, Section, Table, configuration, fmt, make_tasks, parse_float, percent, psd_figure,
-    resolve_parameters, rms_agreement_table, standard_run_task, study_module,
+    Parameter, Section, Table, fmt, make_tasks, parse_float, percent, psd_figure, resolve_parameters,
+    rms_agreement_table, standard_run_task, study_module,
 )
 
 NAME = "uw-coherence"
@@ -67,9 +67,8 @@ def variant_turbulence(turbulence, variant: str, rho_uw: float):
                                uw_decay=uw_decay(variant, turbulence.decay["u"], turbulence.decay["w"]))
 
 
-def tasks(case, options):
-    study = study_module(NAME)
-    parameters = resolve_parameters(study, options.parameters)
+def tasks(case, settings, given):
+    parameters = resolve_parameters(study_module(NAME), given)
     rho = parameters["rho_uw"]
     if not 0 <= rho < 1:
         raise ValueError(f"study {NAME}: rho_uw = {rho!r}: expected a correlation in [0, 1)")
@@ -80,12 +79,11 @@ def tasks(case, options):
     variants = [OFF] + list(dict.fromkeys(parameters["decay_models"]))
     for variant in variants:
         variant_turbulence(case.turbulence, variant, rho)  # refuse a bad case before any work
-    return make_tasks(study, case, options, [(v, {"rho_uw": rho}) for v in variants])
+    return make_tasks(study_module(NAME), case, settings, [(v, {"rho_uw": rho}) for v in variants])
 
 
 def config_of(task):
-    case = task.case
-    return configuration(case, turbulence=variant_turbulence(case.turbulence, task.variant,
+    return task.configuration(turbulence=variant_turbulence(task.base.turbulence, task.variant,
                                                              task.parameter("rho_uw")))
 
 
@@ -93,7 +91,7 @@ def run_task(task):
     return standard_run_task(task, config_of)
 
 
-def section(stored, directory):
+def section(stored, folder):
     outputs = stored.outputs
     rho = stored.parameters["rho_uw"]
     tables = []
@@ -117,7 +115,7 @@ def section(stored, directory):
     tables.append(rms_agreement_table(stored))
     point = outputs[0].rpartition(".")[0]
     shown = [o for o in outputs if o.startswith(point + ".") and not o.endswith(".y")]
-    figures = [psd_figure(stored, speed, shown, stored.variants, directory, f"uw_psd_U{speed:g}.png",
+    figures = [psd_figure(stored, speed, shown, stored.variants, folder, f"uw psd U{speed:g}",
                           f"{stored.case_name}: u-w cross-spectrum, rho_uw = {rho:g}")
                for speed in stored.speeds]
     return Section(TITLE, (__doc__.split("\n\n", 1)[1].strip(),), tuple(tables), tuple(figures))

@@ -493,17 +493,25 @@ def _run_on_lines(simulation, lines, seed, keep_wind, jit, timings, band_target_
                             timings)
 
 
-def _run_linear(simulation, frequency, amplitude, timings, jit):
-    grid_t = simulation.time_grid
-    start = _time.perf_counter()
+def modal_force_lines(simulation: Simulation, frequency, amplitude) -> np.ndarray:
+    """The generalised buffeting forces the linear path integrates, for turbulence lines at ``frequency`` [Hz] (K,)
+    with ``amplitude`` (K, n_processes) of the simulation's field: (K, n_m) complex [N per unit modal coordinate]
+    (:mod:`timedomain.loads`, at each wind node's mean speed and angle)."""
     # In chunks of lines: A_m per node and line is (K, n_w, 3, 2) complex, 10 GB for a 0.5 B grid of step 2a with
     # coupled u-w lines (K = 142 x 600 s x 1 Hz) if formed at once.
-    force_lines = np.concatenate([
+    frequency = np.asarray(frequency, dtype=float)
+    return np.concatenate([
         modal_buffeting_lines(simulation.grid,
                               _node_buffeting_matrices(simulation.deck, simulation.field.mean_speed,
                                                        frequency[part], simulation.alpha),
                               turbulence_lines(simulation.field, amplitude[part]))
         for part in (slice(start, start + LINE_CHUNK) for start in range(0, frequency.size, LINE_CHUNK))])
+
+
+def _run_linear(simulation, frequency, amplitude, timings, jit):
+    grid_t = simulation.time_grid
+    start = _time.perf_counter()
+    force_lines = modal_force_lines(simulation, frequency, amplitude)
     forces = lines_to_histories(force_lines, grid_t.n_period, min(grid_t.n_samples + 1, grid_t.n_period))
     if forces.shape[0] == grid_t.n_samples:
         # The record is the whole period: the sample past it is the first, by periodicity.

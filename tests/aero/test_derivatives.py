@@ -20,7 +20,7 @@ def _benchmark(step):
 
 
 # Step 2a's derivatives have two V* axes: reading one column on the other's axis holds the rest, as tested below.
-@pytest.mark.filterwarnings("ignore::aero.interpolation.ExtrapolationWarning")
+@pytest.mark.filterwarnings("ignore::buffet.aero.interpolation.ExtrapolationWarning")
 @pytest.mark.parametrize("step", ["step-1.1c-section-3dof-greatbelt.json", "step-2a-full-bridge.json"])
 def test_benchmark_tables_are_reproduced_at_their_points(step):
     source = _benchmark(step)

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from buffet.compare.agreement import (
-    PUBLISHED_BAND_TORSIONAL, band_energy, comparison_bands, mean_square_error, psd_checks, published_checks,
-    rms_checks, seed_interval, statistical_bandwidth,
-)
+from buffet.cases.published import read_published
+from buffet.compare.agreement import comparison_bands, psd_checks, rms_checks
+from buffet.compare.published import PUBLISHED_BAND_TORSIONAL, published_checks
+from buffet.compare.statistics import band_energy, mean_square_error, seed_interval, statistical_bandwidth
 from buffet.store.results import FDSpeedResult, Results, TDSeedResult
-from compare_synthetic import make_case, make_settings, rng  # noqa: F401 (fixture)
+from synthetic import make_case, make_settings
 
 PUBLISHED_1_1A = Path(__file__).parents[2] / "reference" / "iabse-tg31" / "published-results-step-1.1a.json"
 
@@ -72,7 +72,7 @@ def test_student_t_interval_covers_the_mean_95_percent_of_the_time():
 def test_single_record_interval_uses_the_record_error():
     interval = seed_interval([2.0], 0.1)
     assert (interval.low, interval.high) == pytest.approx((2.0 - 1.959964 * 0.2, 2.0 + 1.959964 * 0.2), rel=1e-6)
-    from buffet.compare.agreement import variance_interval
+    from buffet.compare.statistics import variance_interval
 
     # chi-square with 2 / 0.1^2 = 200 degrees of freedom: the 95 % interval of the variance from its estimate
     chi = variance_interval([2.0], 0.1)
@@ -88,21 +88,24 @@ def test_band_energy_is_exact_for_a_linear_psd_and_additive():
     np.testing.assert_allclose(whole, split)
 
 
-def synthetic_results(rng, fd_scale=1.0, n_seeds=8, published_text=None, speed=45.0):
+def synthetic_results(rng, fd_scale=1.0, n_seeds=8, published=None, speed=45.0):
     """FD: two resonances. TD: per seed a record of 600 s drawn independently of the code under test (cosines on the
     lines k / 600 s with Rayleigh amplitudes of the FD PSD's mean variance and uniform phases: a Gaussian process),
     its standard deviation and scipy's Welch PSD."""
     import scipy.signal
 
-    case = make_case(published_text=published_text)
+    case = make_case(published=published)
     f = np.linspace(0.001, 1.0, 4000)
     psd = np.column_stack([sdof_psd(f, 0.1, 0.05) * 1e-2, sdof_psd(f, 0.27, 0.02) * 1e-6])
     rms = np.sqrt(np.trapezoid(psd, f, axis=0))
-    fd = FDSpeedResult(speed, f, psd * fd_scale**2, rms * fd_scale, np.array([0.1, 0.27]), np.array([0.05, 0.02]))
     duration, dt = 600.0, 0.25
     t = np.arange(int(duration / dt)) * dt
     lines = np.arange(1, 600) / duration
-    amplitude = np.sqrt(2 * np.column_stack([np.interp(lines, f, psd[:, k]) for k in range(2)]) / duration)
+    line_psd = np.column_stack([np.interp(lines, f, psd[:, k]) for k in range(2)])
+    fd = FDSpeedResult(speed, f, psd * fd_scale**2, rms * fd_scale, np.array([0.1, 0.27]), np.array([0.05, 0.02]),
+                       line_frequency_Hz=lines, line_psd=line_psd * fd_scale**2, line_width_Hz=1 / duration,
+                       line_period_s=2 * duration)  # records of random variance: a part of a longer period
+    amplitude = np.sqrt(2 * line_psd / duration)
     td = {}
     for seed in range(n_seeds):
         phases = rng.uniform(0, 2 * np.pi, (lines.size, 1, 2))
@@ -110,7 +113,8 @@ def synthetic_results(rng, fd_scale=1.0, n_seeds=8, published_text=None, speed=4
         record = np.sum(rayleigh * amplitude[:, None, :] * np.cos(2 * np.pi * lines[:, None, None] * t[None, :, None] + phases),
                         axis=0)
         f_td, p = scipy.signal.welch(record, fs=1 / dt, nperseg=t.size // 6, axis=0)
-        td[(speed, seed)] = TDSeedResult(speed, seed, f_td, p, record.std(axis=0), record.mean(axis=0), duration, 11)
+        td[(speed, seed)] = TDSeedResult(speed, seed, f_td, p, record.std(axis=0), record.mean(axis=0),
+                                         record.max(axis=0), record.min(axis=0), duration, 11, 2 * duration)
     return Results(case=case, settings=make_settings(), fd={speed: fd}, td=td)
 
 
@@ -134,8 +138,7 @@ def test_psd_checks_pass_on_matching_spectra_and_name_their_numbers(rng):
 
 
 def test_published_rms_and_flutter_of_step_1_1a(rng):
-    text = PUBLISHED_1_1A.read_text()
-    results = synthetic_results(rng, published_text=text)
+    results = synthetic_results(rng, published=read_published(PUBLISHED_1_1A, PUBLISHED_1_1A, "test"))
     checks = published_checks(results)
     rms = {(check.item, check.target_label): check for check in checks}
     torsion = rms[("B/2 section.theta at 45 m/s", "FD RMS")]
@@ -146,7 +149,7 @@ def test_published_rms_and_flutter_of_step_1_1a(rng):
 
 
 def test_hann_spectral_window_integrates_to_one_and_matches_the_fft_of_the_window():
-    from buffet.compare.agreement import hann_spectral_window
+    from buffet.compare.statistics import hann_spectral_window
 
     T, n = 50.0, 500
     f = np.linspace(-40 / T, 40 / T, 40001)
@@ -167,7 +170,7 @@ def test_expected_welch_psd_matches_the_average_of_many_welch_estimates(detrend)
     sharp peak."""
     import scipy.signal
 
-    from buffet.compare.agreement import expected_welch_psd
+    from buffet.compare.statistics import expected_welch_psd
 
     rng = np.random.default_rng(11)
     dt, n_seg, records = 0.5, 128, 400
@@ -196,7 +199,7 @@ def test_welch_of_a_low_frequency_line_sees_the_segment_mean_removed():
     from the first bins, which the plain window model misses by far."""
     import scipy.signal
 
-    from buffet.compare.agreement import expected_welch_of_lines
+    from buffet.compare.statistics import expected_welch_of_lines
 
     rng = np.random.default_rng(5)
     dt, n_seg, records, nu = 1.0, 100, 2000, 0.004  # nu = 0.4 / segment length
@@ -213,7 +216,7 @@ def test_welch_of_a_low_frequency_line_sees_the_segment_mean_removed():
 
 
 def test_record_keeps_one_minus_sinc_squared_of_a_line_variance():
-    from buffet.compare.agreement import record_variance_share
+    from buffet.compare.statistics import record_variance_share
 
     rng = np.random.default_rng(9)
     duration, n = 600.0, 6000
@@ -226,7 +229,7 @@ def test_record_keeps_one_minus_sinc_squared_of_a_line_variance():
 
 
 def test_mean_square_interval_covers_the_variance_95_percent_of_the_time():
-    from buffet.compare.agreement import mean_square_interval
+    from buffet.compare.statistics import mean_square_interval
 
     rng = np.random.default_rng(13)
     trials, sigma = 2000, 2.0
@@ -242,7 +245,7 @@ def test_variance_interval_of_skewed_records_covers_at_least_95_percent():
     # A narrow resonance in a short record: each record's mean square is chi-square with 4 degrees of freedom
     # (record error 1/sqrt(2) = 0.71). Student t on 8 such seeds alone covers the expected value too rarely; with
     # the chi-square interval of the record error the union covers it at least 95 % of the time.
-    from buffet.compare.agreement import variance_interval
+    from buffet.compare.statistics import variance_interval
 
     rng = np.random.default_rng(17)
     trials, dof, error = 2000, 4, np.sqrt(2 / 4)

@@ -13,8 +13,9 @@ import pytest
 
 from buffet.aero.interpolation import ExtrapolationWarning
 from buffet.cases.case import CASES_DIR, CaseError, load_case
-from buffet.store.results import ResultsFileError, read_results, seal_results_file
-from buffet.runs.runner import plan_comparison, run_comparison
+from buffet.runs.runner import comparison_plan, run_comparison
+from buffet.store.hdf5 import StoreError
+from buffet.store.results import read_results, seal_results_file
 from buffet.freqdomain import (FlutterError, TorsionalDivergenceError, buffeting_response, flutter, mean_state,
                         spectral_response, static_equilibrium)
 from buffet.freqdomain.statistics import UnresolvedPeakWarning, variance
@@ -74,7 +75,8 @@ def test_cross_spectral_matrix_not_positive_semi_definite_names_frequency_and_pr
 def test_time_step_above_nyquist_is_refused_by_the_commands_and_the_case_file(tmp_path):
     for command in (["td", "iabse-1.1a", "--speed", "15"], ["wind", "iabse-1.1a", "--speed", "15", "--seed", "1"]):
         run = subprocess.run(BUFFET + command + ["--dt", "0.6", "--duration", "100"], capture_output=True, text=True)
-        assert run.returncode == 1 and "dt = 0.6 s is above the Nyquist limit" in run.stderr, run.stderr
+        assert run.returncode == 1 and "--dt: expected at most 1 / (2 cutoff_Hz) = 0.5 s" in run.stderr, run.stderr
+        assert "got 0.6 s" in run.stderr and "Nyquist" in run.stderr
     text = (CASES_DIR / "iabse-1.1a.toml").read_text().replace("dt_s = 0.1", "dt_s = 0.6")
     path = tmp_path / "case.toml"
     path.write_text(text.replace('"../iabse-tg31/', f'"{CASES_DIR.parent / "iabse-tg31"}/'))
@@ -113,17 +115,24 @@ def test_coarse_frequency_grid_warns_with_a_resolution_that_works(section):
 @pytest.fixture(scope="module")
 def results_file(tmp_path_factory):
     path = tmp_path_factory.mktemp("results") / "r.h5"
-    run_comparison("iabse-1.1a", (15.0,), (1,), path, duration_s=100.0, progress=False)
+    case = load_case("iabse-1.1a")
+    run_comparison(case, path, _settings(case), progress=False)
     return path
 
 
-def _plan(path, case=None):
-    return plan_comparison("iabse-1.1a", (15.0,), (1,), path, duration_s=100.0, case=case)
+def _settings(case):
+    return case.analysis.replace(speeds_m_s=(15.0,), td_seeds=(1,), td_duration_s=100.0)
+
+
+def _plan(path, case):
+    plan = comparison_plan(case, path, _settings(case))
+    plan.store.close()
+    return plan
 
 
 def test_damaged_bytes_anywhere_are_reported_as_corrupt_and_the_file_left_alone(results_file, tmp_path, section):
     """Garbage over 16 bytes at offsets spread over the whole file: opening for a run either succeeds (the bytes
-    were unused or raw data, which HDF5 does not checksum) or refuses with ResultsFileError saying corrupt; never
+    were unused or raw data, which HDF5 does not checksum) or refuses with StoreError saying corrupt; never
     another exception, never a changed file."""
     good = results_file.read_bytes()
     garbage = np.random.default_rng(6).integers(0, 256, 16, dtype=np.uint8).tobytes()
@@ -134,9 +143,9 @@ def test_damaged_bytes_anywhere_are_reported_as_corrupt_and_the_file_left_alone(
         before = damaged.read_bytes()
         try:
             _plan(damaged, section)
-        except ResultsFileError as error:
+        except StoreError as error:
             refused += 1
-            assert "corrupt" in str(error) or "not a buffet results file" in str(error) or "format version" in \
+            assert "corrupt" in str(error) or "no buffet-results SHA-256 block" in str(error) or "format version" in \
                 str(error) or "incomplete" in str(error) or "refusing to mix" in str(error), str(error)
             assert damaged.read_bytes() == before
     assert refused >= 10  # the superblock, object headers and heaps are hit at least this often
@@ -149,7 +158,7 @@ def test_missing_dataset_is_reported_as_incomplete_and_compare_refuses(results_f
         del handle["speeds/15/td/seed_1/rms"]
     # Re-seal the digest after the deliberate edit, so that what is tested is the missing dataset, not the digest.
     seal_results_file(damaged)
-    with pytest.raises(ResultsFileError, match="is missing; the file is incomplete"):
+    with pytest.raises(StoreError, match="is missing; the file is incomplete"):
         read_results(damaged)
     before = damaged.read_bytes()
     run = subprocess.run(BUFFET + ["compare", "iabse-1.1a", "--speeds", "15", "--seeds", "1", "--duration", "100",

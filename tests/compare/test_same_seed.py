@@ -17,14 +17,11 @@ import pytest
 
 from buffet import freqdomain, timedomain
 import buffet.timedomain.simulation  # noqa: F401  (timedomain.simulation below)
+from buffet.analysis.configuration import Configuration
+from buffet.analysis.same_seed import same_seed_run as run_configuration, time_step_study
 from buffet.cases import load_case
-from buffet.analysis.same_seed import (
-    HOLD_TOLERANCE,
-    agreement,
-    run_same_seed,
-    same_seed_run,
-    time_step_study,
-)
+from buffet.compare.same_seed import agreement
+from buffet.runs.runner import run_same_seed
 
 SPEED = 30.0
 SEED = 3
@@ -34,6 +31,15 @@ SEED = 3
 PERIOD_SECTION = 200.0
 PERIOD_MULTISECTION = 150.0
 COARSE_LINES = "ignore:the line amplitudes carry a standard deviation"
+#: Relative RMS difference the hold alone may reach at a case's time step: 0.5 % of the response RMS.
+HOLD_TOLERANCE = 0.005
+
+
+def same_seed_run(case, speed, seed, *, duration_s, self_excited=None, dt_s=None):
+    """Both solvers on one realisation with the case's settings but the record (= period), time step and
+    self-excited forces given."""
+    settings = case.analysis.replace(td_duration_s=duration_s, self_excited=self_excited, td_dt_s=dt_s)
+    return run_configuration(Configuration.of(case, settings), speed, seed)
 
 
 @pytest.fixture(scope="module")
@@ -137,7 +143,9 @@ def test_difference_falls_as_dt_squared(case_name, period):
     """The first-order hold keeps sinc^2(f dt) = 1 - (pi f dt)^2 / 3 + ... of a line: halving dt divides the
     difference by 4. Observed order from the measured difference (self-excited forces off), within 0.1 of 2: at
     f dt <= 0.08 the next term of the expansion moves the ratio by under 1 %."""
-    study = time_step_study(case_name, SPEED, SEED, [0.2, 0.1, 0.05], duration_s=period, self_excited=False)
+    case = load_case(case_name)
+    config = Configuration.of(case, case.analysis.replace(td_duration_s=period, self_excited=False))
+    study = time_step_study(config, SPEED, SEED, [0.2, 0.1, 0.05])
     measured = study.relative_rms_difference
     order = np.log(measured[:-1] / measured[1:]) / np.log(study.dt_s[:-1, None] / study.dt_s[1:, None])
     assert np.all(np.abs(order - 2.0) < 0.1), f"observed orders {order} for dt {study.dt_s}"
@@ -158,7 +166,7 @@ def test_self_excited_difference_within_the_fit_bound(case_name, period, speed):
     rms(TD - FD) <= rms(Phi (H_d - H_TD) Q) + rms(Phi H_TD dQ H_FD Q): hold part plus fit part. Check that TD - FD
     stays within it for every output, that the fit part is not zero (the check has teeth), and that the two parts
     account for the difference line by line (so the bound is not loose by construction)."""
-    run = same_seed_run(case_name, speed, SEED, duration_s=period, self_excited=True)
+    run = same_seed_run(load_case(case_name), speed, SEED, duration_s=period, self_excited=True)
     checked = agreement(run)
     assert checked.passed, checked.message
     assert run.fit_max_error is not None and run.fit_max_error > 0
@@ -237,7 +245,9 @@ def test_results_round_trip_and_overlay_figure(tmp_path):
     from buffet.store.results import read_results
 
     path = tmp_path / "same.h5"
-    (checked,) = run_same_seed("iabse-1.1a", [SPEED], [SEED], path, duration_s=100.0)
+    case = load_case("iabse-1.1a")
+    (checked,) = run_same_seed(case, path, case.analysis.replace(speeds_m_s=(SPEED,), td_seeds=(SEED,),
+                                                                   td_duration_s=100.0))
     stored = read_results(path).same_seed[(SPEED, SEED)]
     assert stored.period_s == 100.0 and stored.self_excited
     assert np.array_equal(stored.relative_rms_difference, [a.relative_rms_difference for a in checked.outputs])
@@ -257,7 +267,7 @@ def test_cli_same_seed(tmp_path, capsys):
     from buffet.cli import main
 
     path = tmp_path / "cli.h5"
-    code = main(["compare", "iabse-1.1a", "--same-seed", "--speeds", "30", "--duration", "100", "--seeds", "2",
+    code = main(["compare", "iabse-1.1a", "--same-seed", "--speeds", "30", "--duration", "100", "--seeds", "1-2",
                  "-o", str(path), "--json"])
     assert code == 0
     table = json.loads(capsys.readouterr().out)

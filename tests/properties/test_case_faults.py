@@ -10,7 +10,7 @@ from hypothesis import given, settings, strategies as st  # noqa: E402
 from buffet.cases.case import BUNDLED_CASES, CASES_DIR, CaseError, load_case  # noqa: E402
 
 # Keys whose absence is valid by design (documented as optional or alternatives in reference/cases/README.md).
-OPTIONAL = {"case.published"}
+OPTIONAL = {"case.published", "case.torsion_as_equivalent_displacement"}
 # Tables whose keys are names chosen by the user (output points), so a new key is a new entry, not an unknown key.
 USER_NAMED = {"structure.outputs_m"}
 

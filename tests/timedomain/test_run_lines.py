@@ -16,7 +16,7 @@ from buffet.timedomain import simulation as td
 from buffet.timedomain.rheological import OutsideMeasuredRangeWarning
 from buffet.wind.amplitudes import LineAmplitudes, line_amplitudes
 
-pytestmark = pytest.mark.filterwarnings("ignore::aero.interpolation.ExtrapolationWarning")
+pytestmark = pytest.mark.filterwarnings("ignore::buffet.aero.interpolation.ExtrapolationWarning")
 
 SETTINGS = dict(duration=100.0, dt=0.1, cutoff_Hz=1.0)
 

@@ -18,7 +18,7 @@ from buffet.structure.grids import wind_grid
 from buffet.structure.section import SectionModel
 from buffet.wind.field import Turbulence
 
-from conftest import flat_plate_deck
+from decks import flat_plate_deck
 from buffet.timedomain.aeroelastic import aeroelastic_system
 from buffet.timedomain.integration import discretise_first_order_hold, propagate
 from buffet.timedomain.rheological import OutsideMeasuredRangeWarning, fit_rheological

@@ -1,13 +1,14 @@
-"""Synthetic result objects for the compare tests: made here, independent of the solvers."""
+"""Synthetic result objects for the tests of the store, the checks and the report: made here, independent of the
+solvers."""
 import numpy as np
-import pytest
 
-from buffet.store.results import CaseRecord, FDSpeedResult, RunSettings, StabilityResult, TDSeedResult
+from buffet.cases.settings import AnalysisSettings
+from buffet.store.results import CaseRecord, FDSpeedResult, StabilityResult, TDSeedResult
 
 OUTPUTS = ("section.z", "section.theta")
 
 
-def make_case(content_hash="a" * 64, published_text=None, name="synthetic"):
+def make_case(content_hash="a" * 64, published=None, name="synthetic"):
     return CaseRecord(
         name=name,
         source_text='name = "synthetic"\n# a TOML text with unicode: θ\n',
@@ -15,29 +16,34 @@ def make_case(content_hash="a" * 64, published_text=None, name="synthetic"):
         outputs=OUTPUTS,
         deck_width_m=31.0,
         torsion_as_equivalent=True,
-        published_text=published_text,
+        published=published,
         package_version="0.1.0",
     )
 
 
 def make_settings(**changes):
-    values = dict(frequency_min_Hz=0.001, frequency_max_Hz=1.0, n_frequencies=64, td_duration_s=600.0,
-                  td_dt_s=0.1, td_cutoff_Hz=2.0, self_excited=True, linearisation="dynamic")
+    values = dict(speeds_m_s=(30.0,), frequency_min_Hz=0.001, frequency_max_Hz=1.0, n_frequencies=64,
+                  td_duration_s=600.0, td_dt_s=0.1, td_cutoff_Hz=2.0, td_seeds=(1,), self_excited=True,
+                  linearisation="undeformed")
     values.update(changes)
-    return RunSettings(**values)
+    return AnalysisSettings(**values)
 
 
 def make_fd(speed, rng):
     f = np.linspace(0.001, 1.0, 64)
     psd = rng.random((64, 2))
+    lines = np.arange(1, 41) / 600.0
     return FDSpeedResult(speed_m_s=speed, frequency_Hz=f, psd=psd, rms=np.sqrt(np.trapezoid(psd, f, axis=0)),
-                         mode_frequency_Hz=np.array([0.1, 0.27]), mode_damping_ratio=np.array([0.04, 0.01]))
+                         mode_frequency_Hz=np.array([0.1, 0.27]), mode_damping_ratio=np.array([0.04, 0.01]),
+                         line_frequency_Hz=lines, line_psd=rng.random((40, 2)), line_width_Hz=1 / 600.0,
+                         line_period_s=600.0)
 
 
 def make_td(speed, seed, rng):
     f = np.linspace(0.0, 2.0, 33)
     return TDSeedResult(speed_m_s=speed, seed=seed, frequency_Hz=f, psd=rng.random((33, 2)), rms=rng.random(2),
-                        mean=rng.standard_normal(2), duration_s=600.0, n_segments=15)
+                        mean=rng.standard_normal(2), maximum=rng.random(2) + 1, minimum=-rng.random(2) - 1,
+                        duration_s=600.0, n_segments=15, period_s=600.0)
 
 
 def make_stability():
@@ -45,10 +51,3 @@ def make_stability():
     return StabilityResult(speed_m_s=speeds, frequency_Hz=np.column_stack([0.1 + 0 * speeds, 0.278 - speeds / 1000]),
                            damping_ratio=np.column_stack([0.003 + speeds / 200, 0.003 + speeds / 2000]),
                            flutter_speed_m_s=77.45, flutter_frequency_Hz=0.2)
-
-
-
-
-@pytest.fixture
-def rng():
-    return np.random.default_rng(20240501)

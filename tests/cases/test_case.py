@@ -21,11 +21,6 @@ CASE_JSON = {
 }
 
 
-@pytest.fixture(scope="module")
-def cases():
-    return {name: load_case(name) for name in BUNDLED_CASES}
-
-
 def test_every_bundled_case_loads(cases):
     expected_outputs = {
         "iabse-1.1a": ("section.z", "section.theta"),

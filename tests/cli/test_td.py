@@ -4,7 +4,7 @@ import json
 import pytest
 
 from buffet.cli import main
-from buffet.cli.td import parse_seeds
+from buffet.cases.syntax import parse_seeds
 
 
 def test_td_json_reports_rms_over_seeds_and_psd(capsys):
@@ -38,9 +38,11 @@ def test_help_states_units(capsys):
 def test_bad_input_is_a_clear_error(capsys):
     assert main(["td", "iabse-1.1a", "--speed", "30", "--dt", "0.9", "--seeds", "1"]) == 1
     assert "Nyquist" in capsys.readouterr().err
-    with pytest.raises(ValueError, match="--seeds"):
+    assert main(["td", "iabse-1.1a", "--speed", "30", "--seeds", "3-1"]) == 1
+    assert "--seeds" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="backwards"):
         parse_seeds("3-1")
-    assert parse_seeds("1,4,7-9") == [1, 4, 7, 8, 9]
+    assert parse_seeds("1,4,7-9") == (1, 4, 7, 8, 9)
 
 
 def test_td_writes_every_seeds_histories_to_hdf5_whose_std_is_the_reported_rms(capsys, tmp_path):
@@ -59,4 +61,4 @@ def test_td_writes_every_seeds_histories_to_hdf5_whose_std_is_the_reported_rms(c
             assert np.mean([np.std(r[()]) for r in records]) == pytest.approx(row["rms_mean"], rel=1e-12)
             assert np.mean([r[()].max() for r in records]) == pytest.approx(row["maximum_mean"], rel=1e-12)
         assert file["seed_1/time"].attrs["units"] == "s" and file["seed_1/time"].size == 500
-    assert not (tmp_path / "histories.h5.partial").exists()
+    assert sorted(item.name for item in tmp_path.iterdir()) == ["histories.h5"]  # no temporary left

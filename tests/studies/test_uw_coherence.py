@@ -10,18 +10,17 @@ import pytest
 
 from buffet.cases import load_case
 from buffet.studies import uw_coherence
-from buffet.studies.base import StudyOptions
 from buffet.wind import spectra
 
 SPEED = 45.0
 # The 1.1c table starts at V* = 5: the FD grid reaches below it, where the end values are held (and said once).
-pytestmark = pytest.mark.filterwarnings("ignore::aero.interpolation.ExtrapolationWarning")
+pytestmark = pytest.mark.filterwarnings("ignore::buffet.aero.interpolation.ExtrapolationWarning")
 
 
 def _fd(case, rho, decay_models="geometric"):
-    options = StudyOptions(speeds_m_s=(SPEED,), seeds=(1,), parameters={"rho_uw": rho, "decay_models": decay_models})
+    settings = case.analysis.replace(speeds_m_s=(SPEED,), td_seeds=(1,))
     results = {}
-    for task in uw_coherence.tasks(case, options):
+    for task in uw_coherence.tasks(case, settings, {"rho_uw": rho, "decay_models": decay_models}):
         if task.solver == "fd":
             result = uw_coherence.run_task(task)
             assert "refused" not in result.attrs, result.attrs.get("refused")
@@ -105,8 +104,8 @@ def test_decay_models_and_refusals():
     assert uw_coherence.uw_decay("w", decay_u, decay_w) == decay_w
     case = load_case("iabse-1.1c")
     with pytest.raises(ValueError, match="rho_uw = 1.0"):
-        uw_coherence.tasks(case, StudyOptions(parameters={"rho_uw": "1"}))
+        uw_coherence.tasks(case, case.analysis, {"rho_uw": "1"})
     with pytest.raises(ValueError, match="decay_models"):
-        uw_coherence.tasks(case, StudyOptions(parameters={"decay_models": "cubic"}))
+        uw_coherence.tasks(case, case.analysis, {"decay_models": "cubic"})
     with pytest.raises(ValueError, match="expected both u and w"):
-        uw_coherence.tasks(load_case("iabse-1.1a"), StudyOptions())
+        uw_coherence.tasks(load_case("iabse-1.1a"), load_case("iabse-1.1a").analysis, {})

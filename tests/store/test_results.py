@@ -6,11 +6,12 @@ import h5py
 import numpy as np
 import pytest
 
-from buffet.store.results import (
-    ATTR_DIMS, ATTR_ENCODING, ATTR_FORMAT_VERSION, ATTR_UNITS, CaseMismatchError, ResultsFile, ResultsFileError,
-    read_results, seal_results_file,
-)
-from compare_synthetic import make_case, make_fd, make_settings, make_stability, make_td, rng  # noqa: F401 (fixture)
+from buffet.cases.published import parse_published
+from buffet.store.hdf5 import ATTR_DIMS, ATTR_ENCODING, ATTR_FORMAT_VERSION, ATTR_UNITS, StoreError, StoreMismatchError
+from buffet.store.results import ResultsFile, read_results, seal_results_file
+from synthetic import make_case, make_fd, make_settings, make_stability, make_td
+
+FLUTTER_ONLY = parse_published('{"flutter_speed_m_s": 77.45}', "published.json")
 
 
 def assert_same(a, b):
@@ -27,16 +28,16 @@ def assert_same(a, b):
 
 def test_round_trip_of_every_result_object(tmp_path, rng):
     path = tmp_path / "r.h5"
-    case, settings = make_case(published_text='{"flutter_speed_m_s": 77.45}'), make_settings()
-    store = ResultsFile.open(path, case, settings)
+    case, settings = make_case(published=FLUTTER_ONLY), make_settings()
     fd = [make_fd(15.0, rng), make_fd(30.5, rng)]
     td = [make_td(15.0, 0, rng), make_td(15.0, 1, rng), make_td(30.5, 0, rng)]
     stability = make_stability()
-    for result in fd:
-        store.write_fd(result)
-    for result in td:
-        store.write_td(result)
-    store.write_stability(stability)
+    with ResultsFile.open(path, case, settings) as store:
+        for result in fd:
+            store.write_fd(result)
+        for result in td:
+            store.write_td(result)
+        store.write_stability(stability)
 
     back = read_results(path)
     assert_same(back.case, case)
@@ -52,10 +53,10 @@ def test_round_trip_of_every_result_object(tmp_path, rng):
 
 def test_every_dataset_has_units_and_dims(tmp_path, rng):
     path = tmp_path / "r.h5"
-    store = ResultsFile.open(path, make_case(published_text="{}"), make_settings())
-    store.write_fd(make_fd(15.0, rng))
-    store.write_td(make_td(15.0, 3, rng))
-    store.write_stability(make_stability())
+    with ResultsFile.open(path, make_case(), make_settings()) as store:
+        store.write_fd(make_fd(15.0, rng))
+        store.write_td(make_td(15.0, 3, rng))
+        store.write_stability(make_stability())
     seen = []
 
     def check(name, item):
@@ -77,18 +78,20 @@ def test_every_dataset_has_units_and_dims(tmp_path, rng):
 def test_reopen_resumes_and_knows_what_is_done(tmp_path, rng):
     path = tmp_path / "r.h5"
     case, settings = make_case(), make_settings()
-    ResultsFile.open(path, case, settings).write_td(make_td(45.0, 2, rng))
-    store = ResultsFile.open(path, case, settings)
-    assert store.has_td(45.0, 2) and not store.has_td(45.0, 1) and not store.has_fd(45.0)
+    with ResultsFile.open(path, case, settings) as store:
+        store.write_td(make_td(45.0, 2, rng))
+    with ResultsFile.open(path, case, settings) as store:
+        assert store.has_td(45.0, 2) and not store.has_td(45.0, 1) and not store.has_fd(45.0)
 
 
 def test_file_from_another_case_is_refused_and_untouched(tmp_path, rng):
     path = tmp_path / "r.h5"
-    ResultsFile.open(path, make_case(), make_settings()).write_fd(make_fd(15.0, rng))
+    with ResultsFile.open(path, make_case(), make_settings()) as store:
+        store.write_fd(make_fd(15.0, rng))
     before = path.read_bytes()
-    with pytest.raises(CaseMismatchError, match="refusing to mix"):
+    with pytest.raises(StoreMismatchError, match="refusing to mix"):
         ResultsFile.open(path, make_case(content_hash="b" * 64, name="other"), make_settings())
-    with pytest.raises(CaseMismatchError, match="td_duration_s"):
+    with pytest.raises(StoreMismatchError, match="td_duration_s"):
         ResultsFile.open(path, make_case(), make_settings(td_duration_s=60.0))
     assert path.read_bytes() == before
 
@@ -96,12 +99,12 @@ def test_file_from_another_case_is_refused_and_untouched(tmp_path, rng):
 @pytest.mark.parametrize("keep", [0.5, 0.1])
 def test_truncated_file_is_reported_and_not_appended_to(tmp_path, rng, keep):
     path = tmp_path / "r.h5"
-    store = ResultsFile.open(path, make_case(), make_settings())
-    store.write_fd(make_fd(15.0, rng))
+    with ResultsFile.open(path, make_case(), make_settings()) as store:
+        store.write_fd(make_fd(15.0, rng))
     data = path.read_bytes()
     path.write_bytes(data[: int(len(data) * keep)])
     truncated = path.read_bytes()
-    with pytest.raises(ResultsFileError, match="corrupt or truncated"):
+    with pytest.raises(StoreError, match="corrupt or truncated"):
         ResultsFile.open(path, make_case(), make_settings())
     assert path.read_bytes() == truncated
 
@@ -110,21 +113,23 @@ def test_hdf5_file_of_another_kind_is_refused(tmp_path):
     path = tmp_path / "other.h5"
     with h5py.File(path, "w") as handle:
         handle["x"] = 1.0
-    with pytest.raises(ResultsFileError, match="not a buffet results file"):
+    with pytest.raises(StoreError, match="another kind of file"):
         read_results(path)
 
 
 def test_invalid_result_names_the_field(rng):
     with pytest.raises(ValueError, match="psd shape"):
         make_fd(15.0, rng).__class__(speed_m_s=15.0, frequency_Hz=np.ones(3), psd=np.ones((4, 2)),
-                                     rms=np.ones(2), mode_frequency_Hz=np.ones(2), mode_damping_ratio=np.ones(2))
+                                     rms=np.ones(2), mode_frequency_Hz=np.ones(2), mode_damping_ratio=np.ones(2),
+                                     line_frequency_Hz=np.ones(3), line_psd=np.ones((3, 2)), line_width_Hz=0.1,
+                                     line_period_s=600.0)
 
 
 def _filled_file(path, rng):
-    store = ResultsFile.open(path, make_case(published_text='{"flutter_speed_m_s": 77.45}'), make_settings())
-    store.write_fd(make_fd(15.0, rng))
-    store.write_td(make_td(15.0, 1, rng))
-    store.write_stability(make_stability())
+    with ResultsFile.open(path, make_case(published=FLUTTER_ONLY), make_settings()) as store:
+        store.write_fd(make_fd(15.0, rng))
+        store.write_td(make_td(15.0, 1, rng))
+        store.write_stability(make_stability())
     return path
 
 
@@ -146,15 +151,15 @@ def test_one_changed_data_byte_is_detected_by_the_dataset_checksum(tmp_path, rng
     data[offset] ^= 0x01
     path.write_bytes(bytes(data))
     _reseal(path)
-    with pytest.raises(ResultsFileError, match="corrupt"):
+    with pytest.raises(StoreError, match="corrupt"):
         read_results(path)
-    with pytest.raises(ResultsFileError, match="corrupt"):
-        ResultsFile.open(path, make_case(published_text='{"flutter_speed_m_s": 77.45}'), make_settings())
+    with pytest.raises(StoreError, match="corrupt"):
+        ResultsFile.open(path, make_case(published=FLUTTER_ONLY), make_settings()).close()
 
 
 def test_any_flipped_byte_is_refused_before_hdf5_reads_it(tmp_path, rng):
     # One byte flipped at 300 offsets spread over the file (user block, superblock, object headers, B-trees, data):
-    # every read is a ResultsFileError, and quick. Without the digest, a flip in a B-tree (offset 2280 of this
+    # every read is a StoreError, and quick. Without the digest, a flip in a B-tree (offset 2280 of this
     # file) hung h5py.
     path = _filled_file(tmp_path / "r.h5", rng)
     clean = path.read_bytes()
@@ -162,17 +167,17 @@ def test_any_flipped_byte_is_refused_before_hdf5_reads_it(tmp_path, rng):
         damaged = bytearray(clean)
         damaged[offset] ^= 0xFF
         path.write_bytes(bytes(damaged))
-        with pytest.raises(ResultsFileError, match="corrupt"):
+        with pytest.raises(StoreError, match="corrupt"):
             read_results(path)
 
 
-def test_a_version_2_file_without_its_digest_is_refused(tmp_path, rng):
+def test_a_file_without_its_digest_is_refused(tmp_path, rng):
     path = _filled_file(tmp_path / "r.h5", rng)
     data = path.read_bytes()
     path.write_bytes(bytes(16) + data[16:])  # HDF5 skips the user block, so only the digest is gone
-    with pytest.raises(ResultsFileError, match="SHA-256 user block"):
+    with pytest.raises(StoreError, match="SHA-256 block"):
         read_results(path)
-    with pytest.raises(ResultsFileError, match="no SHA-256 user block"):
+    with pytest.raises(StoreError, match="no buffet-results SHA-256 block"):
         seal_results_file(path)
 
 
@@ -196,7 +201,7 @@ def _rewrite(path, name, data, **attrs):
 def test_well_formed_hdf5_with_wrong_contents_is_a_results_file_error(tmp_path, rng, name, data, attrs):
     path = _filled_file(tmp_path / "r.h5", rng)
     _rewrite(path, name, data, **attrs)
-    with pytest.raises(ResultsFileError, match="corrupt"):
+    with pytest.raises(StoreError, match="corrupt"):
         read_results(path)
 
 
@@ -206,21 +211,22 @@ def test_a_group_where_a_dataset_belongs_is_a_results_file_error(tmp_path, rng):
         del handle["speeds/15/td/seed_1/duration"]
         handle.create_group("speeds/15/td/seed_1/duration")
     _reseal(path)
-    with pytest.raises(ResultsFileError, match="corrupt"):
+    with pytest.raises(StoreError, match="corrupt"):
         read_results(path)
 
 
-def test_file_of_format_version_1_is_read_but_not_appended_to(tmp_path, rng):
+def test_a_file_of_another_format_version_is_refused_naming_it(tmp_path, rng):
+    """A file of another version (version 1 had no checksums) is neither reported as verified nor appended to."""
     path = tmp_path / "r.h5"
     case, settings = make_case(), make_settings()
-    store = ResultsFile.open(path, case, settings)
-    fd = make_fd(15.0, rng)
-    store.write_fd(fd)
+    with ResultsFile.open(path, case, settings) as store:
+        store.write_fd(make_fd(15.0, rng))
     with h5py.File(path, "r+") as handle:
         handle.attrs[ATTR_FORMAT_VERSION] = 1
     _reseal(path)
-    assert_same(read_results(path).fd[15.0], fd)
     before = path.read_bytes()
-    with pytest.raises(ResultsFileError, match="format version 1"):
+    with pytest.raises(StoreError, match="version 1"):
+        read_results(path)
+    with pytest.raises(StoreError, match="version 1"):
         ResultsFile.open(path, case, settings)
     assert path.read_bytes() == before

@@ -14,11 +14,22 @@ import h5py
 import numpy as np
 import pytest
 
+from buffet.analysis import td
+from buffet.analysis.configuration import Configuration
 from buffet.cases.case import CASES_DIR, load_case
-from buffet.store.results import ResultsFileError, read_results
-from buffet.runs.runner import _prepared_simulation, run_comparison, run_settings, td_task
+from buffet.runs.executors import make_executor
+from buffet.runs.runner import run_comparison, td_task
+from buffet.store.hdf5 import StoreError
+from buffet.store.results import read_results
 
 CASE = "iabse-1.1a"
+
+
+def compare(path, speeds, seeds, duration_s, workers=1, case=CASE):
+    """run_comparison of a bundled case with its settings but these speeds [m/s], seeds and record [s]."""
+    loaded = load_case(case)
+    settings = loaded.analysis.replace(speeds_m_s=tuple(speeds), td_seeds=tuple(seeds), td_duration_s=duration_s)
+    return run_comparison(loaded, path, settings, executor=make_executor(workers=workers), progress=False)
 BUFFET = [sys.executable, "-c", "import sys; from buffet.cli import main; sys.exit(main())"]
 
 
@@ -34,16 +45,16 @@ def assert_same_results(a, b):
 
 def test_workers_two_give_the_numbers_of_workers_one(tmp_path):
     serial, parallel = tmp_path / "serial.h5", tmp_path / "parallel.h5"
-    run_comparison(CASE, (15.0, 45.0), (1, 2), serial, duration_s=200.0, workers=1, progress=False)
-    summary = run_comparison(CASE, (15.0, 45.0), (1, 2), parallel, duration_s=200.0, workers=2, progress=False)
+    compare(serial, (15.0, 45.0), (1, 2), 200.0, workers=1)
+    summary = compare(parallel, (15.0, 45.0), (1, 2), 200.0, workers=2)
     assert summary.computed == 1 + 2 + 4 + 2  # stability, FD per speed, TD per (speed, seed), same seed per speed
     assert_same_results(read_results(serial), read_results(parallel))
 
 
 def test_rerun_skips_what_is_there_and_extends(tmp_path):
     path = tmp_path / "r.h5"
-    run_comparison(CASE, (15.0,), (1,), path, duration_s=200.0, progress=False)
-    again = run_comparison(CASE, (15.0,), (1, 2), path, duration_s=200.0, progress=False)
+    compare(path, (15.0,), (1,), 200.0)
+    again = compare(path, (15.0,), (1, 2), 200.0)
     assert (again.computed, again.skipped) == (1, 4)
     assert read_results(path).seeds(15.0) == (1, 2)
 
@@ -57,7 +68,7 @@ def _count_td(path):
 
 
 def test_killed_run_resumes_to_the_contents_of_an_uninterrupted_run(tmp_path):
-    arguments = ["compare", CASE, "--speeds", "15,30", "--seeds", "8", "--duration", "3000"]
+    arguments = ["compare", CASE, "--speeds", "15,30", "--seeds", "1-8", "--duration", "3000"]
     killed = tmp_path / "killed.h5"
     process = subprocess.Popen(BUFFET + arguments + ["-o", str(killed)], stdout=subprocess.DEVNULL,
                                stderr=subprocess.DEVNULL)
@@ -79,11 +90,11 @@ def test_killed_run_resumes_to_the_contents_of_an_uninterrupted_run(tmp_path):
 
 def test_command_line_end_to_end(tmp_path):
     results, report = tmp_path / "results.h5", tmp_path / "report"
-    run = subprocess.run(BUFFET + ["compare", CASE, "--speeds", "15,45", "--seeds", "2", "--duration", "300",
+    run = subprocess.run(BUFFET + ["compare", CASE, "--speeds", "15,45", "--seeds", "1-2", "--duration", "300",
                                    "-o", str(results), "--json"], check=True, capture_output=True, text=True)
     rows = json.loads(run.stdout)
-    assert {row["group"] for row in rows} >= {"RMS: FD inside TD interval", "published RMS (IABSE)",
-                                              "published flutter speed (IABSE)"}
+    assert {row["group"] for row in rows} >= {"RMS: FD inside TD interval", "published RMS",
+                                              "published flutter speed"}
     assert all(row["passed"] is not False for row in rows if row["group"].startswith("RMS"))
     subprocess.run(BUFFET + ["report", str(results), "-o", str(report)], check=True, capture_output=True)
     text = (report / "index.html").read_text()
@@ -95,7 +106,7 @@ def test_command_line_end_to_end(tmp_path):
 
 def test_file_of_another_case_is_refused_by_the_command(tmp_path):
     path = tmp_path / "r.h5"
-    run_comparison(CASE, (15.0,), (1,), path, duration_s=100.0, progress=False)
+    compare(path, (15.0,), (1,), 100.0)
     run = subprocess.run(BUFFET + ["compare", "iabse-1.1c", "--speeds", "15", "--seeds", "1", "--duration", "100",
                                    "-o", str(path)], capture_output=True, text=True)
     assert run.returncode == 1 and "refusing to mix" in run.stderr
@@ -103,12 +114,12 @@ def test_file_of_another_case_is_refused_by_the_command(tmp_path):
 
 def test_truncated_file_is_reported_by_the_command(tmp_path):
     path = tmp_path / "r.h5"
-    run_comparison(CASE, (15.0,), (1,), path, duration_s=100.0, progress=False)
+    compare(path, (15.0,), (1,), 100.0)
     path.write_bytes(path.read_bytes()[:3000])
     run = subprocess.run(BUFFET + ["compare", CASE, "--speeds", "15", "--seeds", "1", "--duration", "100",
                                    "-o", str(path)], capture_output=True, text=True)
     assert run.returncode == 1 and "corrupt or truncated" in run.stderr
-    with pytest.raises(ResultsFileError):
+    with pytest.raises(StoreError):
         read_results(path)
 
 
@@ -123,12 +134,12 @@ def test_static_angle_varying_along_the_deck_reaches_the_simulator(tmp_path):
     path = tmp_path / "twisted.toml"
     path.write_text(text)
     case = load_case(path)
-    settings = run_settings(case, 100.0)
+    settings = case.analysis.replace(td_duration_s=100.0)
     from buffet.freqdomain import mean_state
 
     alpha = mean_state(case.model, case.grid, case.deck, 30.0, case.speed_factor, "static_equilibrium").node_alpha
     assert np.ptp(alpha) > 0.1 * np.max(np.abs(alpha)) > 0
-    simulation = _prepared_simulation(str(path), case.content_hash, settings, 30.0)
+    simulation = td.simulation(Configuration.of(case, settings), 30.0)
     np.testing.assert_array_equal(simulation.alpha, alpha)
     result = td_task(str(path), case.content_hash, settings, 30.0, 1)
     assert np.all(np.isfinite(result.rms)) and np.all(result.rms > 0)

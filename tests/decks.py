@@ -1,8 +1,7 @@
-"""Shared builders for the time-domain tests: small decks, sections and wind fields made from the shared packages."""
+"""Small decks built from the shared packages, for tests of both solvers."""
 import numpy as np
-import pytest
 
-from buffet.aero.admittance import DavenportAdmittance, UnitAdmittance
+from buffet.aero.admittance import DavenportAdmittance
 from buffet.aero.deck import DeckAerodynamics
 from buffet.aero.static import StaticCoefficients
 from buffet.aero.theodorsen import TheodorsenFlatPlate
@@ -17,13 +16,3 @@ def flat_plate_deck(admittance=None, derivatives=None):
                                        moment_reference=B_FLAT_PLATE)
     return DeckAerodynamics(B_FLAT_PLATE, 4.0, 1.22, static, derivatives or TheodorsenFlatPlate(),
                             admittance or DavenportAdmittance())
-
-
-@pytest.fixture
-def theodorsen_deck():
-    return flat_plate_deck()
-
-
-@pytest.fixture
-def unit_admittance_deck():
-    return flat_plate_deck(UnitAdmittance())

@@ -7,11 +7,12 @@ import sys
 import numpy as np
 import pytest
 
-from buffet.runs.executors import (DaskExecutor, ProcessExecutor, SerialExecutor, Task, make_executor, run_tasks)
+from buffet.cases import load_case
+from buffet.runs.executors import DaskExecutor, ProcessExecutor, SerialExecutor, Task, make_executor, run_tasks
+from buffet.runs.sweep import comparison_plans, results_path, run_sweep
 from buffet.store.results import read_results
-from buffet.runs.runner import run_comparison
-from buffet.runs.sweep import results_path, run_sweep
-from test_runner import assert_same_results
+from buffet.studies.base import run_study, study_plan
+from test_runner import assert_same_results, compare
 
 CASES = ("iabse-1.1a", "iabse-1.1c")
 SPEEDS = (15.0, 45.0)
@@ -20,11 +21,18 @@ DURATION_S = 200.0
 BUFFET = [sys.executable, "-c", "import sys; from buffet.cli import main; sys.exit(main())"]
 
 
+def sweep(cases, directory, executor, speeds=SPEEDS, seeds=SEEDS, duration_s=DURATION_S):
+    """The comparison sweep of bundled cases with their settings but these speeds, seeds and record."""
+    loaded = [load_case(name) for name in cases]
+    plans = comparison_plans(loaded, directory, lambda case: case.analysis.replace(
+        speeds_m_s=speeds, td_seeds=seeds, td_duration_s=duration_s))
+    return run_sweep(plans, executor, progress=False)
+
+
 @pytest.fixture(scope="module")
 def serial_sweep(tmp_path_factory):
     directory = tmp_path_factory.mktemp("serial")
-    summary = run_sweep(CASES, directory, speeds=SPEEDS, seeds=SEEDS, duration_s=DURATION_S,
-                        executor=SerialExecutor(), progress=False)
+    summary = sweep(CASES, directory, SerialExecutor())
     # Per case: the stability sweep, and per speed the FD run, the same-seed run and one TD run per seed.
     assert summary.computed == len(CASES) * (1 + len(SPEEDS) * (2 + len(SEEDS)))
     return summary
@@ -32,21 +40,19 @@ def serial_sweep(tmp_path_factory):
 
 def test_sweep_file_equals_the_compare_run_of_its_case(serial_sweep, tmp_path):
     alone = tmp_path / "alone.h5"
-    run_comparison(CASES[1], SPEEDS, SEEDS, alone, duration_s=DURATION_S, progress=False)
+    compare(alone, SPEEDS, SEEDS, DURATION_S, case=CASES[1])
     assert_same_results(read_results(serial_sweep.files[CASES[1]]), read_results(alone))
 
 
 def test_process_pool_gives_the_serial_numbers(serial_sweep, tmp_path):
-    summary = run_sweep(CASES, tmp_path, speeds=SPEEDS, seeds=SEEDS, duration_s=DURATION_S,
-                        executor=ProcessExecutor(2), progress=False)
+    summary = sweep(CASES, tmp_path, ProcessExecutor(2))
     for name in CASES:
         assert_same_results(read_results(summary.files[name]), read_results(serial_sweep.files[name]))
 
 
 def test_dask_local_cluster_gives_the_serial_numbers(serial_sweep, tmp_path):
     pytest.importorskip("distributed")
-    summary = run_sweep(CASES, tmp_path, speeds=SPEEDS, seeds=SEEDS, duration_s=DURATION_S,
-                        executor=DaskExecutor(local_workers=2), progress=False)
+    summary = sweep(CASES, tmp_path, DaskExecutor(local_workers=2))
     assert summary.executor == "Dask LocalCluster of 2 worker process(es)"
     for name in CASES:
         assert_same_results(read_results(summary.files[name]), read_results(serial_sweep.files[name]))
@@ -56,9 +62,9 @@ def test_dask_gives_the_serial_numbers_of_the_full_bridge(tmp_path):
     """Step 2a exercises BLAS (batched factorisations, products, least squares) whose rounding depends on the
     thread count: Dask workers run single-threaded, so every task runs with one BLAS thread everywhere."""
     pytest.importorskip("distributed")
-    settings = dict(speeds=(30.0,), seeds=(1,), duration_s=100.0, progress=False)
-    serial = run_sweep(["iabse-2a"], tmp_path / "serial", executor=SerialExecutor(), **settings)
-    dask = run_sweep(["iabse-2a"], tmp_path / "dask", executor=DaskExecutor(local_workers=2), **settings)
+    settings = dict(speeds=(30.0,), seeds=(1,), duration_s=100.0)
+    serial = sweep(["iabse-2a"], tmp_path / "serial", SerialExecutor(), **settings)
+    dask = sweep(["iabse-2a"], tmp_path / "dask", DaskExecutor(local_workers=2), **settings)
     assert_same_results(read_results(dask.files["iabse-2a"]), read_results(serial.files["iabse-2a"]))
 
 
@@ -75,14 +81,12 @@ def test_interrupted_sweep_resumes_to_the_whole_sweep(serial_sweep, tmp_path, mo
 
     monkeypatch.setattr(stored.ResultsFile, "write_td", write_then_interrupt)
     with pytest.raises(KeyboardInterrupt):
-        run_sweep(CASES, tmp_path, speeds=SPEEDS, seeds=SEEDS, duration_s=DURATION_S, executor=ProcessExecutor(2),
-                  progress=False)
+        sweep(CASES, tmp_path, ProcessExecutor(2))
     monkeypatch.setattr(stored.ResultsFile, "write_td", original)
     partial = [read_results(results_path(tmp_path, name)) for name in CASES]
     assert sum(len(results.td) for results in partial) == 3
     held = sum((results.stability is not None) + len(results.fd) + len(results.td) for results in partial)
-    resumed = run_sweep(CASES, tmp_path, speeds=SPEEDS, seeds=SEEDS, duration_s=DURATION_S,
-                        executor=SerialExecutor(), progress=False)
+    resumed = sweep(CASES, tmp_path, SerialExecutor())
     assert (resumed.computed, resumed.skipped) == (serial_sweep.computed - held, held)
     for name in CASES:
         assert_same_results(read_results(resumed.files[name]), read_results(serial_sweep.files[name]))
@@ -99,21 +103,19 @@ def _datasets(path):
 
 
 def test_study_in_a_sweep_equals_the_study_run_alone_and_resumes(tmp_path):
-    from buffet.studies.base import StudyOptions, run_study
-
-    settings = dict(speeds=(30.0,), seeds=(1,))
-    swept = run_sweep(["iabse-1.1a"], tmp_path / "sweep", studies=[("harmonic-gust", {})], compare=False,
-                      executor=ProcessExecutor(2), progress=False, **settings)
-    assert swept.files == {} and swept.computed > 0
+    case = load_case("iabse-1.1a")
+    settings = case.analysis.replace(speeds_m_s=(30.0,), td_seeds=(1,))
+    path = results_path(tmp_path / "sweep", "study-harmonic-gust-iabse-1.1a")
+    path.parent.mkdir()
+    swept = run_sweep([study_plan("harmonic-gust", case, path, settings)], ProcessExecutor(2), progress=False)
+    assert list(swept.files.values()) == [path] and swept.computed > 0
     alone = tmp_path / "alone.h5"
-    run_study("harmonic-gust", "iabse-1.1a", alone, StudyOptions(speeds_m_s=(30.0,), seeds=(1,)),
-              executor=SerialExecutor(), progress=False)
-    a, b = _datasets(swept.study_files[("harmonic-gust", "iabse-1.1a")]), _datasets(alone)
+    run_study("harmonic-gust", case, alone, settings, executor=SerialExecutor(), progress=False)
+    a, b = _datasets(path), _datasets(alone)
     assert set(a) == set(b)
     for name in a:
         np.testing.assert_array_equal(a[name], b[name], err_msg=name)
-    again = run_sweep(["iabse-1.1a"], tmp_path / "sweep", studies=[("harmonic-gust", {})], compare=False,
-                      executor=SerialExecutor(), progress=False, **settings)
+    again = run_sweep([study_plan("harmonic-gust", case, path, settings)], SerialExecutor(), progress=False)
     assert (again.computed, again.skipped) == (0, swept.computed)
 
 
@@ -129,8 +131,8 @@ def test_corrupt_file_in_the_sweep_is_refused_before_any_work(tmp_path):
 
 
 def test_cases_of_the_same_name_are_refused(tmp_path):
-    with pytest.raises(ValueError, match="like another case of the sweep"):
-        run_sweep([CASES[0], CASES[0]], tmp_path, executor=SerialExecutor())
+    with pytest.raises(ValueError, match="are both named"):
+        sweep([CASES[0], CASES[0]], tmp_path, SerialExecutor())
 
 
 # --- the engine and the executor choices ------------------------------------------------------------------------

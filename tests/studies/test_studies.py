@@ -5,9 +5,12 @@ import numpy as np
 import pytest
 from scipy import integrate
 
+from buffet.analysis import fd
+from buffet.analysis.configuration import Configuration
 from buffet.cases import load_case
 from buffet.studies import STUDIES, grid_resolution, harmonic_gust, rigid_deformable, spanwise_mean
-from buffet.studies.base import StudyOptions, read_study, run_study, study_module
+from buffet.store.studies import read_study
+from buffet.studies.base import run_study, study_module
 
 
 def _run(module, task):
@@ -21,7 +24,7 @@ def _run(module, task):
 @pytest.mark.parametrize("case_name", ["iabse-1.1a", "multisection"])
 def test_harmonic_gust_td_steady_state_equals_fd_transfer(case_name):
     case = load_case(case_name)
-    tasks = harmonic_gust.tasks(case, StudyOptions(speeds_m_s=(45.0,)))
+    tasks = harmonic_gust.tasks(case, case.analysis.replace(speeds_m_s=(45.0,)), {})
     assert {task.variant for task in tasks} == {"mono", "bi"}
     results = {(task.variant, task.solver): _run(harmonic_gust, task) for task in tasks}
     compared = 0
@@ -44,7 +47,7 @@ def test_harmonic_gust_td_steady_state_equals_fd_transfer(case_name):
 
 def test_gust_lines_are_a_uniform_vertical_gust():
     case = load_case("multisection")
-    field = case.wind_field(30.0)
+    field = fd.td_field(Configuration.of(case), 30.0)
     lines = harmonic_gust.gust_lines(field, (0.0752, 0.0898), 2.0, 200.0, 1.0)
     # K lines: at least the 53 processes of the block (LineAmplitudes needs K >= n_b), at least the gust's.
     assert lines.frequency.size == 53 and lines.frequency[-1] == pytest.approx(53 / 200.0)
@@ -64,9 +67,9 @@ def test_grid_resolution_finest_grid_equals_direct_fd_run(tmp_path):
 
     case = load_case("multisection")
     path = tmp_path / "grid.h5"
-    options = StudyOptions(speeds_m_s=(30.0,), seeds=(1,), duration_s=60.0,
-                           parameters={"spacings_B": "2,4", "structural": "no"})
-    summary = run_study("grid-resolution", "multisection", path, options)
+    settings = case.analysis.replace(speeds_m_s=(30.0,), td_seeds=(1,), td_duration_s=60.0)
+    parameters = {"spacings_B": "2,4", "structural": "no"}
+    summary = run_study("grid-resolution", case, path, settings, parameters)
     assert summary.computed == 4 and summary.skipped == 0
     stored = read_study(path)
     assert stored.variants == ("2B", "4B")
@@ -83,10 +86,9 @@ def test_grid_resolution_finest_grid_equals_direct_fd_run(tmp_path):
         assert float(finest[f"rms/{output}"]) == pytest.approx(direct.rms[k], rel=1e-12)
     assert stored.get("2B", "td", 30.0, 1) is not None
     # A re-run skips everything; other options are refused.
-    assert run_study("grid-resolution", "multisection", path, options).computed == 0
+    assert run_study("grid-resolution", case, path, settings, parameters).computed == 0
     with pytest.raises(ValueError, match="another options"):
-        run_study("grid-resolution", "multisection", path, StudyOptions(speeds_m_s=(15.0,), seeds=(1,),
-                                                                        duration_s=60.0))
+        run_study("grid-resolution", case, path, settings.replace(speeds_m_s=(15.0,)))
 
 
 def test_thesis_section_counts_of_the_great_belt_deck():
@@ -128,13 +130,14 @@ def test_rigid_deformable_ratios_against_closed_forms():
     # The force on a fine wind grid (shapes interpolated linearly between the 53 nodes) against the continuous
     # coherence integrals.
     fine = wind_grid(case.model, x=np.linspace(0.0, L, 521), rule="trapezoidal")
-    _, rigid_grid = rigid_deformable.single_mode_model(case.model, fine, mode, "rigid")
-    _, deformable_grid = rigid_deformable.single_mode_model(case.model, fine, mode, "deformable")
     U = 30.0
     f = np.array([0.01, 0.0839, 0.3])
-    speed, alpha = np.full(fine.n_points, U), np.zeros(fine.n_points)
-    force = {name: rigid_deformable.generalised_force_psd(grid, case.deck, case.turbulence, speed, alpha, f)[:, 0]
-             for name, grid in (("rigid", rigid_grid), ("deformable", deformable_grid))}
+    base = Configuration.of(case)
+    force = {}
+    for shape in ("rigid", "deformable"):
+        model, grid = rigid_deformable.single_mode_model(case.model, fine, mode, shape)
+        config = base.variant(shape, model=model, grid=grid, speed_factor=np.ones(fine.n_points))
+        force[shape] = np.real(fd.modal_force_psd(config, U, f)[:, 0, 0])
     ratio = force["rigid"] / force["deformable"]
     expected = rigid_deformable.force_ratio_closed_form(f, U, case.turbulence.decay["w"][0], L)
     # Against the continuous integrals: the linear interpolation of sin between nodes 31 m apart (relative
@@ -144,7 +147,7 @@ def test_rigid_deformable_ratios_against_closed_forms():
 
 def test_rigid_deformable_study_tables_ratio_two():
     case = load_case("multisection")
-    tasks = [t for t in rigid_deformable.tasks(case, StudyOptions(speeds_m_s=(30.0,), seeds=(1,)))
+    tasks = [t for t in rigid_deformable.tasks(case, case.analysis.replace(speeds_m_s=(30.0,), td_seeds=(1,)), {})
              if t.solver == "fd"]
     results = {t.variant: _run(rigid_deformable, t) for t in tasks}
     for dof in ("z", "theta"):
@@ -173,8 +176,8 @@ def test_cosine_profile_shape():
 
 def test_spanwise_zero_amplitude_equals_uniform_exactly():
     case = load_case("multisection")
-    tasks = [t for t in spanwise_mean.tasks(case, StudyOptions(speeds_m_s=(30.0,), seeds=(1,),
-                                                               parameters={"amplitude": "0"}))
+    tasks = [t for t in spanwise_mean.tasks(case, case.analysis.replace(speeds_m_s=(30.0,), td_seeds=(1,)),
+                                                    {"amplitude": "0"})
              if t.solver == "fd"]
     results = {t.variant: _run(spanwise_mean, t) for t in tasks}
     uniform, cosine = results["uniform"], results["cosine"]
@@ -200,7 +203,7 @@ def test_spanwise_user_profile_is_read_and_refused_outside(tmp_path):
 def test_unknown_parameter_is_named():
     case = load_case("multisection")
     with pytest.raises(ValueError, match="unknown parameter 'spacing'.*spacings_B"):
-        grid_resolution.tasks(case, StudyOptions(parameters={"spacing": "1"}))
+        grid_resolution.tasks(case, case.analysis, {"spacing": "1"})
     with pytest.raises(ValueError, match="expected one of"):
         study_module("no-such-study")
     assert set(STUDIES) == {"grid-resolution", "uw-coherence", "spanwise-mean", "rigid-deformable", "harmonic-gust"}

@@ -1,0 +1,185 @@
+"""Every frequency-domain solver call from a case: the one door to :mod:`buffet.freqdomain` above the solvers.
+
+Each function takes a :class:`buffet.analysis.configuration.Configuration` and the mean speed, and makes the
+modelling decisions a run needs in one place: the mean state the aerodynamics are linearised about (the settings'
+``linearisation``), the frequency grid (the settings' range and base points, refined around every in-wind resonance),
+the below-flutter check, and the lines the time-domain simulator draws (so the FD can be evaluated on them).
+"""
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from buffet.analysis.configuration import Configuration
+from buffet.freqdomain import (
+    BuffetingLines, BuffetingResult, BuffetingSpectra, FlutterResult, InWindModes, MeanState, buffeting_response,
+    flutter as _flutter, frequency_response, in_wind_modes as _in_wind_modes, line_response, mean_state as _mean_state,
+    ModalAeroMatrices, modal_aero_matrices, spectral_response, static_equilibrium as _static_equilibrium, wind_field,
+)
+from buffet.freqdomain.modal_aero import BUFFETING_COMPONENTS
+from buffet.freqdomain.static import StaticEquilibrium, node_speeds
+from buffet.wind.amplitudes import LineAmplitudes, default_period, draw_lines
+from buffet.wind.field import WindField
+from buffet.wind.spectral import propagate_cross_spectrum
+
+# The stability sweep of a run: in-wind modes at this many speeds from 0 to STABILITY_SPAN times the highest of the
+# run speeds and the flutter speed, for the figure of frequency and damping against speed.
+STABILITY_POINTS = 41
+STABILITY_SPAN = 1.1
+# Flutter is searched up to this multiple of the highest run speed (and at least FLUTTER_SEARCH_MIN_M_S).
+FLUTTER_SEARCH_FACTOR = 4.0
+FLUTTER_SEARCH_MIN_M_S = 150.0
+
+
+def mean_state(config: Configuration, U: float) -> MeanState:
+    """The mean state at reference speed U [m/s] that both solvers linearise about (``settings.linearisation``)."""
+    return _mean_state(config.model, config.grid, config.deck, U, config.speed_factor, config.settings.linearisation)
+
+
+def static_state(config: Configuration, U: float) -> StaticEquilibrium:
+    """The static equilibrium under the mean wind at U [m/s] (whatever the linearisation)."""
+    return _static_equilibrium(config.model, config.grid, config.deck, U, config.speed_factor)
+
+
+def flutter(config: Configuration, speed_max: float = 200.0) -> FlutterResult:
+    """Flutter onset by the p-k method, searched up to ``speed_max`` [m/s]."""
+    return _flutter(config.model, config.grid, config.deck, speed_factor=config.speed_factor,
+                    linearisation=config.settings.linearisation, speed_max=speed_max)
+
+
+def in_wind_modes(config: Configuration, speeds) -> InWindModes:
+    """In-wind frequencies and damping ratios of every mode at the mean speeds ``speeds`` [m/s]."""
+    return _in_wind_modes(config.model, config.grid, config.deck, speeds, speed_factor=config.speed_factor,
+                          linearisation=config.settings.linearisation)
+
+
+@dataclass(frozen=True)
+class Stability:
+    """In-wind modes from still air past the run speeds and the flutter onset.
+
+    modes : InWindModes on ``modes.speed_m_s``. flutter_speed_m_s, flutter_frequency_Hz : NaN when none was found
+    up to the speed searched; failure : why (None when found).
+    """
+
+    modes: InWindModes
+    flutter_speed_m_s: float
+    flutter_frequency_Hz: float
+    failure: str | None
+
+
+def stability(config: Configuration, run_speeds) -> Stability:
+    """The stability sweep of a run at ``run_speeds`` [m/s]: flutter searched up to FLUTTER_SEARCH_FACTOR times the
+    highest (at least FLUTTER_SEARCH_MIN_M_S), and the in-wind modes at STABILITY_POINTS speeds from 0 to
+    STABILITY_SPAN times the highest of the run speeds and the flutter speed."""
+    highest = float(max(run_speeds))
+    with warnings.catch_warnings():
+        # Near and beyond flutter the p-k iteration of the unstable branch may not settle; the solver reports those
+        # points as NaN (gaps in the figure) and brackets the onset regardless. The sweep goes past flutter on
+        # purpose, so these warnings carry no news for a run.
+        warnings.simplefilter("ignore", RuntimeWarning)
+        try:
+            onset = flutter(config, max(FLUTTER_SEARCH_FACTOR * highest, FLUTTER_SEARCH_MIN_M_S))
+            flutter_speed, flutter_frequency, failure = onset.speed_m_s, onset.frequency_Hz, None
+        except (RuntimeError, ValueError) as error:  # all still damped at speed_max, or a branch lost on the way
+            flutter_speed = flutter_frequency = float("nan")
+            failure = str(error)
+        top = STABILITY_SPAN * max(highest, flutter_speed if np.isfinite(flutter_speed) else highest)
+        # Past flutter a branch may become overdamped and the tracker stops with an error; the sweep then ends
+        # at the flutter speed, or at the highest run speed.
+        for end in (top, flutter_speed, highest):
+            if not np.isfinite(end):
+                continue
+            try:
+                modes = in_wind_modes(config, np.linspace(0.0, end, STABILITY_POINTS))
+                break
+            except (ValueError, RuntimeError):
+                if end == highest:
+                    raise
+    return Stability(modes, float(flutter_speed), float(flutter_frequency), failure)
+
+
+def response(config: Configuration, U: float, *, f_max: float | None = None,
+             duration_s: float | None = None) -> BuffetingResult:
+    """Buffeting response statistics at U [m/s] by the spectral method on the settings' grid (base points over
+    [frequency_min_Hz, f_max], refined around every in-wind resonance); refused at or above flutter.
+
+    f_max : [Hz] top of the grid, the settings' frequency_max_Hz by default (a comparison integrates to the TD
+    cut-off, so both solvers cover the same band). duration_s : [s] record length of the expected extremes, the
+    settings' TD record by default.
+    """
+    settings = config.settings
+    return buffeting_response(config.model, config.grid, config.deck, config.turbulence, U,
+                              speed_factor=config.speed_factor, linearisation=settings.linearisation,
+                              outputs=config.outputs, self_excited=settings.self_excited,
+                              f_min=settings.frequency_min_Hz,
+                              f_max=settings.frequency_max_Hz if f_max is None else f_max,
+                              n_base=settings.n_frequencies,
+                              duration_s=settings.td_duration_s if duration_s is None else duration_s)
+
+
+def psd_at(config: Configuration, U: float, frequencies_Hz) -> BuffetingSpectra:
+    """The response cross-spectra at exactly these frequencies [Hz] (no check of the flutter speed)."""
+    state = mean_state(config, U)
+    return spectral_response(config.model, config.grid, config.deck, config.turbulence, state, frequencies_Hz,
+                             config.outputs, self_excited=config.settings.self_excited)
+
+
+def td_field(config: Configuration, U: float) -> WindField:
+    """The wind field of the run at U [m/s]: the mean speed ``U speed_factor`` at every wind node."""
+    return WindField(points=config.grid.points, mean_speed=node_speeds(config.grid, U, config.speed_factor),
+                     turbulence=config.turbulence)
+
+
+def td_lines(config: Configuration, U: float, seed: int) -> LineAmplitudes:
+    """The turbulence lines the time-domain simulator draws for ``seed`` at U [m/s]: over the settings' record, with
+    their period (the simulator's default ``wind.amplitudes.default_period`` when None), up to their cut-off."""
+    settings = config.settings
+    field = td_field(config, U)
+    period = default_period(field, settings.td_duration_s) if settings.td_period_s is None else settings.td_period_s
+    return draw_lines(field, settings.td_duration_s, settings.td_cutoff_Hz, int(seed), period=period).amplitudes()
+
+
+def on_lines(config: Configuration, U: float, lines: LineAmplitudes) -> BuffetingLines:
+    """The FD response to given turbulence lines at U [m/s] (the complex-amplitude method)."""
+    return line_response(config.model, config.grid, config.deck, config.turbulence, mean_state(config, U), lines,
+                         config.outputs, self_excited=config.settings.self_excited)
+
+
+def modal_aero(config: Configuration, U: float, f) -> ModalAeroMatrices:
+    """The modal aerodynamic matrices at U [m/s] and frequencies ``f`` [Hz], about the run's mean state."""
+    state = mean_state(config, U)
+    return modal_aero_matrices(config.grid, config.deck, state.node_speed, state.node_alpha, f)
+
+
+def modal_frf(config: Configuration, U: float, f) -> np.ndarray:
+    """The FD's modal frequency response ``H(f)`` at U [m/s] (eq. 1.64, self-excited forces as the settings say),
+    (n_f, n_m, n_m) complex [per unit modal force]."""
+    model = config.model
+    if not config.settings.self_excited:
+        return frequency_response(f, model.modal_mass, model.modal_damping, model.modal_stiffness)
+    aero = modal_aero(config, U, f)
+    return frequency_response(f, model.modal_mass, model.modal_damping, model.modal_stiffness, aero.stiffness,
+                              aero.damping)
+
+
+def modal_force_psd(config: Configuration, U: float, f) -> np.ndarray:
+    """Cross-spectral matrix of the generalised buffeting forces at U [m/s], (n_f, n_m, n_m) complex [N^2/Hz per
+    unit modal coordinate squared]: ``conj(B) S_x B^T`` with ``B[m, j] = w_p Phi_p^T A_m,p[:, c]`` over each
+    independent block of turbulence processes x (``wind.spectral.propagate_cross_spectrum``)."""
+    f = np.asarray(f, dtype=float)
+    state = mean_state(config, U)
+    field = wind_field(config.grid, config.turbulence, state)
+    aero = modal_aero_matrices(config.grid, config.deck, state.node_speed, state.node_alpha, f)
+    n_p, n_m = field.n_points, config.model.n_modes
+    forcing = np.zeros((f.size, n_m, field.n_processes), dtype=complex)
+    for c, name in enumerate(config.turbulence.components):
+        if name in BUFFETING_COMPONENTS:
+            forcing[:, :, c * n_p:(c + 1) * n_p] = aero.buffeting[:, :, :, BUFFETING_COMPONENTS.index(name)]
+    psd = np.zeros((f.size, n_m, n_m), dtype=complex)
+    for b, processes in enumerate(field.blocks()):
+        block = forcing[:, :, list(processes)]
+        if np.any(block):
+            psd += propagate_cross_spectrum(block, field.cross_spectral_matrix(f, block=b))
+    return psd

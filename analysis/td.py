@@ -1,0 +1,84 @@
+"""Every time-domain simulator call from a case: the one door to :mod:`buffet.timedomain` above the solvers.
+
+The modelling decisions of a time-domain run are made here once: the mean angle of the linearisation (the same
+static equilibrium the frequency-domain solver linearises about, per wind node; none on the nonlinear quasi-steady
+path, which finds its own), the record, time step, cut-off and period from the settings, and what seeds share (the
+rheological fit, the discrete system), prepared once per configuration and speed in each process.
+"""
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+from buffet.analysis import fd
+from buffet.analysis.configuration import Configuration
+from buffet.timedomain import (
+    SeedStatistics, Simulation, TimeDomainResult, WindHistories, generate_wind, lines_to_histories,
+    prepare_simulation, response_statistics, run_lines, run_simulation,
+)
+from buffet.timedomain.simulation import modal_force_lines as _modal_force_lines
+from buffet.wind.amplitudes import LineAmplitudes
+
+#: Welch segments per TD record (Hann, 50 % overlap). Measured on step 1.1a at 15 m/s, the integral of the Welch PSD
+#: departs from the record's variance by +10, +6, +3 and 0 % for 2, 4, 8 and 16 segments (narrow-band response, few
+#: segments): 8 is the compromise with the resolution 8 / T.
+WELCH_SEGMENTS = 8
+
+
+def mean_angle(config: Configuration, U: float, nonlinear: bool = False) -> np.ndarray:
+    """The mean angle of attack of the TD linearisation at each wind node [rad] (n_w,): the FD's mean state
+    (:func:`buffet.analysis.fd.mean_state`; zeros about the undeformed deck); zeros on the nonlinear path."""
+    if nonlinear:
+        return np.zeros(config.grid.n_points)
+    return fd.mean_state(config, U).node_alpha
+
+
+@functools.lru_cache(maxsize=4)
+def simulation(config: Configuration, U: float, nonlinear: bool = False) -> Simulation:
+    """The seed-independent part of a TD run at U [m/s] (rheological fit, exact discretisation) with the settings'
+    record, time step, cut-off and period, once per configuration and speed in a process. ``nonlinear``:
+    quasi-steady forces at the instantaneous angle of attack instead of the linear path."""
+    settings = config.settings
+    return prepare_simulation(config.model, config.grid, config.deck, config.turbulence, float(U),
+                              duration=settings.td_duration_s, dt=settings.td_dt_s, cutoff_Hz=settings.td_cutoff_Hz,
+                              period=settings.td_period_s, self_excited=settings.self_excited, nonlinear=nonlinear,
+                              alpha=mean_angle(config, U, nonlinear), speed_factor=config.speed_factor,
+                              keys=config.outputs)
+
+
+def record(prepared: Simulation, seed: int, *, keep_wind: bool = False) -> TimeDomainResult:
+    """The response histories of one seed."""
+    return run_simulation(prepared, int(seed), keep_wind=keep_wind)
+
+
+def on_lines(prepared: Simulation, lines: LineAmplitudes) -> TimeDomainResult:
+    """The response histories to given turbulence lines (prescribed gusts, lines shared with the FD)."""
+    return run_lines(prepared, lines)
+
+
+def histories_of_lines(amplitude, n_samples: int) -> np.ndarray:
+    """The histories ``Re sum_k a_k exp(2 pi i f_k t_n)`` of lines on the ``1 / T0`` grid at ``n_samples`` samples
+    of one period, (n_samples, n) (``timedomain.lines_to_histories``)."""
+    return lines_to_histories(amplitude, n_samples)
+
+
+def statistics(records, welch_segments: int = WELCH_SEGMENTS) -> SeedStatistics:
+    """RMS, extremes, means and the seed-averaged Welch PSD of records (an iterable; consumed once)."""
+    return response_statistics(records, welch_segments)
+
+
+def modal_force_lines(prepared: Simulation, lines: LineAmplitudes) -> np.ndarray:
+    """The generalised buffeting forces of turbulence lines, (K, n_m) complex: the forces the TD integrates, formed
+    as the FD forms them, at the run's mean speeds and angles (``timedomain.simulation.modal_force_lines``)."""
+    return _modal_force_lines(prepared, lines.frequency, lines.amplitude)
+
+
+def wind(config: Configuration, U: float, seed: int, *, hdf5_path=None,
+         memory_budget_bytes: int = 2 * 2**30) -> WindHistories:
+    """The turbulence histories of one seed at the wind nodes at U [m/s] over the settings' record (the lines of
+    :func:`buffet.analysis.fd.td_lines`, by the FFT form of Deodatis); streamed to ``hdf5_path`` when given."""
+    settings = config.settings
+    return generate_wind(fd.td_field(config, U), settings.td_duration_s, settings.td_dt_s, settings.td_cutoff_Hz,
+                         int(seed), period=settings.td_period_s, hdf5_path=hdf5_path,
+                         memory_budget_bytes=memory_budget_bytes)

@@ -1,0 +1,196 @@
+"""The analysis settings of a run, and the one set of limits on them, whether they come from a case file or from
+the command line.
+
+:class:`AnalysisSettings` is the only settings type: a case file's ``[analysis]`` table is read into it, command-line
+options override it with :meth:`AnalysisSettings.replace`, and a results or study file records it. Validation happens
+once, at construction, and raises :class:`SettingsError`, whose message names the setting by a placeholder
+(``{td_duration_s}``) so that each caller can name it in its own words: the dotted key of the case file
+(``analysis.time_domain.duration_s``) or the command-line option (``--duration``).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from buffet.aero.static import LINEARISATIONS
+
+#: Which self-excited forces the frequency-domain solver uses: the flutter-derivative tables of the case, or the
+#: rational functions the time-domain simulator fits to them (the model part of a comparison is their difference).
+FD_DERIVATIVES = ("tables", "rheological_fit")
+
+# Sizes past which a setting is refused before any work, rather than failing later deep inside numpy (memory or
+# time): a TD record of MAX_TD_SAMPLES samples per process is 0.8 GB; MAX_SEEDS records per speed; the FD base grid.
+MAX_TD_SAMPLES = 100_000_000
+MAX_SEEDS = 10_000
+MAX_SPEEDS = 1_000
+MAX_FREQUENCIES = 1_000_000
+
+
+class SettingsError(ValueError):
+    """A setting out of its range. ``template`` names the settings of ``fields`` as ``{field}`` (other text is
+    left as it is); :meth:`named` fills in the caller's names (``str(error)`` uses the field names themselves)."""
+
+    def __init__(self, template: str, fields: tuple[str, ...]):
+        self.template, self.fields = template, tuple(fields)
+        super().__init__(self.named({}))
+
+    def named(self, names) -> str:
+        """The message with each setting called by ``names[field]`` (a mapping; the field name where missing)."""
+        text = self.template
+        for field in self.fields:
+            text = text.replace("{" + field + "}", names.get(field, field))
+        return text
+
+
+def _finite_positive(name: str, value, unit: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value) and value > 0):
+        raise SettingsError(f"{{{name}}}: expected a positive finite number [{unit}], got {value!r}", (name,))
+    return float(value)
+
+
+def _integers(name: str, values, what: str, limit: int) -> tuple[int, ...]:
+    values = tuple(values)
+    if not values or any(isinstance(v, bool) or not isinstance(v, int) or v < 0 for v in values):
+        raise SettingsError(f"{{{name}}}: expected {what}: non-negative integers, at least one, got "
+                            f"{_short(values)}", (name,))
+    if len(set(values)) != len(values):
+        twice = sorted({v for v in values if values.count(v) > 1})
+        raise SettingsError(f"{{{name}}}: expected distinct {what}, got {twice[0]} twice in {_short(values)}",
+                            (name,))
+    if len(values) > limit:
+        raise SettingsError(f"{{{name}}}: expected at most {limit} {what}, got {len(values)}", (name,))
+    return values
+
+
+def _short(values) -> str:
+    text = repr(list(values))
+    return text if len(text) <= 60 else text[:57] + "...]"
+
+
+@dataclass(frozen=True)
+class AnalysisSettings:
+    """What to compute for a case, validated at construction (:class:`SettingsError`).
+
+    Parameters
+    ----------
+    speeds_m_s : tuple of float [m/s]
+        Reference mean wind speeds U, positive, finite, strictly increasing, at most :data:`MAX_SPEEDS`.
+    linearisation : str
+        One of :data:`LINEARISATIONS`.
+    self_excited : bool
+        Whether the self-excited (motion-dependent) forces are included.
+    frequency_min_Hz, frequency_max_Hz : float [Hz]
+        Range of the frequency-domain grid, 0 < min < max.
+    n_frequencies : int
+        Points of the geometric base grid of the frequency-domain solver over [min, max], before it is refined
+        around every in-wind resonance (``freqdomain.resonance_grid``), in [2, :data:`MAX_FREQUENCIES`].
+    td_duration_s : float [s]
+        Length of each time-domain record, positive, finite, longer than ``td_dt_s``, at most
+        :data:`MAX_TD_SAMPLES` time steps.
+    td_dt_s : float [s]
+        Time step, positive, at most 1 / (2 td_cutoff_Hz) (no aliasing of the generated turbulence).
+    td_cutoff_Hz : float [Hz]
+        Highest turbulence frequency generated in the time domain, positive.
+    td_seeds : tuple of int
+        Seeds of the time-domain records (one record per seed and speed), non-negative, distinct, at most
+        :data:`MAX_SEEDS`.
+    fd_derivatives : str
+        One of :data:`FD_DERIVATIVES`: the self-excited forces of the frequency-domain solver.
+    td_period_s : float or None [s]
+        Period T0 of the turbulence lines, at least the record (the record is its first ``td_duration_s``); None:
+        the simulator's default, the largest block of correlated processes times the record
+        (``wind.amplitudes.default_period``), so that every process is resolved at 1 / record.
+    """
+
+    speeds_m_s: tuple[float, ...]
+    linearisation: str
+    self_excited: bool
+    frequency_min_Hz: float
+    frequency_max_Hz: float
+    n_frequencies: int
+    td_duration_s: float
+    td_dt_s: float
+    td_cutoff_Hz: float
+    td_seeds: tuple[int, ...]
+    fd_derivatives: str = "tables"
+    td_period_s: float | None = None
+
+    def __post_init__(self):
+        speeds = tuple(self.speeds_m_s)
+        for speed in speeds:
+            _finite_positive("speeds_m_s", speed, "m/s")
+        speeds = tuple(float(u) for u in speeds)
+        if not speeds:
+            raise SettingsError("{speeds_m_s}: expected at least one mean speed [m/s], got none", ("speeds_m_s",))
+        for previous, speed in zip(speeds, speeds[1:]):
+            if speed <= previous:
+                what = "twice" if speed == previous else f"after {previous:g}"
+                raise SettingsError(f"{{speeds_m_s}}: expected distinct speeds in increasing order [m/s], got "
+                                    f"{speed:g} {what} in {_short(speeds)}", ("speeds_m_s",))
+        if len(speeds) > MAX_SPEEDS:
+            raise SettingsError(f"{{speeds_m_s}}: expected at most {MAX_SPEEDS} speeds, got {len(speeds)}",
+                                ("speeds_m_s",))
+        object.__setattr__(self, "speeds_m_s", speeds)
+        if self.linearisation not in LINEARISATIONS:
+            raise SettingsError(f"{{linearisation}}: expected one of {', '.join(LINEARISATIONS)}, got "
+                                f"{self.linearisation!r}", ("linearisation",))
+        if self.fd_derivatives not in FD_DERIVATIVES:
+            raise SettingsError(f"{{fd_derivatives}}: expected one of {', '.join(FD_DERIVATIVES)}, got "
+                                f"{self.fd_derivatives!r}", ("fd_derivatives",))
+        if not isinstance(self.self_excited, bool):
+            raise SettingsError(f"{{self_excited}}: expected true or false, got {self.self_excited!r}",
+                                ("self_excited",))
+        f_min, f_max = self.frequency_min_Hz, self.frequency_max_Hz
+        if not all(isinstance(f, (int, float)) and not isinstance(f, bool) for f in (f_min, f_max)) \
+                or not 0 < f_min < f_max < math.inf:
+            raise SettingsError("{frequency_min_Hz}: expected 0 < {frequency_min_Hz} < {frequency_max_Hz}, finite "
+                                f"[Hz], got the range [{f_min!r}, {f_max!r}]", ("frequency_min_Hz", "frequency_max_Hz"))
+        f_min, f_max = float(f_min), float(f_max)
+        n = self.n_frequencies
+        if isinstance(n, bool) or not isinstance(n, int) or not 2 <= n <= MAX_FREQUENCIES:
+            raise SettingsError(f"{{n_frequencies}}: expected an integer in [2, {MAX_FREQUENCIES}], got {n!r}",
+                                ("n_frequencies",))
+        duration = _finite_positive("td_duration_s", self.td_duration_s, "s")
+        dt = _finite_positive("td_dt_s", self.td_dt_s, "s")
+        cutoff = _finite_positive("td_cutoff_Hz", self.td_cutoff_Hz, "Hz")
+        if dt > 0.5 / cutoff:
+            raise SettingsError(f"{{td_dt_s}}: expected at most 1 / (2 cutoff_Hz) = {0.5 / cutoff:g} s with "
+                                f"{{td_cutoff_Hz}} = {cutoff:g} Hz (the Nyquist frequency: no aliasing of the "
+                                f"generated turbulence), got {dt:g} s", ("td_dt_s", "td_cutoff_Hz"))
+        if not dt < duration:
+            raise SettingsError(f"{{td_dt_s}}: expected less than {{td_duration_s}} = {duration:g} s, got {dt:g} s",
+                                ("td_dt_s", "td_duration_s"))
+        if duration / dt > MAX_TD_SAMPLES:
+            raise SettingsError(f"{{td_duration_s}}: expected at most {MAX_TD_SAMPLES:.0e} time steps of "
+                                f"{{td_dt_s}} = {dt:g} s, got {duration:g} s ({duration / dt:.3g} steps)",
+                                ("td_duration_s", "td_dt_s"))
+        if self.td_period_s is not None:
+            period = _finite_positive("td_period_s", self.td_period_s, "s")
+            if period < duration:
+                raise SettingsError(f"{{td_period_s}}: expected at least {{td_duration_s}} = {duration:g} s (the "
+                                    f"record is the start of one period), got {period:g} s",
+                                    ("td_period_s", "td_duration_s"))
+            object.__setattr__(self, "td_period_s", period)
+        for name, value in (("frequency_min_Hz", f_min), ("frequency_max_Hz", f_max), ("td_duration_s", duration),
+                            ("td_dt_s", dt), ("td_cutoff_Hz", cutoff)):
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "td_seeds", _integers("td_seeds", self.td_seeds, "seeds", MAX_SEEDS))
+
+    @property
+    def frequencies_Hz(self) -> np.ndarray:
+        """The frequency-domain base grid [Hz], (n_frequencies,): geometric from min to max (refined around each
+        in-wind resonance by the solver)."""
+        return np.geomspace(self.frequency_min_Hz, self.frequency_max_Hz, self.n_frequencies)
+
+    def replace(self, **changes) -> "AnalysisSettings":
+        """These settings with some replaced (a change of None leaves that setting as it is), validated again."""
+        return dataclasses.replace(self, **{name: value for name, value in changes.items() if value is not None})
+
+    @property
+    def record(self) -> dict:
+        """The settings a results file refuses to mix: all but the speeds and seeds (each result is keyed by them)."""
+        return {field.name: getattr(self, field.name) for field in dataclasses.fields(self)
+                if field.name not in ("speeds_m_s", "td_seeds")}

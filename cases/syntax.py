@@ -1,0 +1,45 @@
+"""The text syntax of lists, the one way every command-line option and study parameter writes them.
+
+- Numbers: comma-separated, ``15,30,45`` (spaces allowed around items).
+- Seeds: comma-separated integers or inclusive ranges, ``1-8``, ``3``, ``1,4,7-9``; in the order given.
+
+A malformed text raises ValueError saying what was expected; whether the values are in range is for the settings
+(:class:`buffet.cases.settings.AnalysisSettings`) or the study parameter to decide.
+"""
+from __future__ import annotations
+
+import math
+
+#: The largest seed range one item may span: ``1-100000000`` is refused here, before any list is built.
+MAX_RANGE = 1_000_000
+
+
+def parse_numbers(text: str) -> tuple[float, ...]:
+    """``"15,30,45"`` -> (15.0, 30.0, 45.0): finite numbers, at least one."""
+    items = [item.strip() for item in str(text).split(",")]
+    try:
+        values = tuple(float(item) for item in items)
+    except ValueError:
+        raise ValueError(f"{text!r}: expected comma-separated numbers, e.g. 15,30,45") from None
+    if not all(math.isfinite(value) for value in values):
+        raise ValueError(f"{text!r}: expected finite numbers")
+    return values
+
+
+def parse_seeds(text: str) -> tuple[int, ...]:
+    """``"1-8"``, ``"3"`` or ``"1,4,7-9"`` -> integers in the order given (ranges inclusive)."""
+    seeds: list[int] = []
+    expected = "comma-separated non-negative integers or ranges like 1-8, e.g. 1-8 or 1,3,5"
+    for item in str(text).split(","):
+        first, dash, last = item.strip().partition("-")
+        if not first.strip().isdigit() or (dash and not last.strip().isdigit()):
+            raise ValueError(f"{text!r}: expected {expected}")
+        low = int(first)
+        high = int(last) if dash else low
+        if high < low:
+            raise ValueError(f"{text!r}: the range {item.strip()} runs backwards; expected {expected}")
+        if high - low >= MAX_RANGE:
+            raise ValueError(f"{text!r}: the range {item.strip()} holds {high - low + 1} seeds; expected at most "
+                             f"{MAX_RANGE} per range")
+        seeds.extend(range(low, high + 1))
+    return tuple(seeds)

@@ -1,0 +1,219 @@
+"""The ``buffet`` command line: every sub-command's options and help, with the module and function that carries it
+out (``handler = "module:function"``).
+
+This module builds the parser with argparse alone, so ``buffet --help`` and a command's ``--help`` answer without
+loading the solvers; :func:`buffet.cli.main` imports a command's handler module only to run it, so ``buffet fd``
+never loads the time-domain simulator (or numba) and ``buffet cases`` neither solver.
+"""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from buffet.cli.options import (
+    add_case, add_executor, add_json, add_output, add_speeds, add_time_domain,
+)
+from buffet.reference import BUNDLED_CASES
+from buffet.studies import STUDIES
+
+DEMO_CASE = "iabse-1.1a"
+DEMO_DIRECTORY = "buffet-demo"
+UNITS_NOTE = (
+    "Units: frequencies [Hz], damping ratios [-] (fraction of critical), generalised masses [kg] for modes "
+    "in y or z, [kg m^2] for torsion modes (per unit modal coordinate; per metre of deck for a section), "
+    "B and D [m], air density [kg/m^3], speeds [m/s], length scales [m], durations and steps [s]."
+)
+
+
+def _command(subparsers, name: str, handler: str, help: str, description: str):
+    parser = subparsers.add_parser(name, help=help, description=description)
+    parser.set_defaults(handler=handler)
+    return parser
+
+
+def _cases(subparsers) -> None:
+    cases = _command(subparsers, "cases", "cases:list_cases", "list the bundled cases",
+                     "List the bundled cases (reference/cases/*.toml): name, one-line description, source. Any "
+                     "command that takes CASE accepts these names or the path of a TOML case file. Case files are in "
+                     "SI units (reference/cases/README.md): " + UNITS_NOTE[len("Units: "):])
+    add_json(cases, "print a JSON list instead of a table")
+    show = _command(subparsers, "show", "cases:show", "summarise a case (structure, deck, wind, analysis settings)",
+                    "Load and validate a case, then print its summary: natural frequencies, damping and generalised "
+                    "masses, deck and aerodynamic models, wind, analysis settings and output keys. " + UNITS_NOTE)
+    add_case(show)
+    add_json(show, "print the summary as JSON (SI units as in the keys)")
+
+
+def _frequency_domain(subparsers) -> None:
+    flutter = _command(
+        subparsers, "flutter", "fd:flutter", "flutter speed [m/s], frequency [Hz] and unstable mode of a case",
+        "Flutter onset by the p-k method: in-wind modes tracked over mean speed, the first zero crossing of a "
+        "damping ratio bracketed and bisected to 0.05 m/s. Prints the flutter speed [m/s] (reference speed U of the "
+        "case), the in-wind frequency [Hz] at flutter and the mode that goes unstable (1-based number of the dry "
+        "mode it continues).")
+    add_case(flutter)
+    flutter.add_argument("--speed-max", default="200", metavar="U",
+                         help="highest mean speed searched [m/s], positive and finite (default 200)")
+    add_json(flutter, "print JSON: flutter_speed_m_s, flutter_frequency_Hz, mode")
+
+    modes = _command(
+        subparsers, "modes", "fd:modes", "in-wind frequency [Hz] and damping ratio [-] of every mode versus speed",
+        "In-wind modes by the p-k method (frequency-dependent aerodynamic matrices iterated to each mode's own "
+        "frequency): frequency Im(lambda)/(2 pi) [Hz] and damping ratio -Re(lambda)/|lambda| [-] (fraction of "
+        "critical, structural plus aerodynamic) per mode and mean speed [m/s]. A mode whose p-k iteration finds no "
+        "consistent frequency is reported as null, and the command then exits with status 1.")
+    add_case(modes)
+    add_speeds(modes)
+    add_json(modes)
+
+    fd = _command(
+        subparsers, "fd", "fd:response", "buffeting response at one mean speed: RMS of every output, PSD where asked",
+        "Multimode buffeting by the spectral method at reference mean speed U [m/s]. For every output of the case "
+        "(keys '<point>.<dof>': y, z in m, theta in rad) prints the RMS [m or rad], the RMS acceleration [m/s^2 or "
+        "rad/s^2] and Davenport's expected extreme over the case's record length [m or rad], integrated on the "
+        "case's frequency range (its base grid refined around every in-wind resonance); with --psd-at, the "
+        "one-sided PSD [m^2/Hz or rad^2/Hz] at exactly those frequencies [Hz], in that order. Refused at or above "
+        "the flutter speed.")
+    add_case(fd)
+    add_speeds(fd, one=True)
+    fd.add_argument("--psd-at", metavar="F1,F2,...", help="frequencies [Hz] at which to print the PSD")
+    add_json(fd, "print JSON: case, speed_m_s, psd_frequency_Hz, outputs{key: {rms, rms_acceleration, "
+             "expected_extreme, psd}}")
+
+
+def _time_domain(subparsers) -> None:
+    wind = _command(
+        subparsers, "wind", "td:wind", "generate the case's turbulence field (Shinozuka-Deodatis) and check it",
+        "Generate the turbulence of the case's wind grid at mean speed U [m/s] by the double-indexed "
+        "Shinozuka-Deodatis method (the same lines as the FD solver's, one inverse FFT per process). Prints the "
+        "generation time [s] and, per component, the model's standard deviation I U [m/s], the part of it below the "
+        "cut-off frequency, and the sample standard deviation [m/s] (averaged over the points).")
+    add_case(wind)
+    add_speeds(wind, one=True)
+    add_time_domain(wind, seeds=False)
+    wind.add_argument("--seed", required=True, metavar="S", help="seed (integer >= 0)")
+    add_output(wind, metavar="FILE.h5", help="write the histories [m/s] to this HDF5 file, streamed in chunks "
+               "(needed when the record exceeds the memory budget); written under a temporary name and renamed "
+               "when complete", replaceable=True)
+    wind.add_argument("--memory-budget", default="2048", metavar="MIB",
+                      help="memory the generator may use [MiB] (default 2048)")
+    add_json(wind)
+
+    td = _command(
+        subparsers, "td", "td:response", "time-domain buffeting response over several seeds: RMS [m, rad] and PSD",
+        "Simulate the buffeting response of the case at mean speed U [m/s] for each seed: modal buffeting forces "
+        "with the case's admittance, rheological self-excited forces (when the case has them) integrated exactly "
+        "with a first-order hold, periodic steady state over one period. With --nonlinear, nonlinear quasi-steady "
+        "forces (static coefficients at the instantaneous angle of attack, QST: B1 = 0) integrated by Newmark's "
+        "average acceleration. Prints per output (\"<point>.<dof>\", y and z in m, theta in rad) the mean and "
+        "standard deviation over seeds of the RMS, the mean extremes, and the seed-averaged Welch PSD [m^2/Hz or "
+        "rad^2/Hz] at the --psd-at frequencies [Hz]. A non-finite response (above flutter) is an error.")
+    add_case(td)
+    add_speeds(td, one=True)
+    add_time_domain(td)
+    td.add_argument("--psd-at", metavar="F1,F2,...", help="frequencies [Hz] at which to print the PSD")
+    td.add_argument("--nonlinear", action="store_true", help="nonlinear quasi-steady forces (QST)")
+    add_output(td, metavar="FILE.h5", help="also write every seed's response histories [m, rad] at the case's "
+               "output points to this HDF5 file (under a temporary name, renamed when complete)", replaceable=True)
+    add_json(td)
+
+
+def _comparison(subparsers) -> None:
+    compare = _command(
+        subparsers, "compare", "compare:compare",
+        "run the FD solver and the TD simulator for a case into a results file",
+        "Run the frequency-domain solver and the time-domain simulator for CASE at each mean speed (and each seed for "
+        "TD), and one realisation through both (the first seed, period of the lines = the record) whose time-step "
+        "and rheological-fit bound is the allowance of the agreement checks, storing every result in one HDF5 file "
+        "as it finishes. A re-run with the same file skips what is there; a file of another case or other settings "
+        "is refused, and so is a file another buffet process is writing. Units: speeds [m/s], durations [s].")
+    add_case(compare)
+    add_speeds(compare)
+    add_time_domain(compare)
+    add_output(compare, metavar="FILE", default=Path("results.h5"),
+               help="HDF5 results file to create or resume (default: results.h5)")
+    add_executor(compare)
+    add_json(compare, "print the agreement table as JSON when done")
+    compare.add_argument("--same-seed", action="store_true",
+                         help="instead: drive both solvers with one realisation per seed (period of the lines = the "
+                         "record) and compare the TD steady state with the FD response sample by sample, per output: "
+                         "relative RMS of the difference, worst sample, and the bound from the time step and the "
+                         "rheological fit; a failure names the output and the frequency band where they differ. "
+                         "Seeds default to the case's first; runs in this process; exit status 1 when an output fails")
+
+    report = _command(
+        subparsers, "report", "compare:report", "write figures and a self-contained HTML report of a results file",
+        "Read an HDF5 results file (only the file: no solver runs) and write DIR/index.html (figures embedded, opens "
+        "offline) and the figures as PNG: the verdict grid, PSD overlays [unit^2/Hz] against f [Hz], RMS against "
+        "mean speed [m/s], in-wind frequency [Hz] and damping [-] against speed with the flutter speed, and the "
+        "agreement table. DIR must be new, empty, or an earlier buffet report (replaced once the new one is "
+        "complete).")
+    report.add_argument("results", metavar="RESULTS", type=Path, help="HDF5 results file from buffet compare")
+    add_output(report, metavar="DIR", default=Path("report"), help="folder of the report (default: report)")
+    add_json(report, "print the agreement table as JSON")
+
+    demo = _command(
+        subparsers, "demo", "compare:demo", "IABSE step 1.1a at 15, 30, 45, 60 m/s, FD and TD, then the report",
+        f"Run {DEMO_CASE} at 15, 30, 45 and 60 m/s with its 8 TD seeds of 600 s each, write the results to "
+        "DIR/results.h5 (resumed when there) and the report to DIR/report/index.html, and print where they are.")
+    add_output(demo, metavar="DIR", default=Path(DEMO_DIRECTORY),
+               help=f"folder of the results and the report (default: {DEMO_DIRECTORY})")
+    demo.add_argument("--workers", type=int, default=2, metavar="N", help="worker processes (default 2)")
+    add_json(demo, "print the agreement table as JSON")
+
+
+def _sweeps(subparsers) -> None:
+    sweep = _command(
+        subparsers, "sweep", "sweep:sweep", "FD and TD for several cases x speeds x seeds on one executor, resumable",
+        "Run the frequency-domain solver and the time-domain simulator for every CASE at every mean speed [m/s] and "
+        "seed, as in 'buffet compare', with all tasks on one executor: this process (default), a local process pool "
+        "(--workers N), a Dask distributed cluster (--scheduler tcp://HOST:PORT) or a Dask LocalCluster started for "
+        "the run (--dask-local N). Each task is a pure function of (case, speed, seed), so the numbers do not depend "
+        "on the executor. Results go to DIR/<case name>.h5 (the layout of 'buffet compare', readable by 'buffet "
+        "report') as each task finishes; running the same sweep again computes only what is missing. Bundled cases: "
+        f"{', '.join(BUNDLED_CASES)}.")
+    sweep.add_argument("cases", metavar="CASE", nargs="+", help="bundled case names or TOML case files")
+    add_speeds(sweep)
+    add_time_domain(sweep)
+    sweep.add_argument("--study", action="append", default=None, metavar="NAME", dest="studies",
+                       help="also run this parametric study (repeatable; see buffet study --help) on every CASE, "
+                       "into DIR/study-NAME-<case>.h5")
+    sweep.add_argument("--set", action="append", default=None, metavar="STUDY:NAME=VALUE", dest="parameters",
+                       help="a parameter of one of the --study studies (repeatable), e.g. "
+                       "--set grid-resolution:spacings_B=1,2,4")
+    sweep.add_argument("--no-compare", action="store_true",
+                       help="run only the --study studies, not the FD/TD comparison of each case")
+    add_output(sweep, metavar="DIR", default=Path("sweep"), help="folder of the results files (default: sweep)")
+    add_executor(sweep)
+    add_json(sweep, "print the summary as JSON")
+
+    study = _command(
+        subparsers, "study", "study:study", "run a parametric study (FD and TD) into a study file and write its report",
+        "Run study NAME on CASE: every variant with the frequency-domain solver and the time-domain simulator at "
+        "each mean speed [m/s] (TD for each seed), stored in an HDF5 study file as each run finishes (a re-run "
+        "resumes; a file of another study, case or options is refused), then DIR/index.html with the study's "
+        "tables and figures. Studies: " + "; ".join(f"{name}: {title}" for name, (_, title) in STUDIES.items())
+        + ". Each study's parameters (--set) are listed in docs/studies.md; an unknown one is an error that lists "
+        "them.")
+    study.add_argument("name", metavar="NAME", choices=tuple(STUDIES), help=f"one of {', '.join(STUDIES)}")
+    study.add_argument("case", metavar="CASE", nargs="?", default=None,
+                       help="a bundled case name or a TOML case path (default: the study's default case)")
+    add_speeds(study)
+    add_time_domain(study)
+    study.add_argument("--set", action="append", default=None, metavar="NAME=VALUE", dest="parameters",
+                       help="a study parameter (repeatable), e.g. --set spacings_B=1,2,4")
+    add_output(study, metavar="FILE", help="HDF5 study file to create or resume (default: study-NAME.h5)")
+    study.add_argument("--report", type=Path, default=None, metavar="DIR",
+                       help="folder of the report (default: study-NAME-report)")
+    add_executor(study)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="buffet",
+        description="Wind buffeting and flutter of long-span bridges: frequency-domain and time-domain solvers on "
+        "one set of definitions, compared with each other and with published benchmarks. SI units throughout.")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for group in (_cases, _frequency_domain, _time_domain, _comparison, _sweeps):
+        group(subparsers)
+    return parser

@@ -1,0 +1,91 @@
+"""``buffet compare`` (both solvers on a case into a results file), ``buffet report`` (figures and HTML from a
+results file) and ``buffet demo`` (IABSE step 1.1a at four speeds, then its report)."""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from buffet.cases.case import load_case
+from buffet.cli.commands import DEMO_CASE
+from buffet.cli.common import case_and_settings, check_folder, check_output_file
+from buffet.compare.agreement import checks_as_json
+from buffet.compare.same_seed import agreements_as_json
+from buffet.report.page import all_checks, write_report
+from buffet.runs.executors import make_executor
+from buffet.runs.runner import run_comparison, run_same_seed
+from buffet.store.results import read_results
+
+DEMO_SPEEDS_M_S = (15.0, 30.0, 45.0, 60.0)
+
+
+def executor_of(args):
+    """The executor of the options --workers / --scheduler / --dask-local (in this process when none is given)."""
+    workers = args.workers
+    if workers is None and args.scheduler is None and args.dask_local is None:
+        workers = 1
+    return make_executor(workers=workers, scheduler=args.scheduler, dask_local=args.dask_local)
+
+
+def compare(args) -> int:
+    case, settings = case_and_settings(args)
+    check_output_file(args.output, case, resumable=True)
+    if args.same_seed:
+        if args.seeds is None:
+            settings = settings.replace(td_seeds=settings.td_seeds[:1])
+        checked = run_same_seed(case, args.output, settings)
+        if args.json:
+            print(agreements_as_json(checked))
+        else:
+            for item in checked:
+                print(item.message)
+            print(f"same seed: {sum(item.passed for item in checked)} of {len(checked)} realisation(s) agree; "
+                  f"results in {args.output}")
+        return 0 if all(item.passed for item in checked) else 1
+    summary = run_comparison(case, args.output, settings, executor=executor_of(args))
+    print_outcome(args.output, args.json, f"{summary.computed} task(s) computed, {summary.skipped} already in "
+                  f"{summary.path}, {summary.wall_time_s:.1f} s")
+    return 0
+
+
+def print_outcome(results_path: Path, as_json: bool, headline: str) -> None:
+    """The agreement of a results file: every check as JSON, or a count and the failures."""
+    checks = all_checks(read_results(results_path))
+    if as_json:
+        print(checks_as_json(checks))
+        return
+    print(headline)
+    failed = [check for check in checks if check.passed is False]
+    judged = sum(check.passed is not None for check in checks)
+    print(f"agreement: {sum(c.passed is True for c in checks)} pass, {len(failed)} fail, "
+          f"{len(checks) - judged} not judged (at 95 % about {0.05 * judged:.1f} of the {judged} judged fail by "
+          "chance)")
+    for check in failed:
+        print(f"  FAIL {check.group}: {check.item}: {check.target_label} = {check.target:.4g} outside "
+              f"[{check.interval.low:.4g}, {check.interval.high:.4g}] ({check.interval.method})")
+
+
+def report(args) -> int:
+    index = write_report(args.results, args.output)
+    print_outcome(args.results, args.json, f"report: {index.resolve()}")
+    return 0
+
+
+def demo(args) -> int:
+    start = time.perf_counter()
+    directory = Path(args.output)
+    if directory.exists() and not directory.is_dir():
+        raise ValueError(f"-o {directory}: is a file; expected the folder of the demo")
+    check_folder(directory.resolve().parent, f"-o {directory}")
+    directory.mkdir(exist_ok=True)
+    results = directory / "results.h5"
+    case = load_case(DEMO_CASE)
+    run_comparison(case, results, case.analysis.replace(speeds_m_s=DEMO_SPEEDS_M_S),
+                   executor=make_executor(workers=args.workers))
+    index = write_report(results, directory / "report")
+    if args.json:
+        print_outcome(results, True, "")
+        return 0
+    print_outcome(results, False, f"demo: {DEMO_CASE}, {time.perf_counter() - start:.0f} s")
+    print(f"report: {index.resolve()}")
+    print(f"results: {results.resolve()}")
+    return 0

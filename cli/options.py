@@ -1,0 +1,73 @@
+"""The options every command spells the same way, and how they become analysis settings and output paths.
+
+Parsing the command line needs only argparse: this module imports nothing heavy, so ``buffet --help`` answers at
+once. The commands read the values with :mod:`buffet.cli.common`: through
+:class:`buffet.cases.settings.AnalysisSettings` (the one set of limits, shared with the case file) and
+:mod:`buffet.cases.syntax` (lists); a bad value is an error naming the option (or the case file's key, for a
+setting the command line did not give) before any work.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from buffet.reference import BUNDLED_CASES
+
+CASE_HELP = f"a bundled case ({', '.join(BUNDLED_CASES)}) or the path of a TOML case file"
+
+#: The option that overrides each setting (AnalysisSettings field -> option).
+SETTING_OPTIONS = {
+    "speeds_m_s": "--speeds",
+    "td_seeds": "--seeds",
+    "td_duration_s": "--duration",
+    "td_dt_s": "--dt",
+    "td_cutoff_Hz": "--cutoff",
+    "td_period_s": "--period",
+    "fd_derivatives": "--derivatives",
+}
+
+
+def add_case(parser) -> None:
+    parser.add_argument("case", metavar="CASE", help=CASE_HELP)
+
+
+def add_speeds(parser, *, one: bool = False) -> None:
+    if one:
+        parser.add_argument("--speed", required=True, metavar="U", help="reference mean wind speed [m/s]")
+    else:
+        parser.add_argument("--speeds", metavar="U1,U2,...", help="mean wind speeds [m/s], comma-separated, "
+                            "increasing (default: the case's analysis.speeds_m_s)")
+
+
+def add_time_domain(parser, *, seeds: bool = True) -> None:
+    """The time-domain settings: record, step, cut-off, period and (unless ``seeds`` is False) seeds."""
+    group = parser.add_argument_group("time-domain settings (default: the case's analysis.time_domain)")
+    if seeds:
+        group.add_argument("--seeds", metavar="1-8", help="seeds, e.g. 1-8 or 1,3,5 (one record per seed and speed)")
+    group.add_argument("--duration", metavar="T", help="record length [s]")
+    group.add_argument("--dt", metavar="DT", help="time step [s], at most 1 / (2 cutoff)")
+    group.add_argument("--cutoff", metavar="FC", help="highest turbulence frequency [Hz]")
+    group.add_argument("--period", metavar="T0", help="period of the turbulence lines [s], at least the record "
+                       "(default: the largest block of correlated processes times the record)")
+
+
+def add_executor(parser) -> None:
+    """Where the tasks run: --workers N | --scheduler tcp://HOST:PORT | --dask-local N (default: this process)."""
+    group = parser.add_argument_group("where the tasks run (default: in this process)")
+    group.add_argument("--workers", type=int, default=None, metavar="N",
+                       help="local worker processes (1: in this process)")
+    group.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                       help="run on this Dask distributed scheduler (needs the 'sweep' extra)")
+    group.add_argument("--dask-local", type=int, default=None, metavar="N",
+                       help="start a Dask LocalCluster of N worker processes for this run (needs the 'sweep' extra)")
+
+
+def add_output(parser, *, metavar: str, help: str, default=None, replaceable: bool = False) -> None:
+    parser.add_argument("-o", "--output", type=Path, default=default, metavar=metavar, help=help)
+    if replaceable:
+        parser.add_argument("--overwrite", action="store_true",
+                            help="replace an existing output file (it is otherwise refused); never a file the case "
+                            "reads")
+
+
+def add_json(parser, what: str = "print JSON") -> None:
+    parser.add_argument("--json", action="store_true", help=what)

@@ -1,0 +1,236 @@
+"""The statistics of the checks: how much a time-domain estimate may scatter, and what an estimator returns on average.
+
+- The normalised random error of a mean-square estimate from a record of length T of a Gaussian process is
+  ``1 / sqrt(B_s T)`` with the statistical bandwidth ``B_s = (int G df)^2 / int G^2 df`` (Bendat & Piersol, Random
+  Data, 4th ed. 2010, eq. 8.52 with 8.53): the estimate is a scaled chi-square variable with ``2 B_s T`` degrees of
+  freedom (:func:`variance_interval`). With several seeds the Student t interval on their scatter is used too, and
+  the union taken.
+- A record of length T keeps ``1 - sinc^2(f T)`` of a line's variance once its mean is removed
+  (:func:`record_variance_share`); a Welch estimate (Hann window, segment mean removed) returns on average the
+  spectrum seen through :func:`welch_kernel`.
+
+Pure functions on arrays; ``docs/verification.md`` derives each.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import stats
+
+#: Confidence of every interval of the checks.
+CONFIDENCE = 0.95
+
+
+@dataclass(frozen=True)
+class Interval:
+    """An estimate with its confidence interval [low, high] and how the interval was made."""
+
+    estimate: float
+    low: float
+    high: float
+    method: str
+
+    def contains(self, value: float) -> bool:
+        return bool(self.low <= value <= self.high)
+
+
+def statistical_bandwidth(frequency_Hz, psd) -> float:
+    """Statistical bandwidth ``B_s = (int G df)^2 / int G^2 df`` of a one-sided PSD [Hz] (B&P eq. 8.53).
+
+    frequency_Hz : (n_f,) [Hz]; psd : (n_f,) one-sided PSD [unit^2/Hz]. For a lightly damped single-DOF response
+    to white noise it tends to ``pi zeta f_n`` (METHODS.md "Verification theory").
+    """
+    frequency_Hz, psd = np.asarray(frequency_Hz, float), np.asarray(psd, float)
+    variance = np.trapezoid(psd, frequency_Hz)
+    square = np.trapezoid(psd**2, frequency_Hz)
+    if not square > 0:
+        raise ValueError("statistical_bandwidth: the PSD is zero everywhere; no bandwidth")
+    return float(variance**2 / square)
+
+
+def mean_square_error(frequency_Hz, psd, duration_s: float) -> float:
+    """Normalised random error of a mean-square estimate from one record, ``1 / sqrt(B_s T)`` [1] (B&P eq. 8.52).
+
+    duration_s : record length T [s].
+    """
+    if not duration_s > 0:
+        raise ValueError(f"mean_square_error: duration_s = {duration_s}; expected a positive record length [s]")
+    return float(1.0 / np.sqrt(statistical_bandwidth(frequency_Hz, psd) * duration_s))
+
+
+def seed_interval(values, single_record_error: float, confidence: float = CONFIDENCE,
+                  allowance: float = 0.0) -> Interval:
+    """Interval for the mean of per-seed estimates of one quantity.
+
+    values : (n_seeds,) per-seed estimates. With two or more seeds: Student t on their scatter. With one seed:
+    ``value * (1 +- z single_record_error)``, z the normal quantile, the error taken from the record length.
+    allowance : deterministic error [1, relative to the mean] added to the statistical half-width.
+    """
+    values = np.asarray(values, float)
+    if values.ndim != 1 or values.size == 0:
+        raise ValueError(f"seed_interval: values must be a non-empty 1-D array, got shape {values.shape}")
+    mean = float(values.mean())
+    if values.size >= 2:
+        half = stats.t.ppf(0.5 + confidence / 2, values.size - 1) * values.std(ddof=1) / np.sqrt(values.size)
+        method = f"Student t on {values.size} seeds"
+    else:
+        half = stats.norm.ppf(0.5 + confidence / 2) * single_record_error * abs(mean)
+        method = f"one record: error 1/sqrt(B_s T) = {single_record_error:.3g}"
+    if allowance:
+        half += allowance * abs(mean)
+        method += f", + {allowance:.0%} TD discretisation allowance"
+    return Interval(mean, mean - half, mean + half, f"{confidence:.0%} CI, {method}")
+
+
+def band_energy(frequency_Hz, psd, f_low: float, f_high: float) -> np.ndarray:
+    """Integral of a PSD over [f_low, f_high] [unit^2], linear interpolation between bins.
+
+    psd : (n_f, ...) with frequency the leading axis.
+    """
+    frequency_Hz, psd = np.asarray(frequency_Hz, float), np.asarray(psd, float)
+    inside = (frequency_Hz > f_low) & (frequency_Hz < f_high)
+    grid = np.concatenate([[f_low], frequency_Hz[inside], [f_high]])
+    flat = psd.reshape(psd.shape[0], -1)
+    values = np.stack([np.interp(grid, frequency_Hz, column) for column in flat.T], axis=-1)
+    return np.trapezoid(values, grid, axis=0).reshape(psd.shape[1:])
+
+
+def variance_interval(values, record_error: float | None, confidence: float = CONFIDENCE) -> Interval:
+    """Interval for the expected value of mean-square estimates (variances, band energies) from n seeds.
+
+    values : (n_seeds,) per-seed estimates. record_error : the normalised random error of one record's estimate,
+    ``1 / sqrt(B_s T)`` (B&P eq. 8.52), or None where the records' estimates are not random (one period of lines,
+    one process: the phases do not change the variance).
+
+    A mean-square estimate of a Gaussian record is a scaled chi-square variable with ``nu = 2 / error^2`` degrees
+    of freedom (B&P section 8.2), skewed when nu is small (a resonance narrower than 1/T): the mean of n seeds has
+    n nu, and the interval for the expected value is ``[m n nu / chi2_hi, m n nu / chi2_lo]``. With two or more
+    seeds, the Student t interval on their scatter is used too, and the union of both is returned (a few seeds of a
+    skewed estimate understate the scatter; a near-deterministic one has less than the record error says).
+    """
+    values = np.asarray(values, float)
+    if values.ndim != 1 or values.size == 0:
+        raise ValueError(f"variance_interval: values must be a non-empty 1-D array, got shape {values.shape}")
+    n, mean = values.size, float(values.mean())
+    low, high, methods = np.inf, -np.inf, []
+    if n >= 2:
+        half = stats.t.ppf(0.5 + confidence / 2, n - 1) * values.std(ddof=1) / np.sqrt(n)
+        low, high = mean - half, mean + half
+        methods.append(f"Student t on {n} seeds")
+    if record_error is not None and record_error > 0:
+        dof = n * 2.0 / record_error**2
+        chi_low, chi_high = stats.chi2.ppf([0.5 - confidence / 2, 0.5 + confidence / 2], dof)
+        low, high = min(low, mean * dof / chi_high), max(high, mean * dof / chi_low)
+        methods.append(f"chi-square, {dof:.3g} degrees of freedom (record error 1/sqrt(B_s T) = {record_error:.3g})")
+    if not methods:  # one seed of a deterministic estimate: nothing statistical to allow for
+        low = high = mean
+        methods.append("one record of deterministic variance")
+    return Interval(mean, float(low), float(high), f"{confidence:.0%} CI, {' or '.join(methods)}")
+
+
+def mean_square_interval(rms_values, record_error: float | None, confidence: float = CONFIDENCE,
+                         allowance: float = 0.0, allowance_note: str = "") -> Interval:
+    """Interval for the RMS of the seeds' mean square, ``sqrt(mean(rms^2))``: :func:`variance_interval` of the
+    mean squares mapped by the square root, then widened by ``allowance`` [1, relative to the RMS] on each side.
+
+    rms_values : (n_seeds,) per-seed RMS [unit]; record_error as for :func:`variance_interval`.
+    """
+    rms_values = np.asarray(rms_values, float)
+    if rms_values.ndim != 1 or rms_values.size == 0:
+        raise ValueError(f"mean_square_interval: rms_values must be a non-empty 1-D array, got {rms_values.shape}")
+    squares = variance_interval(rms_values**2, record_error, confidence)
+    rms = np.sqrt(squares.estimate)
+    low, high = np.sqrt(max(squares.low, 0.0)), np.sqrt(squares.high)
+    method = squares.method.replace("seeds", "seeds' mean squares", 1)
+    if allowance:
+        low, high = low - allowance * rms, high + allowance * rms
+        method += f", + {100 * allowance:.2g} % {allowance_note}".rstrip()
+    return Interval(float(rms), float(low), float(high), method)
+
+
+def record_is_random(seeds) -> bool:
+    """Whether the seeds' records have random variances: their lines' period is longer than the record (the
+    record is a part of it), or unknown (files without the period). One period of lines of one process has the
+    same variance whatever the phases."""
+    return any(seed.period_s is None or seed.period_s > seed.duration_s * (1 + 1e-9) for seed in seeds)
+
+
+def record_variance_share(frequency_Hz, duration_s: float) -> np.ndarray:
+    """Share of a line's variance that a record of length T keeps once its mean is removed, ``1 - sinc^2(f T)``.
+
+    A line ``a cos(2 pi f t + phi)`` with a uniform phase has over [0, T] the mean ``a sinc(f T) cos(pi f T + phi)``
+    (sinc(x) = sin(pi x) / (pi x)), whose mean square over the phase is ``a^2 sinc^2(f T) / 2``: the part of its
+    variance a^2 / 2 that the record's standard deviation does not see.
+    """
+    return 1.0 - np.sinc(np.asarray(frequency_Hz, float) * duration_s) ** 2
+
+
+def hann_spectral_window(frequency_Hz, segment_duration_s: float) -> np.ndarray:
+    """Spectral window |W(f)|^2 / int w^2 dt of a Hann segment of length T [1/Hz]; it integrates to 1 over f.
+
+    w(t) = (1 - cos(2 pi t / T)) / 2 on [0, T] has W(f) = T exp(-i pi f T) [sinc(fT) / 2 + sinc(fT - 1) / 4 +
+    sinc(fT + 1) / 4] (sinc(x) = sin(pi x) / (pi x)) and int w^2 dt = 3 T / 8.
+    """
+    x = np.asarray(frequency_Hz, float) * segment_duration_s
+    amplitude = np.sinc(x) / 2 + np.sinc(x - 1) / 4 + np.sinc(x + 1) / 4
+    return segment_duration_s * amplitude**2 / (3.0 / 8.0)
+
+
+def _hann_amplitude(x):
+    """``W(f) / (T exp(-i pi f T))`` of the Hann window on [0, T] at ``x = f T`` (real)."""
+    return np.sinc(x) / 2 + np.sinc(x - 1) / 4 + np.sinc(x + 1) / 4
+
+
+def welch_kernel(at_frequency_Hz, line_frequency_Hz, segment_duration_s: float, detrend: bool = True) -> np.ndarray:
+    """Mean one-sided Welch PSD at ``at`` [1/Hz] of a unit-variance line at ``nu`` (Hann window, segment length T).
+
+    A segment of ``exp(2 pi i nu t)`` less its mean ``D(nu) = exp(i pi nu T) sinc(nu T)`` (scipy's default
+    ``detrend="constant"``), windowed, has the transform ``W(f - nu) - D(nu) W(f)``, which with W of
+    :func:`hann_spectral_window` is ``T exp(-i pi (f - nu) T) [a((f - nu) T) - sinc(nu T) a(f T)]``. Divided by
+    ``int w^2 dt = 3 T / 8`` and adding the image line at -nu, a cosine of variance 1 at nu gives on average
+    ``K(f, nu) + K(f, -nu)`` with ``K = T [a((f - nu) T) - sinc(nu T) a(f T)]^2 / (3/8)``. Without detrending it is
+    the plain window (B&P section 11.5). at (n_b,) and nu (n_l,) [Hz] -> (n_b, n_l).
+    """
+    T = float(segment_duration_s)
+    x = np.asarray(at_frequency_Hz, float)[:, np.newaxis] * T
+    y = np.asarray(line_frequency_Hz, float)[np.newaxis, :] * T
+    mean_part = np.sinc(y) * _hann_amplitude(x) if detrend else 0.0
+    return T * ((_hann_amplitude(x - y) - mean_part) ** 2 + (_hann_amplitude(x + y) - mean_part) ** 2) / (3.0 / 8.0)
+
+
+def expected_welch_of_lines(line_frequency_Hz, line_variance, segment_duration_s: float, at_frequency_Hz,
+                            detrend: bool = True) -> np.ndarray:
+    """What a Hann-window Welch estimate returns on average for a sum of lines of random phase.
+
+    line_frequency_Hz (n_l,) [Hz], line_variance (n_l, ...) [unit^2] (variance of each line) ->
+    (n_b, ...) [unit^2/Hz] at at_frequency_Hz (n_b,) [Hz]: ``sum_l var_l [K(f, nu_l) + K(f, -nu_l)]``
+    (:func:`welch_kernel`).
+    """
+    kernel = welch_kernel(at_frequency_Hz, line_frequency_Hz, segment_duration_s, detrend)
+    return np.tensordot(kernel, np.asarray(line_variance, float), axes=(1, 0))
+
+
+def trapezoid_weights(frequency_Hz) -> np.ndarray:
+    """Weights [Hz] of the trapezoidal rule on a grid: ``sum w_i G_i`` integrates G."""
+    frequency_Hz = np.asarray(frequency_Hz, float)
+    weights = np.zeros_like(frequency_Hz)
+    weights[:-1] += np.diff(frequency_Hz) / 2
+    weights[1:] += np.diff(frequency_Hz) / 2
+    return weights
+
+
+def expected_welch_psd(frequency_Hz, psd, segment_duration_s: float, at_frequency_Hz, detrend: bool = True
+                       ) -> np.ndarray:
+    """What a Hann-window Welch estimate with segments of length T returns on average for a one-sided PSD.
+
+    E[G_welch(f)] = int_0^inf G(nu) [K(f, nu) + K(f, -nu)] d nu with K of :func:`welch_kernel` (with
+    ``detrend=False`` the plain Hann spectral window, :func:`hann_spectral_window`; the second term is the image of
+    the negative frequencies); Bendat & Piersol, Random Data, 4th ed., section 11.5. The PSD is integrated by the
+    trapezoidal rule on its own grid.
+
+    frequency_Hz (n_f,) [Hz], psd (n_f, ...) [unit^2/Hz], at_frequency_Hz (n_b,) [Hz] -> (n_b, ...) [unit^2/Hz].
+    """
+    psd = np.asarray(psd, float)
+    variance = psd * trapezoid_weights(frequency_Hz).reshape((-1,) + (1,) * (psd.ndim - 1))
+    return expected_welch_of_lines(frequency_Hz, variance, segment_duration_s, at_frequency_Hz, detrend)

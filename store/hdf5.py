@@ -1,0 +1,295 @@
+"""The one storage mechanism of buffet's HDF5 files (results of a comparison, results of a study): damage detection,
+self-describing datasets, atomic updates and one writer at a time.
+
+- Damage is detected before HDF5 reads anything: the first :data:`USERBLOCK` bytes (an HDF5 user block, which HDF5
+  skips) hold ``<format> sha256 `` and the SHA-256 of the rest of the file, checked first, because HDF5 itself can
+  loop forever on some damaged metadata. Inside, the file has HDF5's latest object format (checksummed metadata) and
+  every dataset is chunked with the Fletcher-32 filter, so other HDF5 readers detect damaged data too. Chunked
+  storage has no scalars and no variable-length strings: a scalar is a one-element array with empty ``dims``, a text
+  its UTF-8 bytes (``uint8``, attribute ``encoding``), a list of names fixed-length byte strings.
+- Every dataset carries ``units`` (``""`` for text, ``"1"`` for dimensionless) and ``dims`` (names of its axes).
+- Writes are atomic: an update adds complete groups to an image of the file in memory, writes it with its digest
+  to a temporary file beside it (``.<name>.tmp-<pid>``), fsyncs and renames it over the original. An interrupted
+  or failed writer (killed, disk full, folder read-only) leaves the previous file as it was, never a half-written
+  group; temporaries of writers that died are removed by the next writer.
+- One writer at a time: :class:`WriterLock` holds an exclusive lock (``flock``) on ``.<name>.lock`` beside the file
+  while a run writes it; a second writer is refused at once with a message naming the file and the holder's pid.
+  The lock dies with its process (``kill -9`` included), so a crashed run never blocks the next one.
+"""
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import hashlib
+import io
+import os
+import shutil
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+#: HDF5 object format of new objects: "latest" is the one with checksummed metadata.
+LIBVER = "latest"
+#: User block [bytes]: the magic ``<format> sha256 ``, the hexadecimal SHA-256 of the bytes after the block, zeros.
+USERBLOCK = 512
+ATTR_FORMAT = "format"
+ATTR_FORMAT_VERSION = "format_version"
+ATTR_UNITS = "units"
+ATTR_DIMS = "dims"
+ATTR_ENCODING = "encoding"
+TEXT_ENCODING = "utf-8"
+
+
+class StoreError(ValueError):
+    """A file that cannot be used: corrupt, truncated, of another format or version, or missing a dataset."""
+
+
+class StoreMismatchError(StoreError):
+    """A file made from another case (content hash), with other settings, or of another study or options."""
+
+
+class StoreBusyError(StoreError):
+    """Another process is writing the file."""
+
+
+def _magic(format_name: str) -> bytes:
+    return format_name.encode("ascii") + b" sha256 "
+
+
+def _digest_block(format_name: str, content: bytes) -> bytes:
+    text = _magic(format_name) + hashlib.sha256(content).hexdigest().encode("ascii") + b"\n"
+    return text + bytes(USERBLOCK - len(text))
+
+
+def check_digest(path: Path, format_name: str) -> None:
+    """StoreError unless ``path`` starts with the digest block of ``format_name`` matching its contents."""
+    with open(path, "rb") as raw:
+        data = raw.read()
+    if not data.startswith(_magic(format_name)):
+        raise StoreError(f"{path} has no {format_name} SHA-256 block at its start: it is corrupt or truncated, "
+                         "another kind of file, or written by an earlier buffet; it will not be appended to")
+    if len(data) <= USERBLOCK or data[:USERBLOCK] != _digest_block(format_name, data[USERBLOCK:]):
+        raise StoreError(f"{path}: its SHA-256 does not match its contents; the file is corrupt or truncated and "
+                         "will not be appended to")
+
+
+def seal(path, format_name: str) -> None:
+    """Rewrite the digest block after a deliberate edit outside buffet (a test that removes a dataset with h5py, a
+    repair): without it every such edit reads as damage. In place, not atomically."""
+    path = Path(path)
+    data = path.read_bytes()
+    if not data.startswith(_magic(format_name)):
+        raise StoreError(f"{path} has no {format_name} SHA-256 block to rewrite")
+    path.write_bytes(_digest_block(format_name, data[USERBLOCK:]) + data[USERBLOCK:])
+
+
+def write_dataset(group: h5py.Group, name: str, data, units: str, dims: tuple[str, ...]) -> None:
+    """One checksummed dataset with its ``units`` and ``dims`` (module docstring)."""
+    if isinstance(data, str):
+        dataset = _checksummed(group, name, np.frombuffer(data.encode(TEXT_ENCODING), dtype=np.uint8))
+        dataset.attrs[ATTR_ENCODING] = TEXT_ENCODING
+    else:
+        array = np.asarray(data)
+        if array.ndim != len(dims):
+            raise ValueError(f"dataset {name!r}: {array.ndim} dimension(s) but dims {dims}")
+        if array.dtype.kind in "OU":
+            array = np.array([str(item).encode(TEXT_ENCODING) for item in array.ravel()]).reshape(array.shape)
+        dataset = _checksummed(group, name, array.reshape(1) if array.ndim == 0 else array)
+    dataset.attrs[ATTR_UNITS] = units
+    dataset.attrs[ATTR_DIMS] = np.array(dims, dtype=h5py.string_dtype())
+
+
+def _checksummed(group: h5py.Group, name: str, array: np.ndarray) -> h5py.Dataset:
+    if array.size == 0:  # no data bytes to protect, and HDF5 cannot chunk an empty extent
+        return group.create_dataset(name, data=array)
+    return group.create_dataset(name, data=array, chunks=array.shape, fletcher32=True)
+
+
+def write_datasets(group: h5py.Group, datasets) -> None:
+    """``datasets``: mapping name (``/`` makes sub-groups) -> ``(data, units, dims)``."""
+    for dataset_name, (data, units, dims) in datasets.items():
+        parent_name, _, leaf = dataset_name.rpartition("/")
+        parent = group.require_group(parent_name) if parent_name else group
+        write_dataset(parent, leaf, data, units, tuple(dims))
+
+
+def read_dataset(group: h5py.Group, name: str, path: Path):
+    """A dataset's value as written: text as str, names as a tuple of str, scalars as numpy scalars."""
+    if name not in group:
+        raise StoreError(f"{path}: dataset {group.name}/{name} is missing; the file is incomplete")
+    dataset = group[name]
+    value = dataset[()]
+    if ATTR_ENCODING in dataset.attrs:
+        return np.asarray(value, dtype=np.uint8).tobytes().decode(str(dataset.attrs[ATTR_ENCODING]))
+    if isinstance(value, np.ndarray) and value.dtype.kind in "OS":
+        return tuple(item.decode(TEXT_ENCODING) if isinstance(item, bytes) else item for item in value)
+    if isinstance(value, np.ndarray) and value.shape == (1,) and len(dataset.attrs.get(ATTR_DIMS, ())) == 0:
+        return value[0]
+    return value
+
+
+def read_all(group: h5py.Group, path: Path) -> dict:
+    """Every dataset under ``group`` by its path relative to it (``psd/midspan.z``), as :func:`read_dataset`."""
+    values = {}
+
+    def visit(name, item):
+        if isinstance(item, h5py.Dataset):
+            parent, _, leaf = name.rpartition("/")
+            values[name] = read_dataset(group[parent] if parent else group, leaf, path)
+
+    group.visititems(visit)
+    return values
+
+
+def open_verified(path, format_name: str, version: int) -> h5py.File:
+    """``path`` opened for reading after its digest, format and version are checked (StoreError otherwise)."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path} does not exist or is not a file")
+    check_digest(path, format_name)
+    try:
+        handle = h5py.File(path, "r")
+    except (OSError, RuntimeError, ValueError) as error:
+        raise StoreError(f"{path} cannot be opened as HDF5 ({error}); it is corrupt or truncated") from None
+    kind, found = handle.attrs.get(ATTR_FORMAT), handle.attrs.get(ATTR_FORMAT_VERSION)
+    if kind != format_name or found is None or int(found) != version:
+        handle.close()
+        raise StoreError(f"{path} is of format {kind!r} version {found}; this buffet reads {format_name!r} version "
+                         f"{version} only (written by another version of buffet: run it again into a new file)")
+    return handle
+
+
+def _temporary_path(path: Path) -> Path:
+    return path.with_name(f".{path.name}.tmp-{os.getpid()}")
+
+
+def remove_stale_temporaries(path: Path) -> None:
+    """Temporary files of writers of ``path`` that died (killed mid-update): their pid is no longer running."""
+    for candidate in path.parent.glob(f".{path.name}.tmp-*"):
+        pid_text = candidate.name.rsplit("-", 1)[-1]
+        if not pid_text.isdigit():
+            continue
+        pid = int(pid_text)
+        if pid == os.getpid():
+            candidate.unlink(missing_ok=True)
+            continue
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            candidate.unlink(missing_ok=True)
+        except PermissionError:
+            pass
+
+
+def _fsync_directory(directory: Path) -> None:
+    descriptor = os.open(directory, os.O_RDONLY)
+    try:
+        os.fsync(descriptor)
+    finally:
+        os.close(descriptor)
+
+
+def atomic_update(path: Path, format_name: str, update, *, header: dict | None = None) -> None:
+    """Apply ``update(h5py.File)`` to ``path`` (created with the root attributes ``header`` when absent) and
+    replace it atomically, with its digest rewritten.
+
+    HDF5 works on an image of the file in memory (the files are megabytes), so that HDF5 itself never writes to
+    disk: the new bytes go to a temporary file with plain writes, which report a full disk or a read-only folder as
+    an OSError instead of failing inside HDF5, and only a complete file is renamed over ``path``. On any failure the
+    temporary is removed and ``path`` is left as it was.
+    """
+    creating = not path.exists()
+    image = io.BytesIO(b"" if creating else path.read_bytes())
+    options = dict(mode="w", userblock_size=USERBLOCK) if creating else dict(mode="r+")
+    with h5py.File(image, libver=LIBVER, **options) as handle:
+        if creating:
+            for key, value in (header or {}).items():
+                handle.attrs[key] = value
+        update(handle)
+    content = image.getbuffer()[USERBLOCK:]
+    temporary = _temporary_path(path)
+    try:
+        with open(temporary, "wb") as raw:
+            raw.write(_digest_block(format_name, content))
+            raw.write(content)
+            raw.flush()
+            os.fsync(raw.fileno())
+        os.replace(temporary, path)
+        _fsync_directory(path.parent)
+    finally:
+        temporary.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def replacing(path):
+    """A temporary path beside ``path`` to write a whole output file to (by any writer, HDF5 included), renamed
+    over ``path`` when the block ends normally and removed when it fails or is interrupted: nothing incomplete is
+    ever left under the final name, and an earlier file stays as it was until the new one is complete."""
+    path = Path(path)
+    remove_stale_temporaries(path)
+    temporary = _temporary_path(path)
+    try:
+        yield temporary
+        with open(temporary, "rb+") as raw:
+            os.fsync(raw.fileno())
+        os.replace(temporary, path)
+        _fsync_directory(path.parent)
+    finally:
+        temporary.unlink(missing_ok=True)
+
+
+def require_free_space(path, n_bytes: float, what: str) -> None:
+    """OSError-free refusal before writing: a ValueError when the folder of ``path`` has less than ``n_bytes``
+    (with a 5 % margin) free, naming ``what`` and both sizes."""
+    free = shutil.disk_usage(Path(path).resolve().parent).free
+    if free < 1.05 * n_bytes:
+        raise ValueError(f"{what}: {path} needs about {n_bytes / 2**20:.4g} MiB and its folder has "
+                         f"{free / 2**20:.4g} MiB free")
+
+
+class WriterLock:
+    """An exclusive lock on ``.<name>.lock`` beside ``path`` for one writer (module docstring); a context manager.
+
+    Raises :class:`StoreBusyError` at once when another process holds it. The lock file is removed on release; a
+    lock taken on a lock file that another releaser removed meanwhile is retried, so two writers never both hold one.
+    """
+
+    def __init__(self, path):
+        self.path = Path(path)
+        self.lock_path = self.path.with_name(f".{self.path.name}.lock")
+        self._descriptor: int | None = None
+
+    def acquire(self) -> "WriterLock":
+        while True:
+            descriptor = os.open(self.lock_path, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(descriptor, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                holder = os.pread(descriptor, 32, 0).decode("ascii", "replace").strip() or "unknown"
+                os.close(descriptor)
+                raise StoreBusyError(f"{self.path} is being written by another buffet process (pid {holder}); "
+                                     "wait for it to finish, or write to another file") from None
+            try:
+                same = os.fstat(descriptor).st_ino == os.stat(self.lock_path).st_ino
+            except FileNotFoundError:
+                same = False
+            if same:
+                os.ftruncate(descriptor, 0)
+                os.pwrite(descriptor, f"{os.getpid()}\n".encode("ascii"), 0)
+                self._descriptor = descriptor
+                return self
+            os.close(descriptor)
+
+    def release(self) -> None:
+        descriptor, self._descriptor = self._descriptor, None
+        if descriptor is not None:
+            self.lock_path.unlink(missing_ok=True)
+            os.close(descriptor)
+
+    def __enter__(self) -> "WriterLock":
+        return self.acquire()
+
+    def __exit__(self, *exc) -> bool:
+        self.release()
+        return False
