@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
-from scipy.special import j0, j1
+from buffet.aero._special import j0, j1
 
 from buffet.aero.interpolation import check_axis, describe_outside, interpolate_held, warn_held
 from buffet.aero.reduced import check_reduced_frequency

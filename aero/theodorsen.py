@@ -6,7 +6,8 @@ Theodorsen, T. (1935), "General theory of aerodynamic instability and the mechan
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.special import hankel2
+
+from buffet.aero._special import hankel2
 
 from buffet.aero.derivatives import check_alpha
 from buffet.aero.notation import POLIMI_NAMES
