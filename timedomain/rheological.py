@@ -1,10 +1,8 @@
-"""Rheological (rational-function) model of the self-excited forces (thesis 3.4.2; Diana et al., JWEIA 2008, 2010;
-Roger 1977).
+"""Rheological (rational-function) model of the self-excited forces: its fit to the deck's flutter derivatives and its
+forces in time (thesis 3.4.2; Diana et al., JWEIA 2008, 2010; Roger 1977).
 
-For harmonic motion the self-excited force per unit length is ``F = Q q`` with ``Q = -(K_aero + i omega R_aero)``
-(:func:`aero.section_matrices`). Each entry, normalised by ``q_dyn B^p`` (``q_dyn = rho U^2 / 2``, ``p`` the number
-of torsional indices of the entry: 0, 1 or 2) is a function of the reduced frequency ``K = omega B / U`` alone, and is
-approximated by
+The model is :mod:`aero.rational`: each entry of the self-excited transfer ``Q = -(K_aero + i omega R_aero)``,
+normalised by ``q_dyn B^p``, is approximated by
 
     Qn(iK) = A0 + A1 (iK) + A2 (iK)^2 + sum_j A_{j+2} (iK) / (iK + d_j),    d_j > 0,
 
@@ -15,16 +13,18 @@ state of the motion ``q``::
 
     x_j' = q' - (U / B) d_j x_j,    F = q_dyn B^p [A0 q + A1 (B/U) q' + A2 (B/U)^2 q'' + sum_j A_{j+2} x_j].
 
-Real and imaginary parts: ``Re = A0 - K^2 A2 + sum A_{j+2} K^2 / (K^2 + d_j^2)``, ``Im = K A1 + sum A_{j+2} K d_j /
-(K^2 + d_j^2)``.
+A fit holds its model as :class:`aero.rational.RationalDerivatives` (:attr:`RheologicalFit.derivatives`), which the
+frequency domain runs on as it runs on a table.
 
-The fit (METHODS.md, "Rheological model"): every derivative is fitted only over the V* range where it was measured
-(its own axis in a :class:`aero.derivatives.DerivativeTable`; beyond it the table holds its end values, kinks no
-rational function follows and no data support). Each residual is the error of the derivative itself relative to its
+The fit has two targets. By default every derivative is fitted only over the V* range where it was measured (its
+own axis in a :class:`aero.derivatives.DerivativeTable`; beyond it the table holds its end values). With
+``held_tables=True`` (:func:`fit_for_run`) the target is the derivatives as the frequency domain evaluates them
+(linear inside each axis, end values held outside) over the whole range a run reaches (:func:`run_fit_range`), so
+that both solvers model the same forces there. Each residual is the error of the derivative itself relative to its
 largest magnitude over its range, weighted up (``1 + modal_weight`` at the centre, a Gaussian of width
-:data:`MODAL_WIDTH` in ``ln V*``) around the reduced velocities of the structure's modes at the simulated speed,
-where the response is made; beyond the measured range a weak weight (:data:`TAIL_WEIGHT`) on the held end values
-keeps the extrapolation tame. For fixed lags the A's follow from linear least squares per entry (real rows over
+:data:`MODAL_WIDTH` in ``ln V*``) around the reduced velocities of the structure's modes (at the simulated speed, or at every speed
+of a run), where the response is made; beyond the fitted range a weak weight (:data:`TAIL_WEIGHT`) on the held end
+values keeps the extrapolation tame. For fixed lags the A's follow from linear least squares per entry (real rows over
 imaginary rows); the lags are found by nonlinear least squares on their logarithms (so they stay positive), kept
 within a factor :data:`LAG_BOUND_FACTOR` of the fitted K range and at least a ratio :data:`MIN_LAG_RATIO` apart (two
 coalescing lags make a double pole out of two huge cancelling terms), the A's eliminated at every step (variable
@@ -40,25 +40,20 @@ import numpy as np
 import scipy.optimize
 
 from buffet.aero.deck import section_matrices
+from buffet.aero.derivatives import DerivativeTable
 from buffet.aero.interpolation import ExtrapolationWarning
 from buffet.aero.notation import POLIMI_NAMES
-from buffet.structure.dofs import DOFS
-
-# Each PoliMi derivative is one part of one entry of Q (aero/notation.py): family -> force row, index -> (motion
-# column, part). Indices 1, 2, 5 multiply velocities (imaginary part), 3, 4, 6 displacements (real part).
-_ROW_OF_FAMILY = {"p": "y", "h": "z", "a": "theta"}
-_COLUMN_AND_PART_OF_INDEX = {1: ("z", "imag"), 2: ("theta", "imag"), 3: ("theta", "real"), 4: ("z", "real"),
-                             5: ("y", "imag"), 6: ("y", "real")}
-DERIVATIVE_ENTRIES = MappingProxyType({
-    name: (DOFS.index(_ROW_OF_FAMILY[name[0]]), DOFS.index(_COLUMN_AND_PART_OF_INDEX[int(name[1])][0]),
-           _COLUMN_AND_PART_OF_INDEX[int(name[1])][1])
-    for name in POLIMI_NAMES
-})
-"""PoliMi derivative name -> (row, column, "real" or "imag") of the entry of Q it sits in (DOFS order)."""
-
-THETA = DOFS.index("theta")
-WIDTH_POWERS = np.array([[(row == THETA) + (col == THETA) for col in range(3)] for row in range(3)])
-"""Power p of B in the normalisation ``q_dyn B^p`` of each entry of Q (rows forces, columns motions, DOFS order)."""
+from buffet.aero.rational import (
+    DERIVATIVE_ENTRIES,
+    WIDTH_POWERS,
+    RationalDerivatives,
+    derivative_factors,
+    derivative_parts,
+    dynamic_scale,
+    evaluate_rational,
+    rational_basis,
+)
+from buffet.aero.theodorsen import TheodorsenFlatPlate
 
 DEFAULT_N_LAGS = 6
 """Lag terms unless asked otherwise (benchmarks/README.md: the errors with 2 to 6 lags on the step 2a and 1.1c
@@ -83,28 +78,6 @@ _LAWSON_STEPS = 3
 class OutsideMeasuredRangeWarning(RuntimeWarning):
     """A mode's reduced velocity lies outside the V* range where the derivatives were measured: there the fitted
     model is an extrapolation (the frequency domain holds the table's end values instead)."""
-
-
-def rational_basis(K, lags):
-    """Real and imaginary parts of the basis ``1, iK, (iK)^2, iK / (iK + d_j)``.
-
-    Parameters
-    ----------
-    K : (n_K,) array [-]
-        Reduced circular frequencies ``omega B / U``.
-    lags : (n_L,) array [-]
-        Reduced lag coefficients ``d_j``.
-
-    Returns
-    -------
-    real, imag : (n_K, n_L + 3) arrays
-    """
-    K = np.asarray(K, dtype=float)[:, None]
-    d = np.asarray(lags, dtype=float)[None, :]
-    zeros = np.zeros_like(K)
-    real = np.hstack([np.ones_like(K), zeros, -K**2, K**2 / (K**2 + d**2)])
-    imag = np.hstack([zeros, K, zeros, K * d / (K**2 + d**2)])
-    return real, imag
 
 
 def _frozen_mapping(values, what):
@@ -147,6 +120,15 @@ class RheologicalFit:
         when none lies inside.
     notes : tuple of str
         Remarks on the fit (empty when there are none).
+    any_angle : bool
+        The fitted derivatives do not depend on the mean angle (a table without an angle axis, Theodorsen's plate):
+        :attr:`derivatives` then holds at every angle, else at ``alpha`` only.
+    held_tables : bool
+        Fitted to the derivatives as the frequency domain evaluates them (end values held) over the whole
+        ``reduced_velocity_range``, rather than each over its measured axis (:func:`fit_rheological`).
+    scale : (18,) array [-]
+        Per derivative, the largest magnitude of the target over its fitted range: the reference of ``errors`` and
+        ``modal_errors`` (1 for a derivative that is zero throughout; ones when not given).
     """
 
     lags: np.ndarray
@@ -160,16 +142,15 @@ class RheologicalFit:
     modal_reduced_velocity: np.ndarray = field(default_factory=lambda: np.zeros(0))
     modal_errors: Mapping[str, float] = field(default_factory=dict)
     notes: tuple[str, ...] = field(default=())
+    any_angle: bool = False
+    held_tables: bool = False
+    scale: np.ndarray | None = None
+    derivatives: RationalDerivatives = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        lags = np.array(self.lags, dtype=float)
-        if lags.ndim != 1 or not np.all(np.isfinite(lags)) or np.any(lags <= 0):
-            raise ValueError(f"lags: expected finite reduced lags d_j > 0 (stable poles), got {lags.tolist()}; "
-                             "a lag d_j <= 0 is an unstable pole of the force model")
-        coefficients = np.array(self.coefficients, dtype=float)
-        if coefficients.shape != (lags.size + 3, 3, 3) or not np.all(np.isfinite(coefficients)):
-            raise ValueError(f"coefficients: expected finite values of shape ({lags.size + 3}, 3, 3), "
-                             f"got shape {coefficients.shape}")
+        # The model itself, validated there (a lag d_j <= 0 is refused); the fit adds where and how well it holds.
+        model = RationalDerivatives(self.lags, self.coefficients, None if self.any_angle else float(self.alpha))
+        lags, coefficients = model.lags, model.coefficients
         v_range = np.array(self.reduced_velocity_range, dtype=float)
         if v_range.shape != (2,) or not (0 < v_range[0] < v_range[1] < np.inf):
             raise ValueError(f"reduced_velocity_range: expected (V*_low, V*_high) with 0 < low < high, "
@@ -180,8 +161,13 @@ class RheologicalFit:
         modal = np.array(self.modal_reduced_velocity, dtype=float).reshape(-1)
         if not np.all(np.isfinite(modal) & (modal > 0)):
             raise ValueError(f"modal_reduced_velocity: expected positive reduced velocities, got {modal.tolist()}")
-        for array in (lags, coefficients, v_range, modal):
+        scale = np.ones(len(POLIMI_NAMES)) if self.scale is None else np.array(self.scale, dtype=float)
+        if scale.shape != (len(POLIMI_NAMES),) or not np.all(np.isfinite(scale) & (scale > 0)):
+            raise ValueError(f"scale: expected {len(POLIMI_NAMES)} positive magnitudes, got {self.scale!r}")
+        for array in (v_range, modal, scale):
             array.setflags(write=False)
+        object.__setattr__(self, "scale", scale)
+        object.__setattr__(self, "derivatives", model)
         object.__setattr__(self, "lags", lags)
         object.__setattr__(self, "coefficients", coefficients)
         object.__setattr__(self, "reduced_velocity_range", v_range)
@@ -217,24 +203,13 @@ class RheologicalFit:
 
     def normalised_transfer(self, K) -> np.ndarray:
         """The fitted ``Qn(iK)``, (n_K, 3, 3) complex, normalised by ``q_dyn B^p``."""
-        return evaluate_rational(K, self.lags, self.coefficients)
+        return self.derivatives.normalised_transfer(K)
 
     def transfer(self, U, f) -> np.ndarray:
         """The fitted ``Q = -(K_aero + i omega R_aero)`` [N/m per m, ...], (n_f, 3, 3) complex, at speed U [m/s]
         and frequencies f [Hz]."""
         K = 2.0 * np.pi * np.asarray(f, dtype=float) * self.B / U
         return self.normalised_transfer(K) * dynamic_scale(U, self.B, self.air_density)[None]
-
-
-def evaluate_rational(K, lags, coefficients) -> np.ndarray:
-    """``sum_b basis_b(iK) A_b`` for the basis of :func:`rational_basis`, (n_K, 3, 3) complex."""
-    real, imag = rational_basis(K, lags)
-    return np.einsum("kb,bij->kij", real + 1j * imag, coefficients)
-
-
-def dynamic_scale(U, B, air_density) -> np.ndarray:
-    """``q_dyn B^p`` per entry, (3, 3) [N/m^2 times m^p], with ``q_dyn = air_density U^2 / 2``."""
-    return 0.5 * air_density * U**2 * B**WIDTH_POWERS
 
 
 def target_transfer(deck, U, K, alpha=0.0) -> np.ndarray:
@@ -254,16 +229,7 @@ class _UnitDerivatives:
         return np.ones((np.atleast_1d(reduced_velocity).size, len(POLIMI_NAMES)))
 
 
-def _parts_by_derivative(Qn):
-    """(n_K, 18): the part of Qn each PoliMi derivative sits in."""
-    columns = []
-    for name in POLIMI_NAMES:
-        row, col, part = DERIVATIVE_ENTRIES[name]
-        columns.append(Qn[:, row, col].real if part == "real" else Qn[:, row, col].imag)
-    return np.stack(columns, axis=1)
-
-
-def measured_ranges(derivatives, reduced_velocity_range=None) -> dict:
+def measured_ranges(derivatives, reduced_velocity_range=None, *, held_tables=False) -> dict:
     """The V* range each derivative is fitted over.
 
     Parameters
@@ -272,7 +238,10 @@ def measured_ranges(derivatives, reduced_velocity_range=None) -> dict:
         A table (a ``reduced_velocity`` mapping of each name's axis) or an analytic model.
     reduced_velocity_range : (float, float) or None [-]
         For a table, a range to narrow each derivative's axis to (None: the axes themselves); required for an
-        analytic model, which has no measured range.
+        analytic model, which has no measured range, and with ``held_tables``.
+    held_tables : bool
+        Every derivative over the whole ``reduced_velocity_range``, held end values included (the range a run
+        reaches, where the frequency domain evaluates the table as it is).
 
     Returns
     -------
@@ -290,8 +259,11 @@ def measured_ranges(derivatives, reduced_velocity_range=None) -> dict:
             raise ValueError(f"reduced_velocity_range: expected 0 < V*_low < V*_high, got {reduced_velocity_range!r}")
         requested = (low, high)
     axes = getattr(derivatives, "reduced_velocity", None)
-    if not isinstance(axes, Mapping):
+    if held_tables or not isinstance(axes, Mapping):
         if requested is None:
+            if held_tables:
+                raise ValueError("reduced_velocity_range: held_tables fits over a given range (run_fit_range); "
+                                 "got None")
             raise ValueError(f"reduced_velocity_range: {type(derivatives).__name__} derivatives have no measured "
                              "V* range; give the range to fit over")
         return dict.fromkeys(POLIMI_NAMES, requested)
@@ -316,7 +288,7 @@ def _check_count(name, value, minimum):
 
 def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LAGS, alpha=0.0,
                     modal_reduced_velocity=None, modal_weight=MODAL_WEIGHT, n_points=60,
-                    refine=True) -> RheologicalFit:
+                    refine=True, held_tables=False) -> RheologicalFit:
     """Fit the rheological model to the deck's flutter derivatives (tables or an analytic model).
 
     Parameters
@@ -327,20 +299,27 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
         when the derivatives depend on V* only, so U only fixes the frequencies sampled).
     reduced_velocity_range : (float, float) or None [-]
         See :func:`measured_ranges`: None fits each tabulated derivative over its own axis; an analytic model
-        (Theodorsen, quasi-steady) needs the range.
+        (Theodorsen, quasi-steady) and ``held_tables`` need the range.
     n_lags : int
         Number of Maxwell elements (lag terms), >= 0.
     alpha : float [rad]
         Mean angle of attack passed to the derivatives.
     modal_reduced_velocity : (n,) array or None [-]
-        Reduced velocities ``U / (f B)`` of the structure's modes at the simulated speed, where the fit is
-        weighted up; an :class:`OutsideMeasuredRangeWarning` names those outside the measured range.
-    modal_weight : float [-]
-        Extra weight at a modal reduced velocity (:data:`MODAL_WEIGHT`), >= 0.
+        Reduced velocities ``U / (f B)`` of the structure's modes at the simulated speed (or at every speed of a
+        run), where the fit is weighted up; without ``held_tables`` an :class:`OutsideMeasuredRangeWarning` names
+        those outside the measured range.
+    modal_weight : float or (n, 18) array [-]
+        Extra weight at a modal reduced velocity (:data:`MODAL_WEIGHT`), >= 0; or one per modal V* and derivative
+        (columns ``POLIMI_NAMES``), to weigh each derivative where the response is sensitive to it
+        (:func:`fit_for_run`).
     n_points : int
         Reduced velocities sampled, log-spaced over the range (the table's knots are added).
     refine : bool
         Optimise the lags (otherwise keep a log-spread over the fitted K range).
+    held_tables : bool
+        Fit every derivative over the whole ``reduced_velocity_range`` to its values as the frequency domain
+        evaluates them (a table's end values held beyond its axis), instead of each over its measured axis: the
+        target of one model for both solvers (:func:`fit_for_run`).
 
     Returns
     -------
@@ -356,13 +335,18 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
     n_points = _check_count("n_points", n_points, 2 * (n_lags + 3))
     if not (np.ndim(U) == 0 and np.isfinite(U) and U > 0):
         raise ValueError(f"U: expected a mean speed > 0 [m/s], got {U!r}")
-    if not (np.ndim(modal_weight) == 0 and np.isfinite(modal_weight) and modal_weight >= 0):
-        raise ValueError(f"modal_weight: expected a finite weight >= 0, got {modal_weight!r}")
     modal = np.zeros(0) if modal_reduced_velocity is None else \
         np.asarray(modal_reduced_velocity, dtype=float).reshape(-1)
     if not np.all(np.isfinite(modal) & (modal > 0)):
         raise ValueError(f"modal_reduced_velocity: expected positive reduced velocities, got {modal.tolist()}")
-    ranges = measured_ranges(deck.derivatives, reduced_velocity_range)
+    weight_of_mode = np.asarray(modal_weight, dtype=float)
+    if weight_of_mode.ndim == 0:
+        weight_of_mode = np.full((modal.size, len(POLIMI_NAMES)), float(weight_of_mode))
+    if weight_of_mode.shape != (modal.size, len(POLIMI_NAMES)) or \
+            not np.all(np.isfinite(weight_of_mode) & (weight_of_mode >= 0)):
+        raise ValueError(f"modal_weight: expected a finite weight >= 0, or ({modal.size}, {len(POLIMI_NAMES)}) of "
+                         f"them (modal V* x derivatives), got {modal_weight!r}")
+    ranges = measured_ranges(deck.derivatives, reduced_velocity_range, held_tables=bool(held_tables))
     v_low = min(low for low, _ in ranges.values())
     v_high = max(high for _, high in ranges.values())
     n_tail = max(2, n_points // 6)
@@ -379,16 +363,20 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
     K = 2.0 * np.pi / reduced_velocity
     K_low, K_high = 2.0 * np.pi / v_high, 2.0 * np.pi / v_low
     with warnings.catch_warnings():
-        # Samples beyond one derivative's axis (inside another's) get zero weight for that derivative.
+        # Without held_tables, samples beyond one derivative's axis (inside another's) get the tail weight for that
+        # derivative; with it, the held values are the target.
         warnings.simplefilter("ignore", ExtrapolationWarning)
-        parts = _parts_by_derivative(target_transfer(deck, U, K, alpha))
-    unit_deck = dataclasses.replace(deck, derivatives=_UnitDerivatives())
-    factors = _parts_by_derivative(target_transfer(unit_deck, U, K, alpha))
+        parts = derivative_parts(target_transfer(deck, U, K, alpha))
+    # The factors as section_matrices applies them (aero.rational.derivative_factors is their closed form; a test
+    # holds the two equal), so that the target is the frequency domain's transfer to the last bit.
+    factors = derivative_parts(target_transfer(dataclasses.replace(deck, derivatives=_UnitDerivatives()), U, K, alpha))
     derivatives = parts / factors
     scale = np.array([np.abs(derivatives[inside[:, i], i]).max() for i in range(len(POLIMI_NAMES))])
     scale = np.where(scale > 0, scale, 1.0)
-    bump = np.exp(-0.5 * (np.log(reduced_velocity[:, None] / modal[None, :]) / MODAL_WIDTH) ** 2).sum(axis=1)
-    base_weights = np.where(inside, 1.0, TAIL_WEIGHT) * np.sqrt(1.0 + modal_weight * bump)[:, None] / \
+    bump = np.exp(-0.5 * (np.log(reduced_velocity[:, None] / modal[None, :]) / MODAL_WIDTH) ** 2)
+    # A uniform weight as a sum over the modes, which the optimiser's path is sensitive to in the last bit.
+    extra = modal_weight * bump.sum(axis=1)[:, None] if np.ndim(modal_weight) == 0 else bump @ weight_of_mode
+    base_weights = np.where(inside, 1.0, TAIL_WEIGHT) * np.sqrt(1.0 + extra) / \
         (np.abs(factors) * scale)
     column_of = {name: i for i, name in enumerate(POLIMI_NAMES)}
     entries = []
@@ -439,7 +427,7 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
         return best.x
 
     def errors_of(coefficients, lags):
-        fitted = _parts_by_derivative(evaluate_rational(K, lags, coefficients)) / factors
+        fitted = derivative_parts(evaluate_rational(K, lags, coefficients)) / factors
         return np.abs(fitted - derivatives) / scale
 
     span = log_high - log_low
@@ -462,8 +450,10 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
         coefficients, _ = solve(lags, weights)
     error = np.where(inside, errors_of(coefficients, lags), 0.0)
     errors = {name: float(error[:, i].max()) for i, name in enumerate(POLIMI_NAMES)}
-    modal_errors, notes = _modal_errors(deck, U, alpha, modal, ranges, lags, coefficients, scale)
-    if reduced_velocity_range is not None and isinstance(axes, Mapping):
+    any_angle = _angle_free(deck.derivatives)
+    model = RationalDerivatives(lags, coefficients, None if any_angle else alpha)
+    modal_errors, notes = _modal_errors(model, deck, alpha, modal, ranges, scale, held_tables)
+    if reduced_velocity_range is not None and isinstance(axes, Mapping) and not held_tables:
         low, high = (float(v) for v in reduced_velocity_range)
         if low < v_low or high > v_high:
             notes.insert(0, f"reduced_velocity_range ({low:g}, {high:g}) extends beyond the measured V* range "
@@ -471,7 +461,16 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
     for note in notes:
         warnings.warn(note, OutsideMeasuredRangeWarning, stacklevel=2)
     return RheologicalFit(lags, coefficients, np.array([v_low, v_high]), errors, float(deck.B),
-                          float(deck.air_density), float(alpha), ranges, modal, modal_errors, tuple(notes))
+                          float(deck.air_density), float(alpha), ranges, modal, modal_errors, tuple(notes),
+                          any_angle=any_angle, held_tables=bool(held_tables), scale=scale)
+
+
+def _angle_free(derivatives) -> bool:
+    """Whether the derivatives do not depend on the mean angle: a table without an angle axis, or Theodorsen's
+    plate (linear thin-aerofoil theory); any other model is taken to depend on it."""
+    if isinstance(derivatives, DerivativeTable):
+        return derivatives.alpha is None
+    return isinstance(derivatives, TheodorsenFlatPlate)
 
 
 def _added_mass_constrained_lstsq(design, target, diagonal):
@@ -493,35 +492,400 @@ def _added_mass_constrained_lstsq(design, target, diagonal):
     return solution
 
 
-def _modal_errors(deck, U, alpha, modal, ranges, lags, coefficients, scale):
-    """Per-derivative errors at the modal reduced velocities inside each range, and notes on those outside."""
+def _modal_errors(model, deck, alpha, modal, ranges, scale, held_tables):
+    """Per-derivative errors at the modal reduced velocities inside each range, and notes on those outside the
+    measured axes (with held_tables the fit follows the held values there, as the frequency domain does)."""
     modal_errors = dict.fromkeys(POLIMI_NAMES, float("nan"))
     notes = []
     if modal.size == 0:
         return modal_errors, notes
-    K = 2.0 * np.pi / modal
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ExtrapolationWarning)
-        target = _parts_by_derivative(target_transfer(deck, U, K, alpha))
-    factors = _parts_by_derivative(target_transfer(dataclasses.replace(deck, derivatives=_UnitDerivatives()), U, K,
-                                                   alpha))
-    fitted = _parts_by_derivative(evaluate_rational(K, lags, coefficients))
-    error = np.abs(fitted - target) / np.abs(factors) / scale[None]
+    error = _departure(model, deck.derivatives, modal, alpha, scale)[2]
     outside = np.zeros(modal.size, dtype=bool)
     for i, name in enumerate(POLIMI_NAMES):
         low, high = ranges[name]
-        within = (modal >= low) & (modal <= high)
+        within = (modal >= low * (1 - 1e-12)) & (modal <= high * (1 + 1e-12))
         outside |= ~within
         if within.any():
             modal_errors[name] = float(error[within, i].max())
+    consequence = "there the rheological model extrapolates the fit (the frequency domain holds the table's end values)"
+    if held_tables:
+        if not isinstance(getattr(deck.derivatives, "reduced_velocity", None), Mapping):
+            return modal_errors, notes  # an analytic model: nothing held
+        # The fit follows the held values there, as the frequency domain does; that they are held is still said.
+        ranges = measured_ranges(deck.derivatives)
+        outside = np.any([(modal < low) | (modal > high) for low, high in ranges.values()], axis=0)
+        consequence = "both solvers use the table's end values held there (the fit follows them)"
     if outside.any():
         low = max(r[0] for r in ranges.values())
         high = min(r[1] for r in ranges.values())
         listed = ", ".join(f"{v:.3g}" for v in np.unique(modal[outside]))
         notes.append(f"modal reduced velocities V* = {listed} lie outside the V* range measured for every derivative "
-                     f"({low:g} to {high:g}): there the rheological model extrapolates the fit (the frequency "
-                     "domain holds the table's end values)")
+                     f"({low:g} to {high:g}): {consequence}")
     return modal_errors, notes
+
+
+def _departure(model, derivatives, reduced_velocity, alpha, scale):
+    """(target (n, 18), fitted (n, 18), |fitted - target| / scale (n, 18)) at ``reduced_velocity``; the target is the
+    derivatives as the frequency domain evaluates them (a table's end values held, its warning silenced: the held
+    values are what is compared)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ExtrapolationWarning)
+        target = np.asarray(derivatives.values(reduced_velocity, alpha), dtype=float)
+    fitted = model.values(reduced_velocity, alpha)
+    return target, fitted, np.abs(fitted - target) / scale[None]
+
+
+MODAL_ACCURACY = 0.05
+"""Largest departure of a fitted derivative from the table at a modal V*, relative to the derivative's largest
+magnitude over the fitted range, below which the fit is accurate there (:func:`fit_for_run`)."""
+RESPONSE_TOLERANCE = 0.01
+"""Largest first-order change of a mode's resonant RMS (:class:`ModalDeparture`) a derivative's departure may make
+before an inaccurate fit of it is refused rather than warned (:func:`fit_for_run`)."""
+INACCURACY_POLICIES = ("refuse", "warn")
+"""What :func:`fit_for_run` does with a derivative that misses :data:`MODAL_ACCURACY` at a mode where it changes
+the response by more than :data:`RESPONSE_TOLERANCE`: raise :class:`FitAccuracyError`, or warn as for the others."""
+
+
+class FitAccuracyWarning(RuntimeWarning):
+    """A fitted derivative departs from the table by more than :data:`MODAL_ACCURACY` at a modal V*."""
+
+
+class FitAccuracyError(ValueError):
+    """No fit within :data:`MODAL_ACCURACY` at a modal V* where the departure changes the response by more than
+    :data:`RESPONSE_TOLERANCE` (policy ``"refuse"`` of :func:`fit_for_run`)."""
+
+
+@dataclass(frozen=True)
+class FitRange:
+    """The reduced velocities a run reaches: every mode at every speed (:func:`run_fit_range`).
+
+    Parameters
+    ----------
+    speeds_m_s : (n_U,) array [m/s]
+        The run's reference mean speeds, increasing.
+    frequency_Hz : (n_U, n_m) array [Hz]
+        The modal frequencies at each speed (NaN where a mode has none: skipped).
+    B : float [m]
+        Deck width.
+    """
+
+    speeds_m_s: np.ndarray
+    frequency_Hz: np.ndarray
+    B: float
+
+    def __post_init__(self):
+        speeds = np.atleast_1d(np.asarray(self.speeds_m_s, dtype=float))
+        if speeds.ndim != 1 or speeds.size == 0 or not np.all(np.isfinite(speeds) & (speeds > 0)) or \
+                np.any(np.diff(speeds) <= 0):
+            raise ValueError(f"speeds_m_s: expected increasing mean speeds > 0 [m/s], got {self.speeds_m_s!r}")
+        frequency = np.asarray(self.frequency_Hz, dtype=float)
+        if frequency.ndim == 1:
+            frequency = np.broadcast_to(frequency, (speeds.size, frequency.size))
+        if frequency.ndim != 2 or frequency.shape[0] != speeds.size or frequency.shape[1] == 0:
+            raise ValueError(f"frequency_Hz: expected (n_m,) frequencies or (n_U = {speeds.size}, n_m) per speed "
+                             f"[Hz], got shape {np.shape(self.frequency_Hz)}")
+        known = np.isfinite(frequency)
+        if not np.all(frequency[known] > 0) or not known.any():
+            raise ValueError(f"frequency_Hz: expected positive frequencies [Hz] (NaN for none), got "
+                             f"{frequency.tolist()}")
+        if not (np.ndim(self.B) == 0 and np.isfinite(self.B) and self.B > 0):
+            raise ValueError(f"B: expected a deck width > 0 [m], got {self.B!r}")
+        speeds, frequency = np.array(speeds), np.array(frequency)
+        speeds.setflags(write=False)
+        frequency.setflags(write=False)
+        object.__setattr__(self, "speeds_m_s", speeds)
+        object.__setattr__(self, "frequency_Hz", frequency)
+        object.__setattr__(self, "B", float(self.B))
+
+    @property
+    def modal_reduced_velocity(self) -> np.ndarray:
+        """(n_U, n_m) [-] ``U / (f B)`` of each mode at each speed (NaN where the frequency is)."""
+        return self.speeds_m_s[:, None] / (self.frequency_Hz * self.B)
+
+    @property
+    def reduced_velocity_range(self) -> tuple:
+        """(V*_low, V*_high) [-]: the lowest modal V* (highest mode at the lowest speed) to the highest (lowest mode
+        at the highest speed)."""
+        v_star = self.modal_reduced_velocity
+        return float(np.nanmin(v_star)), float(np.nanmax(v_star))
+
+
+def run_fit_range(speeds_m_s, frequency_Hz, B) -> FitRange:
+    """The reduced velocities a run reaches, which one rheological fit for the whole run must cover.
+
+    Parameters
+    ----------
+    speeds_m_s : (n_U,) array [m/s]
+        Every reference speed of the run, increasing.
+    frequency_Hz : (n_m,) or (n_U, n_m) array [Hz]
+        The modal frequencies: in-wind per speed (``freqdomain.in_wind_modes(...).frequency_Hz`` on the tables),
+        which is where the response peaks (a torsional frequency falls by up to a fifth towards flutter, which
+        moves its V* as much); the dry frequencies (n_m,) only where no in-wind ones are known.
+    B : float [m]
+        Deck width.
+
+    Returns
+    -------
+    FitRange
+        ``modal_reduced_velocity`` (n_U, n_m), the fit's weights, and ``reduced_velocity_range``, its range.
+    """
+    return FitRange(speeds_m_s, frequency_Hz, B)
+
+
+@dataclass(frozen=True)
+class ModalDeparture:
+    """How far a fit departs from the derivatives it was fitted to, at each mode and speed of a run, and what that
+    does to the response there (:func:`modal_departure`).
+
+    Parameters
+    ----------
+    fit_range : FitRange
+    relative_error : (n_U, n_m, 18) array [-]
+        ``|fitted - table| / scale`` per derivative (columns ``POLIMI_NAMES``) at each modal V*, ``scale`` the
+        derivative's largest magnitude over the fitted range (:attr:`RheologicalFit.scale`). NaN where the mode
+        has no frequency.
+    response_effect : (n_U, n_m, 18) array [-]
+        First-order change of the mode's resonant RMS that the derivative's departure alone makes:
+        ``(|Re dZ| / k + |Im dZ| / c) / 2``, with ``dZ = -phi^T dQ phi`` the change of the mode's diagonal
+        impedance at its frequency, ``k = M omega^2`` its stiffness and ``c = |Im Z|`` its total (structural and
+        aerodynamic) damping there: a resonant response's variance goes as ``1 / (k c)`` (single mode under a
+        locally flat force spectrum). Couplings between modes are not in it.
+    """
+
+    fit_range: FitRange
+    relative_error: np.ndarray
+    response_effect: np.ndarray
+
+    def worst(self, values=None) -> dict:
+        """Per derivative, ``(value, V*, speed [m/s], mode index)`` of the largest ``values`` (by default
+        ``relative_error``) over the modes and speeds, NaN where it has none."""
+        values = self.relative_error if values is None else values
+        v_star = self.fit_range.modal_reduced_velocity
+        worst = {}
+        for i, name in enumerate(POLIMI_NAMES):
+            column = np.where(np.isfinite(values[:, :, i]), values[:, :, i], -np.inf)
+            u, m = np.unravel_index(np.argmax(column), column.shape)
+            worst[name] = (float(values[u, m, i]), float(v_star[u, m]), float(self.fit_range.speeds_m_s[u]), int(m))
+        return worst
+
+    def table(self) -> str:
+        """Per derivative, in per cent, the largest departure at the modes and the largest response effect, with
+        the V*, speed and mode of each."""
+        lines = [f"{'name':<5} {'modes %':>8} {'at V*':>7} {'U m/s':>6} {'mode':>4} {'RMS %':>7} {'at V*':>7}"]
+        error, effect = self.worst(), self.worst(self.response_effect)
+        for name in POLIMI_NAMES:
+            e, v, u, m = error[name]
+            r, v_r = effect[name][0], effect[name][1]
+            lines.append(f"{name:<5} {100 * e:8.2f} {v:7.2f} {u:6.1f} {m:4d} {100 * r:7.2f} {v_r:7.2f}")
+        return "\n".join(lines)
+
+
+def modal_departure(fit: RheologicalFit, deck, model, grid, fit_range: FitRange, *, speed_factor=None
+                    ) -> ModalDeparture:
+    """Departure of the fitted derivatives from the deck's at every mode and speed of a run, and its effect on
+    each mode's resonant response (:class:`ModalDeparture`).
+
+    Parameters
+    ----------
+    fit : RheologicalFit
+    deck : aero.DeckAerodynamics
+        With the derivatives the fit was fitted to, evaluated as the frequency domain does (end values held).
+    model : structure.modal.ModalModel
+    grid : structure.grids.WindGrid
+    fit_range : FitRange
+        Speeds and modal frequencies of the run.
+    speed_factor : (n_w,) array or None [-]
+        Mean speed at each wind node over the reference speed (uniform when None).
+
+    Returns
+    -------
+    ModalDeparture
+    """
+    factor = np.ones(grid.n_points) if speed_factor is None else np.asarray(speed_factor, dtype=float)
+    if factor.shape != (grid.n_points,) or not np.all(np.isfinite(factor) & (factor > 0)):
+        raise ValueError(f"speed_factor: expected {grid.n_points} positive factors, got {speed_factor!r}")
+    n_u, n_m = fit_range.frequency_Hz.shape
+    if n_m != model.n_modes:
+        raise ValueError(f"fit_range has {n_m} modal frequencies per speed, the model {model.n_modes} modes")
+    relative = np.full((n_u, n_m, len(POLIMI_NAMES)), np.nan)
+    effect = np.full_like(relative, np.nan)
+    v_star = fit_range.modal_reduced_velocity
+    shapes = grid.shapes
+    for u, speed in enumerate(fit_range.speeds_m_s):
+        for m in range(n_m):
+            f = fit_range.frequency_Hz[u, m]
+            if not np.isfinite(f):
+                continue
+            node_v = speed * factor / (f * deck.B)
+            target, fitted, relative_nodes = _departure(fit.derivatives, deck.derivatives, node_v, fit.alpha,
+                                                        fit.scale)
+            relative[u, m] = relative_nodes[np.argmin(np.abs(node_v - v_star[u, m]))]
+            K = 2.0 * np.pi / node_v
+            scale = dynamic_scale(speed * factor[:, None, None], deck.B, deck.air_density)  # (n_w, 3, 3)
+            # Q of the table and, per derivative, of its departure alone, per unit length (n_w, 3, 3).
+            q_table = np.zeros((grid.n_points, 3, 3), dtype=complex)
+            phi = shapes[:, :, m]
+            delta = np.zeros((grid.n_points, len(POLIMI_NAMES)), dtype=complex)
+            for i, name in enumerate(POLIMI_NAMES):
+                row, col, part = DERIVATIVE_ENTRIES[name]
+                unit = 1.0 if part == "real" else 1j
+                weight = grid.weights * scale[:, row, col] * phi[:, row] * phi[:, col] * unit
+                q_table[:, row, col] += unit * target[:, i] * derivative_factors(K)[:, i] * scale[:, row, col]
+                delta[:, i] = weight * (fitted[:, i] - target[:, i]) * derivative_factors(K)[:, i]
+            omega = 2.0 * np.pi * f
+            modal_q = np.einsum("i,ir,irc,ic->", grid.weights, phi, q_table, phi)
+            stiffness = model.modal_stiffness[m]
+            damping = abs(omega * model.modal_damping[m] - modal_q.imag)
+            change = -delta.sum(axis=0)  # dZ = -phi^T dQ phi
+            effect[u, m] = 0.5 * (np.abs(change.real) / stiffness + np.abs(change.imag) / damping)
+    return ModalDeparture(fit_range, relative, effect)
+
+
+@dataclass(frozen=True)
+class RunFit:
+    """One rheological fit for a whole run and how well it holds there (:func:`fit_for_run`).
+
+    Parameters
+    ----------
+    fit : RheologicalFit
+        For the time domain (``prepare_simulation(..., fit=fit)`` at every speed); ``fit.derivatives`` for the
+        frequency domain (``dataclasses.replace(deck, derivatives=fit.derivatives)``).
+    fit_range : FitRange
+    departure : ModalDeparture
+    inaccurate : tuple of str
+        One message per derivative that misses :data:`MODAL_ACCURACY` at a mode (each also warned).
+    """
+
+    fit: RheologicalFit
+    fit_range: FitRange
+    departure: ModalDeparture
+    inaccurate: tuple = ()
+
+
+def fit_for_run(deck, model, grid, fit_range: FitRange, *, alpha=0.0, speed_factor=None, n_lags=DEFAULT_N_LAGS,
+                accuracy=MODAL_ACCURACY, response_tolerance=RESPONSE_TOLERANCE, policy="warn") -> RunFit:
+    """One rheological fit serving every speed of a run: the one self-excited force model of both solvers.
+
+    The target is the deck's derivatives as the frequency domain evaluates them, held end values included, over
+    ``fit_range.reduced_velocity_range``, weighted up at every modal V* of every speed (:func:`fit_rheological`
+    with ``held_tables=True``). The derivatives depend on V* alone, so one model covers all speeds exactly as the
+    table does; one fit per speed would make "the frequency domain on the fit" a different deck at each speed.
+
+    Accuracy policy. Measured tables are not the frequency response of a causal system: held end values, kinks
+    and zig-zags between neighbouring points (30-100 % in step 1.1c) are followed by no stable rational function,
+    which fits the smooth trend through them. At every mode and speed each derivative's departure (relative to its
+    largest magnitude over the range) and its first-order effect on that mode's resonant RMS are computed
+    (:func:`modal_departure`). A derivative whose departure exceeds ``accuracy`` at a mode gets a
+    :class:`FitAccuracyWarning` naming it, the V*, the speed and mode, the departure and the effect; when the effect
+    there also exceeds ``response_tolerance``, ``policy="refuse"`` raises :class:`FitAccuracyError` instead (the fit
+    would change the response it is used for), ``policy="warn"`` warns as for the others. Either way nothing is
+    silent, and the frequency domain on ``fit.derivatives`` against the tables measures the whole consequence.
+
+    Parameters
+    ----------
+    deck : aero.DeckAerodynamics
+    model : structure.modal.ModalModel
+    grid : structure.grids.WindGrid
+    fit_range : FitRange
+        From :func:`run_fit_range` (in-wind frequencies per speed).
+    alpha : float [rad]
+        Mean angle of attack of the derivatives.
+    speed_factor : (n_w,) array or None [-]
+        Mean speed at each wind node over the reference speed.
+    n_lags : int
+        Lag terms of the fit.
+    accuracy : float [-]
+        Largest departure at a mode (:data:`MODAL_ACCURACY`).
+    response_tolerance : float [-]
+        Largest response effect of an inaccurate derivative under ``policy="refuse"`` (:data:`RESPONSE_TOLERANCE`).
+    policy : {"refuse", "warn"}
+
+    Returns
+    -------
+    RunFit
+
+    Raises
+    ------
+    FitAccuracyError
+        Under ``policy="refuse"``, naming each derivative, V*, speed, mode, departure and effect over the tolerance.
+    """
+    if policy not in INACCURACY_POLICIES:
+        raise ValueError(f"policy: expected one of {INACCURACY_POLICIES}, got {policy!r}")
+    for name, value in (("accuracy", accuracy), ("response_tolerance", response_tolerance)):
+        if not (np.ndim(value) == 0 and np.isfinite(value) and value > 0):
+            raise ValueError(f"{name}: expected a finite fraction > 0, got {value!r}")
+    if not isinstance(fit_range, FitRange):
+        raise ValueError(f"fit_range: expected a FitRange (run_fit_range), got {type(fit_range).__name__}")
+    v_star = fit_range.modal_reduced_velocity
+    known = np.isfinite(v_star)
+    settings = dict(n_lags=n_lags, alpha=alpha, modal_reduced_velocity=v_star[known], held_tables=True)
+    first = fit_rheological(deck, float(fit_range.speeds_m_s[0]), fit_range.reduced_velocity_range, **settings)
+    departure = modal_departure(first, deck, model, grid, fit_range, speed_factor=speed_factor)
+    # Refit with each derivative weighted at each mode by the response's sensitivity to it (effect per unit
+    # departure), relative to the sensitivity at which a departure of `accuracy` makes `response_tolerance`.
+    with np.errstate(invalid="ignore", divide="ignore"):
+        sensitivity = np.where(departure.relative_error > 0, departure.response_effect / departure.relative_error,
+                               0.0)[known]
+    weight = MODAL_WEIGHT * (1.0 + np.nan_to_num(sensitivity) * accuracy / response_tolerance)
+    fit = fit_rheological(deck, float(fit_range.speeds_m_s[0]), fit_range.reduced_velocity_range,
+                          modal_weight=weight, **settings)
+    departure = modal_departure(fit, deck, model, grid, fit_range, speed_factor=speed_factor)
+    messages, refused = [], []
+    effect = departure.response_effect
+    for i, name in enumerate(POLIMI_NAMES):
+        error = departure.relative_error[:, :, i]
+        missed = np.isfinite(error) & (error > accuracy)
+        if not missed.any():
+            continue
+        over = missed & (effect[:, :, i] > response_tolerance)
+        # Name the worst point: where it matters most, else where the departure is largest.
+        pick = np.where(over, effect[:, :, i], -np.inf) if over.any() else np.where(missed, error, -np.inf)
+        u, m = np.unravel_index(np.argmax(pick), pick.shape)
+        message = (f"rheological fit: {name} departs {100 * error[u, m]:.1f} % from the table at V* = "
+                   f"{v_star[u, m]:.3g} (mode {m} at {fit_range.speeds_m_s[u]:g} m/s; {missed.sum()} of "
+                   f"{np.isfinite(error).sum()} modal V* above {100 * accuracy:g} %), changing that mode's resonant "
+                   f"RMS by about {100 * effect[u, m, i]:.2g} %")
+        (refused if over.any() and policy == "refuse" else messages).append(message)
+    if refused:
+        raise FitAccuracyError("; ".join(refused) + f": above the response tolerance {100 * response_tolerance:g} %; "
+                               "no stable rational function with these lags follows the tables there "
+                               "(policy='warn' to run with it)")
+    for message in messages:
+        warnings.warn(message, FitAccuracyWarning, stacklevel=2)
+    return RunFit(fit, fit_range, departure, tuple(messages))
+
+
+@dataclass(frozen=True)
+class DerivativeDeparture:
+    """Fitted against target derivatives over a V* grid, for the report (:func:`derivative_departure`).
+
+    Parameters
+    ----------
+    reduced_velocity : (n_v,) array [-]
+    table, fitted : (n_v, 18) arrays [-]
+        The target (as the frequency domain evaluates it) and the fitted derivatives, columns ``POLIMI_NAMES``.
+    scale : (18,) array [-]
+        The reference of ``relative``: each derivative's largest target magnitude over the fitted range.
+    """
+
+    reduced_velocity: np.ndarray
+    table: np.ndarray
+    fitted: np.ndarray
+    scale: np.ndarray
+
+    @property
+    def relative(self) -> np.ndarray:
+        """(n_v, 18) [-] ``|fitted - table| / scale``."""
+        return np.abs(self.fitted - self.table) / self.scale[None]
+
+
+def derivative_departure(fit: RheologicalFit, derivatives, reduced_velocity=None) -> DerivativeDeparture:
+    """The fitted derivatives against ``derivatives`` (the table the fit was fitted to) at ``reduced_velocity``
+    [-] (default: 200 points log-spaced over the fit's range)."""
+    v_star = np.geomspace(*fit.reduced_velocity_range, 200) if reduced_velocity is None else \
+        np.asarray(reduced_velocity, dtype=float)
+    table, fitted, _ = _departure(fit.derivatives, derivatives, v_star, fit.alpha, fit.scale)
+    return DerivativeDeparture(v_star, table, fitted, fit.scale)
 
 
 def self_excited_forces(fit: RheologicalFit, U, dt, displacement, velocity, acceleration, *, jit=True):

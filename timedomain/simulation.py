@@ -231,7 +231,7 @@ def _memoised_fit(deck, U, v_range, n_lags, alpha, modal_reduced_velocity) -> Rh
                int(n_lags), float(alpha), _content_digest(np.asarray(modal_reduced_velocity, dtype=float)))
     except TypeError:
         return fit_rheological(deck, U, v_range, n_lags=n_lags, alpha=alpha,
-                               modal_reduced_velocity=modal_reduced_velocity)
+                               modal_reduced_velocity=modal_reduced_velocity, held_tables=True)
     if key in _FIT_MEMO:
         _FIT_MEMO.move_to_end(key)
         fit, caught = _FIT_MEMO[key]
@@ -239,7 +239,7 @@ def _memoised_fit(deck, U, v_range, n_lags, alpha, modal_reduced_velocity) -> Rh
         with warnings.catch_warnings(record=True) as recorded:
             warnings.simplefilter("always")
             fit = fit_rheological(deck, U, v_range, n_lags=n_lags, alpha=alpha,
-                                  modal_reduced_velocity=modal_reduced_velocity)
+                                  modal_reduced_velocity=modal_reduced_velocity, held_tables=True)
         caught = tuple((w.message, w.category, w.filename, w.lineno) for w in recorded)
         _FIT_MEMO[key] = (fit, caught)
         while len(_FIT_MEMO) > FIT_MEMO_SIZE:
@@ -287,19 +287,31 @@ def _digest_into(value, digest) -> None:
         raise TypeError(f"no content digest for {type(value).__name__}")
 
 
+def _held_fit_range(deck, modal_reduced_velocity, v_range):
+    """The range of a fit to the derivatives as the frequency domain evaluates them: ``v_range`` when given, else
+    a table's measured V* axes widened to the modal V* (held end values there)."""
+    if v_range is not None:
+        return v_range
+    axes = deck.derivatives.reduced_velocity
+    return (min(min(float(axes[name][0]) for name in axes), float(np.min(modal_reduced_velocity))),
+            max(max(float(axes[name][-1]) for name in axes), float(np.max(modal_reduced_velocity))))
+
+
 def _fit_at_in_wind_modes(model, grid, deck, U, node_speed, node_alpha, n_lags, v_range):
     """Fit weighted at the dry modes' V*, then refit at the in-wind frequencies of that first system (the
-    oscillatory eigenvalues of the state space), so that the weights sit where the response is."""
+    oscillatory eigenvalues of the state space), so that the weights sit where the response is. The target is the
+    derivatives as the frequency domain evaluates them, held end values included (``held_tables``), over
+    ``v_range`` or a table's axes widened to the modal V* (:func:`_held_fit_range`)."""
     with warnings.catch_warnings():
         # The first pass only locates the in-wind modes; its warnings would repeat the second pass's.
         warnings.simplefilter("ignore", OutsideMeasuredRangeWarning)
-        first = _node_fits(deck, U, node_alpha, _modal_reduced_velocities(node_speed, model.frequency_Hz, deck.B),
-                           n_lags, v_range)
+        modal = _modal_reduced_velocities(node_speed, model.frequency_Hz, deck.B)
+        first = _node_fits(deck, U, node_alpha, modal, n_lags, _held_fit_range(deck, modal, v_range))
     frequency, _ = aeroelastic_system(model, grid, node_speed, first).oscillatory_modes()
     if frequency.size == 0:
         return first
-    return _node_fits(deck, U, node_alpha, _modal_reduced_velocities(node_speed, frequency, deck.B), n_lags,
-                      v_range)
+    modal = _modal_reduced_velocities(node_speed, frequency, deck.B)
+    return _node_fits(deck, U, node_alpha, modal, n_lags, _held_fit_range(deck, modal, v_range))
 
 
 def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff_Hz, period=None,
@@ -330,11 +342,15 @@ def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff
         Mean speed at each wind node as a multiple of U (uniform when None); nodes of equal speed and angle share
         lag states.
     fit : RheologicalFit or None
-        A fit to use at every node; fitted when None and self_excited: with ``n_lags`` lags, over the measured
-        range of each derivative (or ``reduced_velocity_range``), weighted at the in-wind modal V*.
+        A fit to use at every node: for a run of several speeds, ``timedomain.rheological.fit_for_run(...).fit``,
+        the one model of every speed (and of the frequency domain on ``fit.derivatives``). Fitted when None and
+        self_excited: with ``n_lags`` lags, to the derivatives as the frequency domain evaluates them (a table's
+        end values held, ``fit_rheological(..., held_tables=True)``) over ``reduced_velocity_range``, weighted at
+        the in-wind modal V* of this speed.
     reduced_velocity_range : (float, float) or None [-]
-        Narrows a table's measured ranges; for analytic derivatives the default is V* from min(1, 0.8 V*_min)
-        to max(30, 1.5 V*_max), V* over the modes and node speeds.
+        The V* range of that fit; by default a table's measured axes widened to the modal V* of this speed, and
+        for analytic derivatives V* from min(1, 0.8 V*_min) to max(30, 1.5 V*_max), V* over the modes and node
+        speeds.
     rotation_arm : (3,) [m]
         ``(B1y, B1z, B1theta)`` of the nonlinear quasi-steady forces (thesis eq. 1.10); zero for QST.
     keys : sequence of str or None
