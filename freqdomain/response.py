@@ -1,5 +1,6 @@
 """Buffeting response at one mean speed, end to end: mean state, flutter check, spectral method on a grid that
-resolves every in-wind resonance, RMS of displacements and accelerations, expected extremes (Davenport)."""
+resolves every in-wind resonance, RMS of displacements and accelerations, expected extremes over a record (Davenport's
+peak factor, Vanmarcke's for narrow-band outputs: ``statistics.peak_statistics``)."""
 from dataclasses import dataclass
 
 import numpy as np
@@ -7,8 +8,7 @@ import numpy as np
 from buffet.freqdomain.buffeting import DEFAULT_CHUNK, BuffetingSpectra, spectral_response
 from buffet.freqdomain.modes import InWindModes, in_wind_modes, require_below_flutter
 from buffet.freqdomain.static import mean_state
-from buffet.freqdomain.statistics import (acceleration_psd, davenport_peak_factor, resonance_grid, upcrossing_rate,
-                                   variance)
+from buffet.freqdomain.statistics import acceleration_psd, peak_statistics, resonance_grid, variance
 
 
 @dataclass(frozen=True)
@@ -26,11 +26,19 @@ class BuffetingResult:
         Standard deviation of each output.
     rms_acceleration : (n_out,) array [m/s^2 or rad/s^2]
     upcrossing_rate_Hz : (n_out,) array [Hz]
-        ``sqrt(m2 / m0)``.
+        Mean zero up-crossing rate ``sqrt(m2 / m0)``.
     peak_factor : (n_out,) array [-]
-        Davenport's peak factor for ``duration_s``.
+        The peak factor for ``duration_s`` that applies (``statistics.peak_statistics``): Vanmarcke's where the
+        output is narrow-band (``bandwidth < statistics.NARROW_BAND``), else Davenport's.
     expected_extreme : (n_out,) array [m or rad]
         ``peak_factor * rms``: expected largest fluctuation about the mean in ``duration_s``.
+    bandwidth : (n_out,) array [-]
+        Vanmarcke's ``q = sqrt(1 - m1^2 / (m0 m2))``.
+    davenport_peak_factor, vanmarcke_peak_factor : (n_out,) arrays [-]
+        Both peak factors for ``duration_s``.
+    expected_maximum, expected_minimum : (n_out,) arrays [m or rad]
+        ``+-peak_factor * rms``: the expected largest and smallest value of the fluctuation about the mean over a
+        record of ``duration_s`` (add ``static_displacement`` for the total).
     static_displacement : (n_out,) array or None [m or rad]
         Mean (static) displacement when linearised about the static equilibrium; None otherwise.
     duration_s : float
@@ -47,13 +55,19 @@ class BuffetingResult:
     upcrossing_rate_Hz: np.ndarray
     peak_factor: np.ndarray
     expected_extreme: np.ndarray
+    bandwidth: np.ndarray
+    davenport_peak_factor: np.ndarray
+    vanmarcke_peak_factor: np.ndarray
+    expected_maximum: np.ndarray
+    expected_minimum: np.ndarray
     static_displacement: np.ndarray | None
     duration_s: float
     modes: InWindModes
 
     def __post_init__(self):
         n_out = len(self.outputs)
-        for name in ("rms", "rms_acceleration", "upcrossing_rate_Hz", "peak_factor", "expected_extreme"):
+        for name in ("rms", "rms_acceleration", "upcrossing_rate_Hz", "peak_factor", "expected_extreme", "bandwidth",
+                     "davenport_peak_factor", "vanmarcke_peak_factor", "expected_maximum", "expected_minimum"):
             if np.shape(getattr(self, name)) != (n_out,):
                 raise ValueError(f"{name}: expected shape ({n_out},), got {np.shape(getattr(self, name))}")
 
@@ -86,7 +100,7 @@ def buffeting_response(model, grid, deck, turbulence, U, *, speed_factor=None,
         [Hz] Range of the integration grid; default f_max is four times the highest in-wind frequency (at least
         1 Hz). Below f_min the spectrum is taken flat (``statistics.variance``).
     duration_s : float
-        [s] Duration for the expected extremes.
+        [s] Record length T of the expected extremes (the TD's record, not its period T0).
     chunk : int
         Frequencies per chunk of the spectral method.
 
@@ -109,11 +123,12 @@ def buffeting_response(model, grid, deck, turbulence, U, *, speed_factor=None,
     spectra = spectral_response(model, grid, deck, turbulence, state, f, outputs, self_excited=self_excited,
                                 chunk=chunk)
     auto = np.real(np.einsum("fii->fi", spectra.psd))
-    rms = np.sqrt(variance(f, auto))
-    rate = upcrossing_rate(f, auto)
-    peak = davenport_peak_factor(rate, duration_s)
+    peaks = peak_statistics(f, auto, duration_s)
     static = None if state.static is None else state.static.displacement(model, spectra.outputs)
-    return BuffetingResult(speed_m_s=U, outputs=spectra.outputs, spectra=spectra, rms=rms,
+    return BuffetingResult(speed_m_s=U, outputs=spectra.outputs, spectra=spectra, rms=peaks.rms,
                            rms_acceleration=np.sqrt(variance(f, acceleration_psd(f, auto))),
-                           upcrossing_rate_Hz=rate, peak_factor=peak, expected_extreme=peak * rms,
+                           upcrossing_rate_Hz=peaks.upcrossing_rate_Hz, peak_factor=peaks.peak_factor,
+                           expected_extreme=peaks.expected_maximum, bandwidth=peaks.bandwidth,
+                           davenport_peak_factor=peaks.davenport, vanmarcke_peak_factor=peaks.vanmarcke,
+                           expected_maximum=peaks.expected_maximum, expected_minimum=peaks.expected_minimum,
                            static_displacement=static, duration_s=float(duration_s), modes=modes)

@@ -1,5 +1,6 @@
 """Response statistics from one-sided PSDs: a frequency grid that resolves every resonance, variance by
-integration, accelerations, and expected extremes by Davenport's peak factor (METHODS.md).
+integration, accelerations, and expected extremes by peak factors: Davenport's from the mean up-crossing rate and,
+for narrow-band responses, Vanmarcke's, which accounts for the bandwidth (:func:`peak_statistics`).
 
 A lightly damped mode has a peak of half-power bandwidth ``2 zeta f``; a uniform grid fine enough for the narrowest
 peak would be huge, so :func:`resonance_grid` lays a geometric base grid over the whole range and adds, around each in-wind
@@ -8,6 +9,7 @@ out. The trapezoidal rule on that grid
 converges to 0.1 % for damping down to 0.1 % (tests/freqdomain/test_statistics.py).
 """
 import warnings
+from typing import NamedTuple
 
 import numpy as np
 
@@ -171,3 +173,135 @@ def davenport_peak_factor(rate, duration):
                          f"{duration} s for the up-crossing rate {rate} Hz)")
     root = np.sqrt(2.0 * np.log(crossings))
     return root + EULER_GAMMA / root
+
+
+def spectral_bandwidth(f, psd, axis=0):
+    """Vanmarcke's bandwidth parameter ``q = sqrt(1 - m1^2 / (m0 m2))`` [-], ``m_k = integral f^k G df``
+    (Vanmarcke 1972, J. Eng. Mech. Div. ASCE 98, 425-446).
+
+    0 for a single line (the narrowest band), about 0.5 for white noise cut off at any frequency, towards 1 for a
+    band spreading over decades. Moments as in :func:`upcrossing_rate` (m0 by :func:`variance`).
+    """
+    f = np.asarray(f, dtype=float)
+    psd = np.moveaxis(np.asarray(psd), axis, 0)
+    m0 = variance(f, psd)
+    weight = f.reshape((-1,) + (1,) * (psd.ndim - 1))
+    m1 = np.trapezoid(weight * psd, f, axis=0)
+    m2 = np.trapezoid(weight**2 * psd, f, axis=0)
+    # Round-off can push m1^2 past m0 m2 for a single line (Cauchy-Schwarz holds with equality there).
+    return np.sqrt(np.clip(1.0 - m1**2 / (m0 * m2), 0.0, 1.0))
+
+
+VANMARCKE_EXPONENT = 1.2
+"""Vanmarcke's equivalent bandwidth ``q_e = q^1.2`` (Vanmarcke 1975): the envelope of Cramer and Leadbetter
+overstates the clumping of crossings; the exponent is his empirical correction against simulations."""
+
+
+def vanmarcke_peak_factor(rate, bandwidth, duration, *, n_eta=4001, eta_max=12.0):
+    """Vanmarcke's expected peak factor ``E[max_T x] / sigma`` of a zero-mean stationary Gaussian process over a
+    record of ``duration``: the largest excursion above the mean (one barrier), crossings clumped by the bandwidth
+    (Vanmarcke 1975, J. Appl. Mech. 42, 215-220).
+
+    The probability that ``x`` stays below ``eta sigma`` throughout T is
+
+        L(eta) = (1 - exp(-eta^2 / 2)) exp(-nu T (1 - exp(-sqrt(2 pi) q_e eta)) / (exp(eta^2 / 2) - 1)),
+
+    ``q_e = q^1.2`` (:data:`VANMARCKE_EXPONENT`): the first factor is the chance to start inside, the rate is that of
+    the first crossings of each clump. For q_e -> 1 the rate tends to Davenport's Poisson rate ``nu exp(-eta^2 /
+    2)``; for q -> 0 to the envelope's up-crossing rate ``sqrt(2 pi) q_e eta nu exp(-eta^2 / 2)``: in a narrow band
+    the crossings come in clumps, one per envelope excursion, and counting them as independent (Davenport)
+    overestimates the extreme. The expected peak factor is ``integral_0^inf (1 - L) d eta``, by the trapezoidal rule
+    on ``n_eta`` points up to ``eta_max``.
+
+    Parameters
+    ----------
+    rate : array [Hz]
+        Mean zero up-crossing rate nu (:func:`upcrossing_rate`), > 0.
+    bandwidth : array [-]
+        Vanmarcke's q (:func:`spectral_bandwidth`), in [0, 1]; broadcast with ``rate``.
+    duration : float
+        [s] Record length T, > 0.
+
+    Returns
+    -------
+    array [-]
+        Expected peak factor, the shape of ``rate`` and ``bandwidth`` broadcast.
+    """
+    rate, bandwidth = np.broadcast_arrays(np.asarray(rate, dtype=float), np.asarray(bandwidth, dtype=float))
+    if not (np.ndim(duration) == 0 and np.isfinite(duration) and duration > 0.0):
+        raise ValueError(f"duration = {duration!r}: expected a positive duration [s]")
+    if not np.all(np.isfinite(rate) & (rate > 0)):
+        raise ValueError(f"rate = {rate}: expected mean up-crossing rates > 0 [Hz]")
+    if not np.all((bandwidth >= 0) & (bandwidth <= 1)):
+        raise ValueError(f"bandwidth = {bandwidth}: expected Vanmarcke's q in [0, 1]")
+    eta = np.linspace(0.0, eta_max, n_eta)[1:].reshape((-1,) + (1,) * rate.ndim)
+    q_e = bandwidth ** VANMARCKE_EXPONENT
+    clumped = -np.expm1(-np.sqrt(2.0 * np.pi) * q_e * eta) / np.expm1(0.5 * eta**2)
+    stays_below = -np.expm1(-0.5 * eta**2) * np.exp(-rate * duration * clumped)
+    # 1 - L at eta = 0 is 1 (L(0) = 0): the point left out of the grid.
+    exceed = np.concatenate([np.ones((1,) + rate.shape), 1.0 - stays_below])
+    return np.trapezoid(exceed, dx=eta_max / (n_eta - 1), axis=0)
+
+
+NARROW_BAND = 0.35
+"""Vanmarcke's q below which an output counts as narrow-band and its peak factor is Vanmarcke's
+(:func:`peak_statistics`): above it the two factors agree within 3 % for nu T from 20 to 1000 (Vanmarcke's is
+0.5-1 % lower even for q -> 1, from its start-inside factor), below it Davenport's overestimates the extreme by up
+to 40 % (q = 0.02, nu T = 20), as crossings clump."""
+
+
+class PeakStatistics(NamedTuple):
+    """Expected extremes of zero-mean stationary Gaussian responses over a record (:func:`peak_statistics`); every
+    field has the shape of the outputs.
+
+    rms [unit], upcrossing_rate_Hz [Hz], bandwidth [-] (Vanmarcke's q), davenport [-], vanmarcke [-] (the two peak
+    factors), narrow_band (bool: q < NARROW_BAND), peak_factor [-] (Vanmarcke's where narrow-band, else
+    Davenport's), expected_maximum [unit] (``+peak_factor * rms``, the largest excursion above the mean) and
+    expected_minimum [unit] (``-peak_factor * rms``, below it: a Gaussian process is symmetric about its mean).
+    """
+
+    rms: np.ndarray
+    upcrossing_rate_Hz: np.ndarray
+    bandwidth: np.ndarray
+    davenport: np.ndarray
+    vanmarcke: np.ndarray
+    narrow_band: np.ndarray
+    peak_factor: np.ndarray
+    expected_maximum: np.ndarray
+    expected_minimum: np.ndarray
+
+
+def peak_statistics(f, psd, duration, axis=0) -> PeakStatistics:
+    """Expected largest and smallest values about the mean over a record of ``duration`` of Gaussian responses with
+    one-sided PSDs ``psd`` on ``f`` (:class:`PeakStatistics`).
+
+    Which peak factor applies: Davenport's (:func:`davenport_peak_factor`) takes the up-crossings of a high level as
+    independent (a Poisson process of rate ``nu exp(-eta^2/2)``), true for a broad band; a narrow-band response, a
+    lightly damped resonance (q about ``1.13 sqrt(zeta)`` for one mode under a flat force spectrum), crosses in
+    clumps of successive cycles of one envelope excursion, so that Davenport's factor overestimates its extreme.
+    Vanmarcke's (:func:`vanmarcke_peak_factor`) counts the clumps through the bandwidth q and tends to Davenport's as
+    q grows; it is used where ``q < NARROW_BAND``, Davenport's elsewhere (the familiar code value), and both are
+    returned.
+
+    Parameters
+    ----------
+    f : (n_f,) array [Hz]
+    psd : array [unit^2/Hz]
+        One-sided PSDs, frequency along ``axis``.
+    duration : float
+        [s] Record length T; Davenport's factor needs ``nu T > 1``.
+
+    Returns
+    -------
+    PeakStatistics
+    """
+    f = np.asarray(f, dtype=float)
+    psd = np.moveaxis(np.asarray(psd), axis, 0)
+    rms = np.sqrt(variance(f, psd))
+    rate = upcrossing_rate(f, psd)
+    bandwidth = spectral_bandwidth(f, psd)
+    davenport = davenport_peak_factor(rate, duration)
+    vanmarcke = vanmarcke_peak_factor(rate, bandwidth, duration)
+    narrow = bandwidth < NARROW_BAND
+    peak = np.where(narrow, vanmarcke, davenport)
+    return PeakStatistics(rms, rate, bandwidth, davenport, vanmarcke, narrow, peak, peak * rms, -peak * rms)
