@@ -45,7 +45,6 @@ from buffet.aero.interpolation import ExtrapolationWarning
 from buffet.aero.notation import POLIMI_NAMES
 from buffet.aero.rational import (
     DERIVATIVE_ENTRIES,
-    WIDTH_POWERS,
     RationalDerivatives,
     derivative_factors,
     derivative_parts,
@@ -98,7 +97,7 @@ class RheologicalFit:
         Reduced lag coefficients ``d_j > 0``; the poles of the force model are ``-(U / B) d_j`` [1/s].
     coefficients : (n_L + 3, 3, 3) array [-]
         ``A0, A1, A2, A3, ...`` for each entry (rows forces, columns motions, DOFS order), normalised by
-        ``q_dyn B^p`` (:data:`WIDTH_POWERS`).
+        ``q_dyn B^p`` (:data:`aero.rational.WIDTH_POWERS`).
     reduced_velocity_range : (2,) array [-]
         V* range of the fit (the union of the derivatives' ranges); the model is trustworthy only inside it.
     errors : mapping str -> float [-]
@@ -541,6 +540,12 @@ magnitude over the fitted range, below which the fit is accurate there (:func:`f
 RESPONSE_TOLERANCE = 0.01
 """Largest first-order change of a mode's resonant RMS (:class:`ModalDeparture`) a derivative's departure may make
 before an inaccurate fit of it is refused rather than warned (:func:`fit_for_run`)."""
+SENSITIVITY_GAIN = 10.0
+"""In :func:`fit_for_run`'s second pass, the extra weight of a derivative at a mode is ``SENSITIVITY_GAIN *
+MODAL_WEIGHT * s / s_ref``, ``s`` the response's sensitivity to it there (:class:`ModalDeparture` effect per unit
+departure), ``s_ref = RESPONSE_TOLERANCE / MODAL_ACCURACY``. Measured on step 1.1c (6 lags): the largest effect at
+a mode 34 % with the first pass's uniform weights plus the sensitivity, 19 % with 10 times more, 13 % with the
+sensitivity alone at this gain."""
 INACCURACY_POLICIES = ("refuse", "warn")
 """What :func:`fit_for_run` does with a derivative that misses :data:`MODAL_ACCURACY` at a mode where it changes
 the response by more than :data:`RESPONSE_TOLERANCE`: raise :class:`FitAccuracyError`, or warn as for the others."""
@@ -822,11 +827,13 @@ def fit_for_run(deck, model, grid, fit_range: FitRange, *, alpha=0.0, speed_fact
     first = fit_rheological(deck, float(fit_range.speeds_m_s[0]), fit_range.reduced_velocity_range, **settings)
     departure = modal_departure(first, deck, model, grid, fit_range, speed_factor=speed_factor)
     # Refit with each derivative weighted at each mode by the response's sensitivity to it (effect per unit
-    # departure), relative to the sensitivity at which a departure of `accuracy` makes `response_tolerance`.
+    # departure) over the sensitivity at which a departure of `accuracy` makes `response_tolerance`: the measured
+    # tables are not one causal system (Re and Im of an entry share the lags), so the fit must choose, and it
+    # chooses what the response needs. An insensitive derivative keeps only its weight 1 over the range.
     with np.errstate(invalid="ignore", divide="ignore"):
         sensitivity = np.where(departure.relative_error > 0, departure.response_effect / departure.relative_error,
                                0.0)[known]
-    weight = MODAL_WEIGHT * (1.0 + np.nan_to_num(sensitivity) * accuracy / response_tolerance)
+    weight = SENSITIVITY_GAIN * MODAL_WEIGHT * np.nan_to_num(sensitivity) * accuracy / response_tolerance
     fit = fit_rheological(deck, float(fit_range.speeds_m_s[0]), fit_range.reduced_velocity_range,
                           modal_weight=weight, **settings)
     departure = modal_departure(fit, deck, model, grid, fit_range, speed_factor=speed_factor)
