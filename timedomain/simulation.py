@@ -343,7 +343,8 @@ def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff
         lag states.
     fit : RheologicalFit or None
         A fit to use at every node: for a run of several speeds, ``timedomain.rheological.fit_for_run(...).fit``,
-        the one model of every speed (and of the frequency domain on ``fit.derivatives``). Fitted when None and
+        the one model of every speed (and of the frequency domain on ``fit.derivatives``); it must be fitted at
+        the nodes' one mean angle unless ``fit.any_angle``. Fitted when None and
         self_excited: with ``n_lags`` lags, to the derivatives as the frequency domain evaluates them (a table's
         end values held, ``fit_rheological(..., held_tables=True)``) over ``reduced_velocity_range``, weighted at
         the in-wind modal V* of this speed.
@@ -400,7 +401,8 @@ def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff
             elif not isinstance(fit, RheologicalFit):
                 raise ValueError(f"fit: expected a RheologicalFit, got {type(fit).__name__}")
             else:
-                if np.ptp(node_alpha) > 0 or fit.alpha != node_alpha[0]:
+                # A fit of derivatives that do not depend on the angle (fit.any_angle) holds at every node's angle.
+                if not fit.any_angle and (np.ptp(node_alpha) > 0 or fit.alpha != node_alpha[0]):
                     raise ValueError(f"fit: fitted at alpha = {fit.alpha} rad, but the nodes' mean angles are "
                                      f"{np.unique(node_alpha).tolist()} rad; pass fit=None to fit at each angle")
                 node_fit = fit
