@@ -824,7 +824,10 @@ def fit_for_run(deck, model, grid, fit_range: FitRange, *, alpha=0.0, speed_fact
     v_star = fit_range.modal_reduced_velocity
     known = np.isfinite(v_star)
     settings = dict(n_lags=n_lags, alpha=alpha, modal_reduced_velocity=v_star[known], held_tables=True)
-    first = fit_rheological(deck, float(fit_range.speeds_m_s[0]), fit_range.reduced_velocity_range, **settings)
+    with warnings.catch_warnings():
+        # The first pass only measures the sensitivities; its notes would repeat the second pass's.
+        warnings.simplefilter("ignore", OutsideMeasuredRangeWarning)
+        first = fit_rheological(deck, float(fit_range.speeds_m_s[0]), fit_range.reduced_velocity_range, **settings)
     departure = modal_departure(first, deck, model, grid, fit_range, speed_factor=speed_factor)
     # Refit with each derivative weighted at each mode by the response's sensitivity to it (effect per unit
     # departure) over the sensitivity at which a departure of `accuracy` makes `response_tolerance`: the measured
