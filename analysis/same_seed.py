@@ -22,7 +22,7 @@ so ``r_TD - r_FD = Re sum_k Phi_out (H_d - H_FD)(f_k) Q_k exp(2 pi i f_k t)`` ex
   hold of a line at f keeps ``sinc^2(f dt) = 1 - (pi f dt)^2 / 3 + ...`` of it);
 - the fit part ``Phi_out (H_TD - H_FD)(f_k) Q_k = Phi_out H_TD dQ H_FD Q_k`` (second resolvent identity,
   ``H_TD^-1 - H_FD^-1 = -(Q_fit - Q_ex) = -dQ``), where ``dQ = sum_i w_i Phi_i^T (Q_fit - Q_ex)(f_k) Phi_i`` is the
-  rheological fit error alone: the fitted transfer (:meth:`timedomain.rheological.RheologicalFit.transfer`) minus
+  rheological fit error alone: the fitted transfer (:meth:`aero.rheological.RheologicalFit.transfer`) minus
   the exact one from :func:`aero.deck.section_matrices`. It is zero with the self-excited forces off.
 
 By Parseval each part's RMS over the period is ``sqrt(sum_k |e_k|^2 / 2)``, and by Minkowski's inequality
@@ -69,7 +69,7 @@ class SameSeedRun:
         Predicted TD - FD lines from the first-order hold and from the rheological fit (module docstring).
     fit_max_error : float or None
         Largest relative error of the fitted flutter derivatives over the fit's V* range
-        (:attr:`timedomain.rheological.RheologicalFit.max_error`); None with the self-excited forces off.
+        (:attr:`aero.rheological.RheologicalFit.max_error`); None with the self-excited forces off.
     """
 
     case_name: str

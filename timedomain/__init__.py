@@ -5,7 +5,7 @@ Public API:
 
 - :func:`timedomain.histories.generate_wind` -> :class:`~timedomain.histories.WindHistories`;
   :func:`~timedomain.histories.time_grid`, :func:`~timedomain.histories.lines_to_histories`.
-- :func:`timedomain.rheological.fit_rheological` -> :class:`~timedomain.rheological.RheologicalFit`.
+- :func:`aero.rheological.fit_rheological` -> :class:`~aero.rheological.RheologicalFit`.
 - :func:`timedomain.aeroelastic.aeroelastic_system` -> :class:`~timedomain.aeroelastic.AeroelasticSystem`.
 - :func:`timedomain.integration.discretise_first_order_hold`, :func:`~timedomain.integration.propagate`.
 - :func:`timedomain.simulation.prepare_simulation`, :func:`~timedomain.simulation.run_simulation`, :func:`~timedomain.simulation.run_lines`,
@@ -14,7 +14,7 @@ Public API:
   :class:`~timedomain.simulation.SeedStatistics`.
 """
 from buffet.timedomain.histories import WindHistories, generate_wind, lines_to_histories, time_grid
-from buffet.timedomain.rheological import RheologicalFit, fit_rheological
+from buffet.aero.rheological import RheologicalFit, fit_rheological
 from buffet.timedomain.simulation import (
     SeedStatistics,
     Simulation,

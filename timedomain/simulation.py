@@ -41,7 +41,7 @@ from buffet.timedomain.histories import (
 )
 from buffet.timedomain.integration import DiscreteSystem, PeriodicSolver, discretise_first_order_hold, propagate
 from buffet.timedomain.loads import buffeting_matrices, modal_buffeting_lines, turbulence_lines
-from buffet.timedomain.rheological import DEFAULT_N_LAGS, OutsideMeasuredRangeWarning, RheologicalFit, fit_rheological
+from buffet.aero.rheological import DEFAULT_N_LAGS, OutsideMeasuredRangeWarning, RheologicalFit, fit_rheological
 from buffet.wind.amplitudes import LineAmplitudes, line_amplitudes
 from buffet.wind.field import WindField
 
@@ -220,7 +220,7 @@ _FIT_MEMO: "OrderedDict[tuple, tuple[RheologicalFit, tuple]]" = OrderedDict()
 
 
 def _memoised_fit(deck, U, v_range, n_lags, alpha, modal_reduced_velocity) -> RheologicalFit:
-    """:func:`timedomain.rheological.fit_rheological` memoised on the content of its inputs, the same object (and the
+    """:func:`aero.rheological.fit_rheological` memoised on the content of its inputs, the same object (and the
     same warnings, replayed) for the same deck, speed, range, lags, angle and modal V*.
 
     The deck is keyed by a digest of its content (:func:`_content_digest`), not by identity, so a deck loaded again
@@ -342,7 +342,7 @@ def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff
         Mean speed at each wind node as a multiple of U (uniform when None); nodes of equal speed and angle share
         lag states.
     fit : RheologicalFit or None
-        A fit to use at every node: for a run of several speeds, ``timedomain.rheological.fit_for_run(...).fit``,
+        A fit to use at every node: for a run of several speeds, ``aero.rheological.fit_for_run(...).fit``,
         the one model of every speed (and of the frequency domain on ``fit.derivatives``); it must be fitted at
         the nodes' one mean angle unless ``fit.any_angle``. Fitted when None and
         self_excited: with ``n_lags`` lags, to the derivatives as the frequency domain evaluates them (a table's

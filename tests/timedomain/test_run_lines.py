@@ -13,7 +13,7 @@ from buffet.aero.interpolation import ExtrapolationWarning
 from buffet.cases import load_case
 from buffet.freqdomain.frf import frequency_response
 from buffet.timedomain import simulation as td
-from buffet.timedomain.rheological import OutsideMeasuredRangeWarning
+from buffet.aero.rheological import OutsideMeasuredRangeWarning
 from buffet.wind.amplitudes import LineAmplitudes, line_amplitudes
 
 pytestmark = pytest.mark.filterwarnings("ignore::buffet.aero.interpolation.ExtrapolationWarning")

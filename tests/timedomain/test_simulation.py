@@ -21,7 +21,7 @@ from buffet.wind.field import Turbulence
 from decks import flat_plate_deck
 from buffet.timedomain.aeroelastic import aeroelastic_system
 from buffet.timedomain.integration import discretise_first_order_hold, propagate
-from buffet.timedomain.rheological import OutsideMeasuredRangeWarning, fit_rheological
+from buffet.aero.rheological import OutsideMeasuredRangeWarning, fit_rheological
 from buffet.timedomain.simulation import prepare_simulation, run_simulation, simulate, simulate_seeds
 
 

@@ -7,7 +7,8 @@ from buffet.aero.deck import section_matrices
 from buffet.aero.notation import POLIMI_NAMES
 from buffet.structure.dofs import DOFS
 
-from buffet.timedomain.rheological import RheologicalFit, fit_rheological, self_excited_forces
+from buffet.aero.rheological import RheologicalFit, fit_rheological
+from buffet.timedomain.aeroelastic import self_excited_forces
 
 U = 30.0
 
@@ -106,7 +107,7 @@ def test_step_2a_tables_fit_within_a_few_percent_at_the_modes():
 
     case = load_case("iabse-2a")
     modal = 30.0 / (case.model.frequency_Hz * case.deck.B)
-    from buffet.timedomain.rheological import OutsideMeasuredRangeWarning
+    from buffet.aero.rheological import OutsideMeasuredRangeWarning
 
     with pytest.warns(OutsideMeasuredRangeWarning, match="18.6"):  # the lateral mode, V* beyond 17
         fit = fit_rheological(case.deck, 30.0, modal_reduced_velocity=modal)
@@ -131,7 +132,7 @@ def test_step_2a_tables_fit_within_a_few_percent_at_the_modes():
 
 def test_modes_outside_the_measured_range_warn_and_analytic_models_need_a_range(theodorsen_deck):
     from buffet.cases import load_case
-    from buffet.timedomain.rheological import OutsideMeasuredRangeWarning
+    from buffet.aero.rheological import OutsideMeasuredRangeWarning
 
     case = load_case("iabse-2a")
     with pytest.warns(OutsideMeasuredRangeWarning, match="outside the V\\* range measured"):

@@ -14,7 +14,7 @@ from buffet.aero.rational import RationalDerivatives, derivative_factors, deriva
 from buffet.cases import load_case
 from buffet.freqdomain import frequency_response, modal_aero_matrices
 from buffet.timedomain.aeroelastic import aeroelastic_system
-from buffet.timedomain.rheological import (FitAccuracyError, FitAccuracyWarning, derivative_departure,
+from buffet.aero.rheological import (FitAccuracyError, FitAccuracyWarning, derivative_departure,
                                            fit_for_run, fit_rheological, run_fit_range)
 
 

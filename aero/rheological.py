@@ -1,5 +1,6 @@
-"""Rheological (rational-function) model of the self-excited forces: its fit to the deck's flutter derivatives and its
-forces in time (thesis 3.4.2; Diana et al., JWEIA 2008, 2010; Roger 1977).
+"""Rheological (rational-function) model of the self-excited forces: its fit to the deck's flutter derivatives, the one
+self-excited force model of both solvers (thesis 3.4.2; Diana et al., JWEIA 2008, 2010; Roger 1977). Its forces in
+time are the time-domain simulator's (:mod:`timedomain.aeroelastic`).
 
 The model is :mod:`aero.rational`: each entry of the self-excited transfer ``Q = -(K_aero + i omega R_aero)``,
 normalised by ``q_dyn B^p``, is approximated by
@@ -852,7 +853,7 @@ def fit_for_run(deck, model, grid, fit_range: FitRange, *, alpha=0.0, speed_fact
         pick = np.where(over, effect[:, :, i], -np.inf) if over.any() else np.where(missed, error, -np.inf)
         u, m = np.unravel_index(np.argmax(pick), pick.shape)
         message = (f"rheological fit: {name} departs {100 * error[u, m]:.1f} % from the table at V* = "
-                   f"{v_star[u, m]:.3g} (mode {m} at {fit_range.speeds_m_s[u]:g} m/s; {missed.sum()} of "
+                   f"{v_star[u, m]:.3g} (mode {m + 1} at {fit_range.speeds_m_s[u]:g} m/s; {missed.sum()} of "
                    f"{np.isfinite(error).sum()} modal V* above {100 * accuracy:g} %), changing that mode's resonant "
                    f"RMS by about {100 * effect[u, m, i]:.2g} %")
         (refused if over.any() and policy == "refuse" else messages).append(message)
@@ -896,43 +897,3 @@ def derivative_departure(fit: RheologicalFit, derivatives, reduced_velocity=None
         np.asarray(reduced_velocity, dtype=float)
     table, fitted, _ = _departure(fit.derivatives, derivatives, v_star, fit.alpha, fit.scale)
     return DerivativeDeparture(v_star, table, fitted, fit.scale)
-
-
-def self_excited_forces(fit: RheologicalFit, U, dt, displacement, velocity, acceleration, *, jit=True):
-    """Self-excited forces per unit length of the rheological model for a prescribed motion of the section.
-
-    ``F = q_dyn B^p [A0 q + A1 (B/U) q' + A2 (B/U)^2 q'' + sum_j A_{j+2} x_j]`` with the lag states
-    ``x_j' = q' - (U/B) d_j x_j`` started at rest and integrated exactly with a first-order hold on ``q'``.
-
-    Parameters
-    ----------
-    fit : RheologicalFit
-    U : float [m/s]
-    dt : float [s]
-        Sampling of the motion.
-    displacement, velocity, acceleration : (n_t, 3) arrays [m, rad; per s; per s^2]
-        Motion in DOFS order.
-
-    Returns
-    -------
-    (n_t, 3) array [N/m, N/m, N m/m]
-    """
-    from buffet.timedomain.integration import discretise_first_order_hold, propagate
-
-    q, v, a = (np.ascontiguousarray(x, dtype=float) for x in (displacement, velocity, acceleration))
-    if not (q.ndim == 2 and q.shape[1] == 3 and q.shape == v.shape == a.shape):
-        raise ValueError(f"displacement, velocity, acceleration: expected equal shapes (n_t, 3), got {q.shape}, "
-                         f"{v.shape}, {a.shape}")
-    time_scale = fit.B / U
-    # Scale each entry by q_dyn B^p before the products: the power of B differs between entries of a row.
-    scaled = fit.coefficients * dynamic_scale(U, fit.B, fit.air_density)[None]
-    forces = q @ scaled[0].T + time_scale * v @ scaled[1].T + time_scale**2 * a @ scaled[2].T
-    if fit.n_lags:
-        n_l = fit.n_lags
-        # States ordered (lag j, motion DOF c): x[j * 3 + c].
-        state_matrix = np.kron(np.diag(-fit.lags / time_scale), np.eye(3))
-        input_matrix = np.kron(np.ones((n_l, 1)), np.eye(3))
-        lag_states = propagate(discretise_first_order_hold(state_matrix, input_matrix, dt), v, jit=jit)
-        for j in range(n_l):
-            forces += lag_states[:, 3 * j:3 * j + 3] @ scaled[3 + j].T
-    return forces
