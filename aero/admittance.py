@@ -12,11 +12,13 @@ from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
 import numpy as np
-from buffet.aero._special import j0, j1
 
+from buffet.aero._lazy import lazy_module
 from buffet.aero.interpolation import check_axis, describe_outside, interpolate_held, warn_held
 from buffet.aero.reduced import check_reduced_frequency
 from buffet.aero.theodorsen import theodorsen_function
+
+special = lazy_module("scipy.special")
 
 # Below this 7 f* the closed form of Davenport's function loses digits to cancellation; the series is used.
 _DAVENPORT_SERIES_LIMIT = 1e-2
@@ -61,7 +63,7 @@ def sears_function(k):
     quasi-steady lift. ``k = omega b / U = pi f*`` [-], ``b = B/2``; ``S(0) = 1``.
     """
     k = np.asarray(k, dtype=float)
-    return (j0(k) - 1j * j1(k)) * theodorsen_function(k) + 1j * j1(k)
+    return (special.j0(k) - 1j * special.j1(k)) * theodorsen_function(k) + 1j * special.j1(k)
 
 
 def liepmann_sears_squared(k):

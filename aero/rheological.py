@@ -38,8 +38,8 @@ from types import MappingProxyType
 from typing import Mapping
 
 import numpy as np
-import scipy.optimize
 
+from buffet.aero._lazy import lazy_module
 from buffet.aero.deck import section_matrices
 from buffet.aero.derivatives import DerivativeTable
 from buffet.aero.interpolation import ExtrapolationWarning
@@ -54,6 +54,8 @@ from buffet.aero.rational import (
     rational_basis,
 )
 from buffet.aero.theodorsen import TheodorsenFlatPlate
+
+optimize = lazy_module("scipy.optimize")
 
 DEFAULT_N_LAGS = 6
 """Lag terms unless asked otherwise (benchmarks/README.md: the errors with 2 to 6 lags on the step 2a and 1.1c
@@ -420,7 +422,7 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
         best = None
         for start in starts:
             start = np.clip(start, bounds[0] + 1e-9, bounds[1] - 1e-9)
-            result = scipy.optimize.least_squares(cost, start, bounds=bounds, args=(weights,), max_nfev=max_nfev,
+            result = optimize.least_squares(cost, start, bounds=bounds, args=(weights,), max_nfev=max_nfev,
                                                   xtol=1e-6, ftol=1e-6)
             if best is None or result.cost < best.cost:
                 best = result

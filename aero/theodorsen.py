@@ -7,11 +7,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from buffet.aero._special import hankel2
-
+from buffet.aero._lazy import lazy_module
 from buffet.aero.derivatives import check_alpha
 from buffet.aero.notation import POLIMI_NAMES
 from buffet.aero.reduced import check_reduced_velocity
+
+special = lazy_module("scipy.special")
 
 
 def theodorsen_function(k):
@@ -36,7 +37,7 @@ def theodorsen_function(k):
     if np.any(bad):
         raise ValueError(f"Theodorsen's k must be finite and >= 0, got {float(k[bad].ravel()[0])!r}")
     positive = np.where(k > 0, k, 1.0)
-    h1, h0 = hankel2(1, positive), hankel2(0, positive)
+    h1, h0 = special.hankel2(1, positive), special.hankel2(0, positive)
     return np.where(k > 0, h1 / (h1 + 1j * h0), 1.0 + 0j)
 
 

@@ -1,0 +1,21 @@
+"""Modules loaded at the first use of one of their attributes instead of at import.
+
+scipy.special (Theodorsen's and Sears's functions) and scipy.optimize (the rheological fit) each take 0.3-0.4 s to
+import, and every command that loads a case imports aero to build its deck, most without evaluating a Bessel function
+or fitting anything: the standard library's lazy loader defers that cost to the first call.
+"""
+import importlib.util
+import sys
+
+
+def lazy_module(name: str):
+    """The module ``name``, executed at the first access of one of its attributes (``importlib.util.LazyLoader``);
+    the module itself when it is already imported."""
+    if name in sys.modules:
+        return sys.modules[name]
+    spec = importlib.util.find_spec(name)
+    spec.loader = importlib.util.LazyLoader(spec.loader)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module
