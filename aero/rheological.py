@@ -452,7 +452,7 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
         coefficients, _ = solve(lags, weights)
     error = np.where(inside, errors_of(coefficients, lags), 0.0)
     errors = {name: float(error[:, i].max()) for i, name in enumerate(POLIMI_NAMES)}
-    any_angle = _angle_free(deck.derivatives)
+    any_angle = angle_free(deck.derivatives)
     model = RationalDerivatives(lags, coefficients, None if any_angle else alpha)
     modal_errors, notes = _modal_errors(model, deck, alpha, modal, ranges, scale, held_tables)
     if reduced_velocity_range is not None and isinstance(axes, Mapping) and not held_tables:
@@ -467,7 +467,7 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
                           any_angle=any_angle, held_tables=bool(held_tables), scale=scale)
 
 
-def _angle_free(derivatives) -> bool:
+def angle_free(derivatives) -> bool:
     """Whether the derivatives do not depend on the mean angle: a table without an angle axis, or Theodorsen's
     plate (linear thin-aerofoil theory); any other model is taken to depend on it."""
     if isinstance(derivatives, DerivativeTable):

@@ -27,9 +27,10 @@ class Configuration:
 
     Parameters
     ----------
-    key : str
-        Identifies the inputs: the case's content hash, and the variant for a study's changed inputs. Two
-        configurations with one key must hold the same inputs (it keys what a process memoises per speed).
+    inputs : str
+        Identifies the solvers' inputs (everything but the settings): the case's content hash, and the variant for a
+        study's changed inputs. Two configurations with the same ``inputs`` must hold the same inputs; with the
+        settings it keys what a process prepares once (:attr:`key`).
     name : str
         Case name (and variant), for messages.
     model : structure.ModalModel
@@ -43,7 +44,7 @@ class Configuration:
     settings : AnalysisSettings
     """
 
-    key: str
+    inputs: str
     name: str
     model: ModalModel
     grid: WindGrid
@@ -62,6 +63,11 @@ class Configuration:
         object.__setattr__(self, "speed_factor", factor)
         object.__setattr__(self, "outputs", tuple(self.outputs))
 
+    @property
+    def key(self) -> tuple:
+        """The inputs and the settings: equal keys, equal runs."""
+        return self.inputs, self.settings
+
     def __hash__(self) -> int:
         return hash(self.key)
 
@@ -71,19 +77,17 @@ class Configuration:
     @classmethod
     def of(cls, case: Case, settings: AnalysisSettings | None = None) -> "Configuration":
         """The configuration of a loaded case, with its own settings or ``settings``."""
-        settings = case.analysis if settings is None else settings
-        return cls(key=f"{case.content_hash}:{_settings_key(settings)}", name=case.name, model=case.model,
-                   grid=case.grid, deck=case.deck, turbulence=case.turbulence, speed_factor=case.speed_factor,
-                   outputs=case.outputs, settings=settings)
+        return cls(inputs=case.content_hash, name=case.name, model=case.model, grid=case.grid, deck=case.deck,
+                   turbulence=case.turbulence, speed_factor=case.speed_factor, outputs=case.outputs,
+                   settings=case.analysis if settings is None else settings)
+
+    def with_settings(self, **changes) -> "Configuration":
+        """The same inputs with some settings replaced (:meth:`AnalysisSettings.replace`)."""
+        return dataclasses.replace(self, settings=self.settings.replace(**changes))
 
     def variant(self, name: str, **changes) -> "Configuration":
         """This configuration with some inputs replaced (``grid=``, ``turbulence=``, ``model=``, ...), named
-        ``name`` (which enters the key); ``settings=`` replaces the settings."""
-        settings = changes.get("settings", self.settings)
-        base = self.key.split(":", 1)[0]
-        return dataclasses.replace(self, key=f"{base}:{name}:{_settings_key(settings)}", name=f"{self.name} {name}",
-                                   **changes)
-
-
-def _settings_key(settings: AnalysisSettings) -> str:
-    return repr(sorted(settings.record.items()))
+        ``name`` (which enters ``inputs``)."""
+        if "settings" in changes:
+            raise ValueError("variant: change the settings with with_settings; a variant replaces inputs")
+        return dataclasses.replace(self, inputs=f"{self.inputs}/{name}", name=f"{self.name} {name}", **changes)

@@ -1,17 +1,26 @@
-"""Every frequency-domain solver call from a case: the one door to :mod:`buffet.freqdomain` above the solvers.
+"""Every frequency-domain solver call from a case: the one door to :mod:`buffet.freqdomain` above the solvers, and
+the run's one model of the self-excited forces.
 
 Each function takes a :class:`buffet.analysis.configuration.Configuration` and the mean speed, and makes the
 modelling decisions a run needs in one place: the mean state the aerodynamics are linearised about (the settings'
-``linearisation``), the frequency grid (the settings' range and base points, refined around every in-wind resonance),
-the below-flutter check, and the lines the time-domain simulator draws (so the FD can be evaluated on them).
+``linearisation``), the self-excited forces (the case's derivative tables, or the rational functions fitted to them
+for the whole run, :func:`run_fit`, as the settings' ``fd_derivatives`` say), the frequency grid (the settings' range
+and base points, refined around every in-wind resonance), the below-flutter check, and the lines the time-domain
+simulator draws (so the FD can be evaluated on them).
 """
 from __future__ import annotations
 
+import dataclasses
+import functools
 import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
+from buffet.aero.deck import DeckAerodynamics
+from buffet.aero.rheological import (
+    DerivativeDeparture, RunFit, angle_free, derivative_departure, fit_for_run, run_fit_range,
+)
 from buffet.analysis.configuration import Configuration
 from buffet.freqdomain import (
     BuffetingLines, BuffetingResult, BuffetingSpectra, FlutterResult, InWindModes, MeanState, buffeting_response,
@@ -43,15 +52,77 @@ def static_state(config: Configuration, U: float) -> StaticEquilibrium:
     return _static_equilibrium(config.model, config.grid, config.deck, U, config.speed_factor)
 
 
+@dataclass(frozen=True, eq=False)
+class _FitInputs:
+    """What the run's fit depends on: the inputs, the run's speeds and the linearisation (not the time step, the
+    record or which model the FD is asked to run on), so every configuration of a run shares one fit."""
+
+    config: Configuration
+
+    @property
+    def key(self) -> tuple:
+        settings = self.config.settings
+        return self.config.inputs, settings.speeds_m_s, settings.linearisation
+
+    def __hash__(self) -> int:
+        return hash(self.key)
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, _FitInputs) and other.key == self.key
+
+
+def run_fit(config: Configuration) -> RunFit:
+    """The one rational-function model of the self-excited forces of a run, for both solvers
+    (:func:`aero.rheological.fit_for_run`): fitted to the derivative tables as the FD evaluates them (end values held)
+    over the reduced velocities of every mode at every speed of the settings, weighted at the in-wind modal V* (the
+    p-k frequencies on the tables), once per process. Warns where it misses the stated accuracy at a mode.
+
+    ValueError for derivatives that depend on the angle of attack when the run's static angles vary (one model
+    needs one angle: use ``linearisation = "undeformed"`` or angle-free derivatives)."""
+    return _run_fit(_FitInputs(config))
+
+
+@functools.lru_cache(maxsize=8)
+def _run_fit(inputs: _FitInputs) -> RunFit:
+    config = inputs.config.with_settings(fd_derivatives="tables")
+    speeds = config.settings.speeds_m_s
+    angle = 0.0
+    if not angle_free(config.deck.derivatives):
+        angles = np.unique(np.concatenate([mean_state(config, speed).node_alpha for speed in speeds]))
+        if angles.size > 1:
+            raise ValueError(f"{config.name}: the derivatives ({type(config.deck.derivatives).__name__}) depend on the "
+                             f"angle of attack, and the static angle of the run varies from {angles[0]:.4g} to "
+                             f"{angles[-1]:.4g} rad; one rheological model needs one angle: use linearisation = "
+                             "'undeformed' or derivatives that do not depend on the angle")
+        angle = float(angles[0])
+    frequency = in_wind_modes(config, speeds).frequency_Hz
+    return fit_for_run(config.deck, config.model, config.grid, run_fit_range(speeds, frequency, config.deck.B),
+                       alpha=angle, speed_factor=config.speed_factor)
+
+
+def fit_departure(config: Configuration) -> DerivativeDeparture:
+    """The run's fitted derivatives against the case's (as the FD evaluates them) on a V* grid over the fitted
+    range."""
+    return derivative_departure(run_fit(config).fit, config.deck.derivatives)
+
+
+def deck(config: Configuration) -> DeckAerodynamics:
+    """The deck the FD runs on: the case's, or with the run's fitted rational functions as its derivatives
+    (``settings.fd_derivatives``)."""
+    if config.settings.fd_derivatives == "tables":
+        return config.deck
+    return dataclasses.replace(config.deck, derivatives=run_fit(config).fit.derivatives)
+
+
 def flutter(config: Configuration, speed_max: float = 200.0) -> FlutterResult:
     """Flutter onset by the p-k method, searched up to ``speed_max`` [m/s]."""
-    return _flutter(config.model, config.grid, config.deck, speed_factor=config.speed_factor,
+    return _flutter(config.model, config.grid, deck(config), speed_factor=config.speed_factor,
                     linearisation=config.settings.linearisation, speed_max=speed_max)
 
 
 def in_wind_modes(config: Configuration, speeds) -> InWindModes:
     """In-wind frequencies and damping ratios of every mode at the mean speeds ``speeds`` [m/s]."""
-    return _in_wind_modes(config.model, config.grid, config.deck, speeds, speed_factor=config.speed_factor,
+    return _in_wind_modes(config.model, config.grid, deck(config), speeds, speed_factor=config.speed_factor,
                           linearisation=config.settings.linearisation)
 
 
@@ -110,7 +181,7 @@ def response(config: Configuration, U: float, *, f_max: float | None = None,
     settings' TD record by default.
     """
     settings = config.settings
-    return buffeting_response(config.model, config.grid, config.deck, config.turbulence, U,
+    return buffeting_response(config.model, config.grid, deck(config), config.turbulence, U,
                               speed_factor=config.speed_factor, linearisation=settings.linearisation,
                               outputs=config.outputs, self_excited=settings.self_excited,
                               f_min=settings.frequency_min_Hz,
@@ -122,7 +193,7 @@ def response(config: Configuration, U: float, *, f_max: float | None = None,
 def psd_at(config: Configuration, U: float, frequencies_Hz) -> BuffetingSpectra:
     """The response cross-spectra at exactly these frequencies [Hz] (no check of the flutter speed)."""
     state = mean_state(config, U)
-    return spectral_response(config.model, config.grid, config.deck, config.turbulence, state, frequencies_Hz,
+    return spectral_response(config.model, config.grid, deck(config), config.turbulence, state, frequencies_Hz,
                              config.outputs, self_excited=config.settings.self_excited)
 
 
@@ -143,14 +214,14 @@ def td_lines(config: Configuration, U: float, seed: int) -> LineAmplitudes:
 
 def on_lines(config: Configuration, U: float, lines: LineAmplitudes) -> BuffetingLines:
     """The FD response to given turbulence lines at U [m/s] (the complex-amplitude method)."""
-    return line_response(config.model, config.grid, config.deck, config.turbulence, mean_state(config, U), lines,
+    return line_response(config.model, config.grid, deck(config), config.turbulence, mean_state(config, U), lines,
                          config.outputs, self_excited=config.settings.self_excited)
 
 
 def modal_aero(config: Configuration, U: float, f) -> ModalAeroMatrices:
     """The modal aerodynamic matrices at U [m/s] and frequencies ``f`` [Hz], about the run's mean state."""
     state = mean_state(config, U)
-    return modal_aero_matrices(config.grid, config.deck, state.node_speed, state.node_alpha, f)
+    return modal_aero_matrices(config.grid, deck(config), state.node_speed, state.node_alpha, f)
 
 
 def modal_frf(config: Configuration, U: float, f) -> np.ndarray:

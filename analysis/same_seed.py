@@ -143,15 +143,15 @@ def line_rms(lines) -> np.ndarray:
 def run_configuration(config: Configuration) -> Configuration:
     """The configuration of a same-seed run: the period of the lines equal to the record, so that the TD's
     periodic steady state is compared over one whole period."""
-    settings = config.settings
-    return config.variant("same seed", settings=settings.replace(td_period_s=settings.td_duration_s))
+    return config.with_settings(td_period_s=config.settings.td_duration_s)
 
 
 def same_seed_run(config: Configuration, U: float, seed: int) -> SameSeedRun:
     """Run a linear configuration both ways on one realisation (the lines of ``seed``) at U [m/s].
 
-    The record of the settings is also the period T0 of the lines (:func:`run_configuration`); the TD time step
-    and the self-excited forces are the settings'. The cut-off must lie below the Nyquist frequency of the time step.
+    The record of the settings is also the period T0 of the lines (:func:`run_configuration`); the TD time step,
+    the self-excited forces and the FD's derivatives (the tables, or the TD's own fit, when the bound holds the time
+    step alone) are the settings'. The cut-off must lie below the Nyquist frequency of the time step.
     """
     config = run_configuration(config)
     settings = config.settings
@@ -199,16 +199,17 @@ def _check_same_turbulence(td_wind, fd_wind) -> None:
 
 def _modal_fit_error(config: Configuration, system, state, f) -> np.ndarray:
     """``dQ = sum_i w_i Phi_i^T (Q_fit - Q_ex)(f) Phi_i`` [N per unit modal coordinate], (n_f, n_m, n_m) complex:
-    the rheological fits' error on the self-excited transfer ``Q_ex = -(K_aero + i omega R_aero)`` of
-    :func:`aero.deck.section_matrices`, node by node at its mean speed and angle, each node with the fit of its lag
-    group (nodes of one group share speed and fit)."""
-    grid = config.grid
+    the TD's rheological fits' error on the self-excited transfer ``Q_ex = -(K_aero + i omega R_aero)`` the FD runs
+    on (:func:`aero.deck.section_matrices` of :func:`buffet.analysis.fd.deck`: the tables, or the same fit, where
+    dQ is round-off), node by node at its mean speed and angle, each node with the fit of its lag group (nodes of
+    one group share speed and fit)."""
+    grid, deck = config.grid, fd.deck(config)
     omega = 2.0 * np.pi * f[:, None, None]
     total = np.zeros((f.size, config.model.n_modes, config.model.n_modes), dtype=complex)
     for group in system.groups:
         fitted = group.fit.transfer(group.mean_speed, f)  # per unit length, (n_f, 3, 3)
         for node in group.nodes:
-            matrices = section_matrices(config.deck, state.node_speed[node], f, state.node_alpha[node])
+            matrices = section_matrices(deck, state.node_speed[node], f, state.node_alpha[node])
             error = fitted - (-(np.asarray(matrices.K_aero) + 1j * omega * np.asarray(matrices.R_aero)))
             total += grid.weights[node] * np.einsum("rm,frc,cn->fmn", grid.shapes[node], error, grid.shapes[node])
     return total
@@ -236,8 +237,7 @@ def time_step_study(config: Configuration, U: float, seed: int, dts) -> TimeStep
     dts = np.asarray(dts, dtype=float)
     if dts.ndim != 1 or dts.size < 2:
         raise ValueError(f"dts = {dts!r}: expected at least two time steps [s]")
-    runs = [same_seed_run(config.variant(f"dt {dt:g}", settings=config.settings.replace(td_dt_s=float(dt))), U, seed)
-            for dt in dts]
+    runs = [same_seed_run(config.with_settings(td_dt_s=float(dt)), U, seed) for dt in dts]
     relative = np.array([run.relative_rms_difference for run in runs])
     hold = np.array([run.hold_bound for run in runs])
     fit = np.array([run.fit_bound for run in runs])

@@ -2,8 +2,10 @@
 
 The modelling decisions of a time-domain run are made here once: the mean angle of the linearisation (the same
 static equilibrium the frequency-domain solver linearises about, per wind node; none on the nonlinear quasi-steady
-path, which finds its own), the record, time step, cut-off and period from the settings, and what seeds share (the
-rheological fit, the discrete system), prepared once per configuration and speed in each process.
+path, which finds its own), the self-excited forces (the run's one rheological model,
+:func:`buffet.analysis.fd.run_fit`, the model the FD runs on with ``fd_derivatives = "rheological_fit"``), the
+record, time step, cut-off and period from the settings, and what seeds share (the fit, the discrete system),
+prepared once per configuration and speed in each process.
 """
 from __future__ import annotations
 
@@ -40,10 +42,11 @@ def simulation(config: Configuration, U: float, nonlinear: bool = False) -> Simu
     record, time step, cut-off and period, once per configuration and speed in a process. ``nonlinear``:
     quasi-steady forces at the instantaneous angle of attack instead of the linear path."""
     settings = config.settings
+    fit = fd.run_fit(config).fit if settings.self_excited and not nonlinear else None
     return prepare_simulation(config.model, config.grid, config.deck, config.turbulence, float(U),
                               duration=settings.td_duration_s, dt=settings.td_dt_s, cutoff_Hz=settings.td_cutoff_Hz,
                               period=settings.td_period_s, self_excited=settings.self_excited, nonlinear=nonlinear,
-                              alpha=mean_angle(config, U, nonlinear), speed_factor=config.speed_factor,
+                              alpha=mean_angle(config, U, nonlinear), speed_factor=config.speed_factor, fit=fit,
                               keys=config.outputs)
 
 

@@ -44,6 +44,12 @@ def _cases(subparsers) -> None:
     add_json(show, "print the summary as JSON (SI units as in the keys)")
 
 
+def _add_derivatives(parser) -> None:
+    parser.add_argument("--derivatives", choices=("tables", "rheological_fit"), default=None,
+                        help="the self-excited forces of the FD: the case's derivatives, or the rational functions "
+                        "the TD fits to them over the run's V* range (default: the case's analysis.fd_derivatives)")
+
+
 def _frequency_domain(subparsers) -> None:
     flutter = _command(
         subparsers, "flutter", "fd:flutter", "flutter speed [m/s], frequency [Hz] and unstable mode of a case",
@@ -54,6 +60,7 @@ def _frequency_domain(subparsers) -> None:
     add_case(flutter)
     flutter.add_argument("--speed-max", default="200", metavar="U",
                          help="highest mean speed searched [m/s], positive and finite (default 200)")
+    _add_derivatives(flutter)
     add_json(flutter, "print JSON: flutter_speed_m_s, flutter_frequency_Hz, mode")
 
     modes = _command(
@@ -64,6 +71,7 @@ def _frequency_domain(subparsers) -> None:
         "consistent frequency is reported as null, and the command then exits with status 1.")
     add_case(modes)
     add_speeds(modes)
+    _add_derivatives(modes)
     add_json(modes)
 
     fd = _command(
@@ -76,6 +84,7 @@ def _frequency_domain(subparsers) -> None:
         "the flutter speed.")
     add_case(fd)
     add_speeds(fd, one=True)
+    _add_derivatives(fd)
     fd.add_argument("--psd-at", metavar="F1,F2,...", help="frequencies [Hz] at which to print the PSD")
     add_json(fd, "print JSON: case, speed_m_s, psd_frequency_Hz, outputs{key: {rms, rms_acceleration, "
              "expected_extreme, psd}}")

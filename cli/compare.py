@@ -9,6 +9,7 @@ from buffet.cases.case import load_case
 from buffet.cli.commands import DEMO_CASE
 from buffet.cli.common import case_and_settings, check_folder, check_output_file
 from buffet.compare.agreement import checks_as_json
+from buffet.compare.model import model_part
 from buffet.compare.same_seed import agreements_as_json
 from buffet.report.page import all_checks, write_report
 from buffet.runs.executors import make_executor
@@ -49,11 +50,18 @@ def compare(args) -> int:
 
 def print_outcome(results_path: Path, as_json: bool, headline: str) -> None:
     """The agreement of a results file: every check as JSON, or a count and the failures."""
-    checks = all_checks(read_results(results_path))
+    results = read_results(results_path)
+    checks = all_checks(results)
     if as_json:
         print(checks_as_json(checks))
         return
     print(headline)
+    rows = model_part(results)
+    if rows:
+        worst = max(rows, key=lambda row: abs(row.relative))
+        print(f"model part (FD on the rheological fit against FD on the tables): RMS within "
+              f"{100 * abs(worst.relative):.2g} % (largest: {worst.label} at {worst.speed_m_s:g} m/s); the checks "
+              "below compare the TD with the FD on the fit")
     failed = [check for check in checks if check.passed is False]
     judged = sum(check.passed is not None for check in checks)
     print(f"agreement: {sum(c.passed is True for c in checks)} pass, {len(failed)} fail, "

@@ -1,4 +1,7 @@
-"""Agreement between the frequency-domain (FD) and time-domain (TD) results of a run.
+"""Agreement between the frequency-domain (FD) and time-domain (TD) results of a run: the numerics part of the
+comparison, the TD against the FD on the TD's own self-excited forces (the run's rheological fit,
+``Results.fd_of_td``), so that what is left is statistics and the time step; the model part, the fit against the
+derivative tables, is :mod:`buffet.compare.model`.
 
 Every check is a :class:`Check`: an estimate with an interval around it and a target that passes when it lies
 inside the interval, so a verdict never comes without its numbers. The statistics are :mod:`buffet.compare.statistics`
@@ -20,8 +23,12 @@ expectation: the FD response on the TD's own wind lines (``FDSpeedResult.line_ps
 and double indexing of the lines), the variance a record of length T keeps after its mean is removed (a line at f
 keeps ``1 - sinc^2(f T)`` of its variance), and for the PSD the Welch estimator's Hann window and per-segment mean
 removal (:func:`welch_kernel`). The one deterministic allowance is the bound of the same-seed comparison in the
-file (``Results.same_seed``, :mod:`buffet.compare.same_seed`): the time stepping's first-order hold and the rheological
-fit's departure from the derivative tables, derived there from the TD state space and the fit.
+file (``Results.same_seed``, :mod:`buffet.compare.same_seed`): the time stepping's first-order hold, derived there
+from the TD state space (with the FD on the tables it also holds the fit's departure from them).
+- Extremes: the FD's expected largest and smallest values about the mean over the record (Vanmarcke's peak factor
+  for a narrow band, Davenport's otherwise) against the mean of the TD records' extremes about their means, with a
+  Student t interval over the seeds widened by the peak factor's approximation (:data:`PEAK_FACTOR_ALLOWANCE`) and
+  what sampling at dt takes off a peak, ``1 - cos(pi nu dt)`` for a crossing rate nu.
 
 This module reads result objects only; it computes no physics.
 """
@@ -32,12 +39,17 @@ import json
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import stats
 
 from buffet.compare.statistics import (
     CONFIDENCE, Interval, band_energy, expected_welch_of_lines, mean_square_error, mean_square_interval,
     record_is_random, record_variance_share, variance_interval, welch_kernel,
 )
 from buffet.store.results import Results, output_units
+
+#: Relative accuracy of the expected peak factor against simulated Gaussian records (Vanmarcke's for a narrow band,
+#: within 1 % of 400 records at q = 0.1; Davenport's within 1 % for a broad band): the allowance of the extreme checks.
+PEAK_FACTOR_ALLOWANCE = 0.03
 
 # Half-width of the PSD band around an in-wind frequency f_i: the largest of this fraction of f_i, three TD
 # frequency bins and the half-power bandwidth 2 zeta_i f_i; never more than half the gap to the neighbouring mode.
@@ -100,9 +112,9 @@ def rms_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
     checks = []
     for speed in results.speeds:
         seeds = results.td_at(speed)
-        if speed not in results.fd or not seeds:
+        fd = results.fd_of_td(speed)
+        if fd is None or not seeds:
             continue
-        fd = results.fd[speed]
         duration = min(seed.duration_s for seed in seeds)
         line_frequency, line_variance, source = sampled_lines(fd)
         expected = np.sqrt(np.sum(line_variance * record_variance_share(line_frequency, duration)[:, None], axis=0))
@@ -165,7 +177,7 @@ class Band:
 
 def comparison_bands(results: Results, speed: float) -> list[Band]:
     """Bands around each in-wind frequency and the background between them, inside the range both solvers cover."""
-    fd = results.fd[speed]
+    fd = results.fd_of_td(speed)
     seeds = results.td_at(speed)
     td_frequency = seeds[0].frequency_Hz
     bin_width = float(td_frequency[1] - td_frequency[0])
@@ -211,9 +223,9 @@ def psd_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
     checks = []
     for speed in results.speeds:
         seeds = results.td_at(speed)
-        if speed not in results.fd or not seeds:
+        fd = results.fd_of_td(speed)
+        if fd is None or not seeds:
             continue
-        fd = results.fd[speed]
         duration = min(seed.duration_s for seed in seeds)
         bin_width = float(seeds[0].frequency_Hz[1] - seeds[0].frequency_Hz[0])
         td_mean_psd = np.mean([seed.psd for seed in seeds], axis=0)
@@ -303,9 +315,47 @@ def _peak_check(results, fd, td_mean_psd, fd_as_welch, band: Band, column: int, 
     )
 
 
+def extreme_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
+    """The FD's expected largest and smallest values about the mean over the record against the seeds' (module
+    docstring); not judged with one seed (no scatter to put an interval on)."""
+    checks = []
+    for speed in results.speeds:
+        fd, seeds = results.fd_of_td(speed), results.td_at(speed)
+        if fd is None or not seeds:
+            continue
+        dt = results.settings.td_dt_s
+        for column, output in enumerate(results.case.outputs):
+            scale, label, units = display_scale(results, output)
+            allowance = PEAK_FACTOR_ALLOWANCE + 1 - np.cos(np.pi * fd.upcrossing_rate_Hz[column] * dt)
+            for kind, values, target in (
+                    ("largest", [seed.maximum[column] - seed.mean[column] for seed in seeds],
+                     fd.expected_maximum[column]),
+                    ("smallest", [seed.minimum[column] - seed.mean[column] for seed in seeds],
+                     fd.expected_minimum[column])):
+                values = np.asarray(values) * scale
+                mean = float(values.mean())
+                if values.size < 2:
+                    interval = Interval(mean, mean, mean, "one seed: no interval")
+                    passed, note = None, "one seed: the extremes need two or more seeds to be judged"
+                else:
+                    n = values.size
+                    half = stats.t.ppf(0.5 + confidence / 2, n - 1) * values.std(ddof=1) / np.sqrt(n)
+                    half += allowance * abs(mean)
+                    interval = Interval(mean, mean - half, mean + half,
+                                        f"{confidence:.0%} CI, Student t on {n} seeds, + {100 * allowance:.2g} % (peak "
+                                        "factor and sampling at dt)")
+                    passed, note = interval.contains(target * scale), ""
+                checks.append(Check(group=f"extreme: {kind} value about the mean", item=item_label(label, speed),
+                                    quantity=f"{kind} value over {seeds[0].duration_s:g} s [{units}]",
+                                    interval=interval, target=float(target * scale),
+                                    target_label=f"FD expected {kind} (peak factor {fd.peak_factor[column]:.3g})",
+                                    passed=passed, note=note, output=output, speed_m_s=speed))
+    return checks
+
+
 def agreement_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
-    """Every FD/TD check of a run: RMS, PSD bands and peaks."""
-    return rms_checks(results, confidence) + psd_checks(results, confidence)
+    """Every FD/TD check of a run (the numerics part): RMS, PSD bands and peaks, extremes."""
+    return rms_checks(results, confidence) + psd_checks(results, confidence) + extreme_checks(results, confidence)
 
 
 def checks_as_json(checks: list[Check]) -> str:

@@ -6,8 +6,10 @@ only; torsion is shown as B/2 theta [m] where the case says so.
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
+import matplotlib.ticker as ticker
 import numpy as np
 
+from buffet.aero.notation import POLIMI_NAMES
 from buffet.compare.agreement import display_scale, rms_checks, sampled_lines
 from buffet.compare.published import published_modes, published_psd, published_rms_series
 from buffet.compare.statistics import expected_welch_of_lines
@@ -32,18 +34,23 @@ def psd_figure(results: Results, output: str, speed: float, folder: ReportFolder
         axes.loglog(frequency[positive], mean_psd[positive], color="tab:red", lw=1.4,
                     label=f"TD, mean of {len(seeds)} seed(s) (Welch, {seeds[0].n_segments} segments)")
     if speed in results.fd:
-        fd = results.fd[speed]
-        positive = fd.frequency_Hz > 0
-        axes.loglog(fd.frequency_Hz[positive], fd.psd[positive, column] * scale**2, color="black", lw=1.4,
-                    label="FD")
+        tables = results.fd[speed]
+        positive = tables.frequency_Hz > 0
+        axes.loglog(tables.frequency_Hz[positive], tables.psd[positive, column] * scale**2, color="black", lw=1.4,
+                    label="FD on the derivative tables")
+    fd = results.fd_of_td(speed)
+    if fd is not None:
+        if speed in results.fd_fit:
+            positive = fd.frequency_Hz > 0
+            axes.loglog(fd.frequency_Hz[positive], fd.psd[positive, column] * scale**2, color="tab:blue", lw=1.1,
+                        label="FD on the rheological fit (the TD's forces)")
         if seeds:
             # What the TD's Welch estimate should return on average: the FD spectrum on the TD's lines through the
             # Hann window with the segment mean removed (buffet.compare.agreement), on the TD bins.
             bins = seeds[0].frequency_Hz
-            welch = expected_welch_of_lines(*sampled_lines(fd)[:2], 1.0 / (bins[1] - bins[0]),
-                                                      bins)
-            axes.loglog(bins[bins > 0], welch[bins > 0, column] * scale**2, color="black", lw=0.9, ls="--",
-                        label="FD as the TD's Welch estimate sees it")
+            welch = expected_welch_of_lines(*sampled_lines(fd)[:2], 1.0 / (bins[1] - bins[0]), bins)
+            axes.loglog(bins[bins > 0], welch[bins > 0, column] * scale**2, color="tab:blue", lw=0.9, ls="--",
+                        label="the same as the TD's Welch estimate sees it")
         for k, f_mode in enumerate(fd.mode_frequency_Hz):
             axes.axvline(f_mode, color="grey", ls=":", lw=0.8, label="in-wind frequencies" if k == 0 else None)
     published = published_psd(results, output, speed)
@@ -56,8 +63,9 @@ def psd_figure(results: Results, output: str, speed: float, folder: ReportFolder
     _limit_to_data(axes)
     axes.legend(fontsize=8, loc="lower left")
     return folder.save(figure, f"psd {output} U{speed:g}",
-                       f"PSD of {label} at U = {speed:g} m/s: FD (black; dashed: on the TD's lines, through "
-                       "the Welch window) and TD (red: mean over seeds; orange: each seed).")
+                       f"PSD of {label} at U = {speed:g} m/s: FD on the tables (black) and on the rheological fit "
+                       "(blue; dashed: on the TD's lines, through the Welch window), TD (red: mean over seeds; "
+                       "orange: each seed).")
 
 
 def _limit_to_data(axes) -> None:
@@ -74,10 +82,12 @@ def rms_figure(results: Results, output: str, folder: ReportFolder) -> Figure:
     scale, label, units = display_scale(results, output)
     checks = {check.item: check for check in rms_checks(results)}
     figure, axes = plt.subplots(figsize=(6.4, 4.4))
-    fd_speeds = sorted(results.fd)
-    if fd_speeds:
-        axes.plot(fd_speeds, [results.fd[speed].rms[column] * scale for speed in fd_speeds], "-o", color="black",
-                  ms=4, label="FD")
+    for source, colour, name in ((results.fd, "black", "FD on the derivative tables"),
+                                 (results.fd_fit, "tab:blue", "FD on the rheological fit")):
+        speeds = sorted(source)
+        if speeds:
+            axes.plot(speeds, [source[speed].rms[column] * scale for speed in speeds], "-o", color=colour, ms=4,
+                      label=name)
     td_speeds, means, lows, highs, targets = [], [], [], [], []
     for speed in results.speeds:
         check = checks.get(f"{label} at {speed:g} m/s")
@@ -89,7 +99,7 @@ def rms_figure(results: Results, output: str, folder: ReportFolder) -> Figure:
         highs.append(check.interval.high - check.interval.estimate)
         targets.append(check.target)
     if td_speeds:
-        axes.plot(td_speeds, targets, "o", mfc="none", color="black", ms=7,
+        axes.plot(td_speeds, targets, "o", mfc="none", color="tab:blue", ms=7,
                   label="FD as the TD samples it (its lines, record length)")
         axes.errorbar(td_speeds, means, yerr=[lows, highs], fmt="s", color="tab:red", capsize=4, ms=5,
                       label="TD, root of the seeds' mean square, 95 % CI")
@@ -105,8 +115,9 @@ def rms_figure(results: Results, output: str, folder: ReportFolder) -> Figure:
     if axes.get_legend_handles_labels()[0]:
         axes.legend(fontsize=8)
     return folder.save(figure, f"rms {output}",
-                       f"RMS of {label} against mean wind speed: FD (black), what the TD records should give "
-                       "on average (open circles), TD with the interval of the check (red).")
+                       f"RMS of {label} against mean wind speed: FD on the tables (black) and on the fit (blue), what "
+                       "the TD records should give on average (open circles), TD with the interval of the check "
+                       "(red).")
 
 
 def modes_figure(results: Results, folder: ReportFolder) -> Figure | None:
@@ -187,3 +198,58 @@ def same_seed_figure(results: Results, speed: float, seed: int, folder: ReportFo
     if result.diagnosis:
         caption += f" Where they differ: {result.diagnosis}"
     return folder.save(figure, f"same seed U{speed:g} seed{seed}", caption)
+
+
+def model_part_figure(results: Results, rows, folder: ReportFolder) -> Figure | None:
+    """The model part: FD RMS on the rheological fit over FD RMS on the tables, minus one, per output against
+    speed [%]."""
+    if not rows:
+        return None
+    figure, axes = plt.subplots(figsize=(6.8, 4.2))
+    for k, output in enumerate(results.case.outputs):
+        mine = [row for row in rows if row.output == output]
+        axes.plot([row.speed_m_s for row in mine], [100 * row.relative for row in mine], marker="o", ms=4,
+                  color=f"C{k % 10}", ls=("-", "--", ":")[min(k // 10, 2)], label=mine[0].label)
+    axes.axhline(0.0, color="grey", lw=0.8)
+    axes.set_xlabel("mean wind speed U [m/s]")
+    axes.set_ylabel("FD RMS on the fit / on the tables - 1 [%]")
+    axes.set_title(f"{results.case.name}: what the rheological fit changes (model part)")
+    axes.grid(True, alpha=0.3)
+    axes.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+    return folder.save(figure, "model part", "The model part of the comparison: the FD response on the rational "
+                       "functions the TD integrates against the FD on the derivative tables, RMS per output and speed "
+                       "(deterministic: no seeds).")
+
+
+def fit_figure(results: Results, folder: ReportFolder) -> Figure | None:
+    """The 18 flutter derivatives as the FD evaluates the tables (held ends) and as fitted, over the fitted V* range,
+    with the modal V* of the run's speeds."""
+    rheology = results.rheology
+    if rheology is None:
+        return None
+    figure, panels = plt.subplots(3, 6, figsize=(13.0, 6.6), sharex=True)
+    v_star = rheology.reduced_velocity
+    modal = rheology.modal_reduced_velocity[np.isfinite(rheology.modal_reduced_velocity)]
+    for i, (axes, name) in enumerate(zip(panels.flat, POLIMI_NAMES)):
+        axes.plot(v_star, rheology.table[:, i], color="black", lw=1.2, label="tables (held ends)")
+        axes.plot(v_star, rheology.fitted[:, i], color="tab:blue", lw=0.9, ls="--", label="rheological fit")
+        for value in modal:
+            axes.axvline(value, color="tab:red", lw=0.4, alpha=0.5)
+        worst = np.nanmax(rheology.modal_departure[:, :, i]) if np.isfinite(rheology.modal_departure[:, :, i]).any() \
+            else np.nan
+        axes.set_title(f"{name}: {100 * worst:.2g} % at the modes", fontsize=8)
+        axes.set_xscale("log")
+        axes.set_xticks([tick for tick in (1, 2, 5, 10, 20, 50, 100) if v_star[0] <= tick <= v_star[-1]])
+        axes.xaxis.set_major_formatter(ticker.ScalarFormatter())
+        axes.xaxis.set_minor_formatter(ticker.NullFormatter())
+        axes.tick_params(labelsize=7)
+        axes.grid(True, which="both", alpha=0.3)
+    for axes in panels[-1]:
+        axes.set_xlabel("V* = U / (f B)", fontsize=8)
+    panels[0, 0].legend(fontsize=6)
+    figure.suptitle(f"{results.case.name}: flutter derivatives (PoliMi), tables and fit; red: the modal V* of the run",
+                    fontsize=10)
+    return folder.save(figure, "rheological fit", "The flutter derivatives as the FD evaluates the tables (black, end "
+                       "values held) and as the rational functions of the TD fit them (blue), over the fitted range; "
+                       "each panel's title gives the largest departure at the modes, relative to the derivative's "
+                       "largest magnitude.")

@@ -14,10 +14,13 @@ from pathlib import Path
 import numpy as np
 
 from buffet.compare.agreement import Check, agreement_checks, display_scale
+from buffet.compare.model import model_part
 from buffet.compare.published import PUBLISHED_BAND_FLUTTER, PUBLISHED_BAND_TORSIONAL, PUBLISHED_BAND_VERTICAL
 from buffet.compare.published import published_checks
 from buffet.compare.statistics import CONFIDENCE
-from buffet.report.figures import modes_figure, psd_figure, rms_figure, same_seed_figure
+from buffet.report.figures import (
+    fit_figure, model_part_figure, modes_figure, psd_figure, rms_figure, same_seed_figure,
+)
 from buffet.report.html import ReportFolder, page_html, table_html
 from buffet.store.results import Results, read_results
 
@@ -40,13 +43,17 @@ def write_report(results_path, directory) -> Path:
         modes = modes_figure(results, folder)
         if modes is not None:
             figures["In-wind modes and flutter"] = [modes]
+        rows = model_part(results)
+        model = [figure for figure in (model_part_figure(results, rows, folder), fit_figure(results, folder))
+                 if figure is not None]
         if results.same_seed:
             figures["One realisation through both solvers (same seed)"] = [
                 same_seed_figure(results, speed, seed, folder) for speed, seed in sorted(results.same_seed)]
         checks = all_checks(results)
         sections = "".join(f"<h2>{html.escape(title)}</h2>" + "".join(folder.embed(figure) for figure in items)
                            for title, items in figures.items() if items)
-        body = (_summary(results, results_path, checks) + _verdict_grid(results, checks) + sections
+        body = (_summary(results, results_path, checks) + _verdict_grid(results, checks)
+                + _model_section(results, rows, model, folder) + sections
                 + f"<details><summary>Every check ({len(checks)})</summary>{_table(checks)}</details>" + NOTES
                 + f"<h2>Case file</h2><pre>{html.escape(results.case.source_text)}</pre>")
         return folder.finish(page_html(f"buffet report: {results.case.name}", body))
@@ -80,6 +87,28 @@ def _verdict_grid(results: Results, checks: list[Check]) -> str:
             "chance alone (the same seeds at every speed make such misses repeat across speeds). A cell gives the "
             "passed and judged checks of that output and speed.</p>"
             f"<table class='verdict'><tr><th>output</th>{head}</tr>{''.join(body)}</table>")
+
+
+def _model_section(results: Results, rows, figures, folder: ReportFolder) -> str:
+    """The model part: FD on the fit against FD on the tables per output and speed, the fit's warnings, figures."""
+    if not rows:
+        return ""
+    speeds = sorted({row.speed_m_s for row in rows})
+    by = {(row.output, row.speed_m_s): row for row in rows}
+    table = table_html(("output",) + tuple(f"{speed:g} m/s" for speed in speeds),
+                       [(f"{by[(output, speeds[0])].label} [{by[(output, speeds[0])].units}]",)
+                        + tuple(f"{100 * by[(output, speed)].relative:+.2f} %" for speed in speeds)
+                        for output in results.case.outputs],
+                       "FD RMS on the rheological fit over FD RMS on the tables, minus one (deterministic).")
+    inaccurate = results.rheology.inaccurate if results.rheology is not None else ""
+    warnings = (f"<details><summary>Where the fit misses 5 % at a mode ({len(inaccurate.splitlines())})</summary>"
+                f"<ul>{''.join(f'<li>{html.escape(line)}</li>' for line in inaccurate.splitlines())}</ul></details>"
+                if inaccurate else "<p>Every derivative holds 5 % at every mode of the run.</p>")
+    return ("<h2>Model part: the rheological fit against the derivative tables</h2><p>The time domain models the "
+            "self-excited forces by rational functions fitted to the tables; the checks above compare it with the "
+            "frequency domain on those same functions (the numerics), and this table says what the functions change "
+            "against the tables themselves.</p>" + table + warnings
+            + "".join(folder.embed(figure) for figure in figures))
 
 
 def _cell(items: list[Check]) -> str:

@@ -3,9 +3,11 @@
 Each task is a pure function of (case, settings, speed[, seed]): it loads the case where it runs (by name or path,
 checked against its content hash), calls the solver-call layer (:mod:`buffet.analysis`) and returns a result
 container of :mod:`buffet.store.results`. The parent alone writes the results file, one complete group per finished
-task; a re-run skips what the file holds. Tasks: the stability sweep, the FD response at each speed (with the FD on
-the TD's own lines), the TD record of each (speed, seed), and one realisation through both solvers per speed (the
-same-seed run of the first seed), whose hold + fit bound is the deterministic allowance of the checks.
+task; a re-run skips what the file holds. Tasks: the stability sweep; with the self-excited forces on, the run's
+rheological fit (the TD's self-excited forces) and at each speed the FD on that fit (the reference of the numerics
+checks) beside the FD on the case's derivatives (the model part is their difference), each with the FD on the TD's
+own lines; the TD record of each (speed, seed); and one realisation through both solvers per speed (the same-seed run
+of the first seed), whose bound is the deterministic allowance of the checks.
 """
 from __future__ import annotations
 
@@ -25,7 +27,7 @@ from buffet.cases.settings import AnalysisSettings
 from buffet.compare import same_seed
 from buffet.runs.executors import Executor, Plan, SerialExecutor, Task, run_plans
 from buffet.store.results import (
-    CaseRecord, FDSpeedResult, ResultsFile, SameSeedResult, StabilityResult, TDSeedResult,
+    CaseRecord, FDSpeedResult, ResultsFile, RheologyResult, SameSeedResult, StabilityResult, TDSeedResult,
 )
 
 #: Seed of the lines on which the FD line method gives the TD's spectrum (any seed gives the same line energies).
@@ -70,17 +72,34 @@ def stability_task(case_ref: str, content_hash: str, settings: AnalysisSettings)
                            flutter_frequency_Hz=result.flutter_frequency_Hz)
 
 
-def fd_task(case_ref: str, content_hash: str, settings: AnalysisSettings, speed: float) -> FDSpeedResult:
-    """FD buffeting PSD and RMS of every output and the in-wind modes at one mean speed, and the FD response on
-    the TD simulator's own wind lines.
+def rheology_task(case_ref: str, content_hash: str, settings: AnalysisSettings) -> RheologyResult:
+    """The run's one rational-function model of the self-excited forces, with its departures from the tables at
+    every mode and speed and the derivatives on a V* grid over the fitted range (for the report)."""
+    config = task_configuration(case_ref, content_hash, settings)
+    run = fd.run_fit(config)
+    curves = fd.fit_departure(config)
+    return RheologyResult(speed_m_s=run.fit_range.speeds_m_s,
+                          modal_reduced_velocity=run.fit_range.modal_reduced_velocity,
+                          modal_departure=run.departure.relative_error, response_effect=run.departure.response_effect,
+                          lags=run.fit.lags, reduced_velocity=curves.reduced_velocity, table=curves.table,
+                          fitted=curves.fitted, scale=curves.scale, inaccurate="\n".join(run.inaccurate))
 
-    The FD spectrum is integrated up to the TD cut-off frequency, so that both RMS values cover the same band. The
-    lines are those the TD simulator draws, of seed :data:`LINE_SEED`: the expected energy of each line does not
-    depend on the phases, so what the FD line method gives on them (PSD per outer interval) is the spectrum the TD
-    records sample, with the frequency discretisation of the lines (the double indexing included) and nothing of
-    the time stepping.
+
+def fd_task(case_ref: str, content_hash: str, settings: AnalysisSettings, speed: float,
+            on_fit: bool = False) -> FDSpeedResult:
+    """FD buffeting PSD, RMS and expected extremes of every output and the in-wind modes at one mean speed, on the
+    case's derivatives or (``on_fit``) on the run's rheological fit, and the FD response on the TD simulator's own
+    wind lines.
+
+    The FD spectrum is integrated up to the TD cut-off frequency, so that both RMS values cover the same band, and
+    its extremes are those of the TD record's length. The lines are those the TD simulator draws, of seed
+    :data:`LINE_SEED`: the expected energy of each line does not depend on the phases, so what the FD line method
+    gives on them (PSD per outer interval) is the spectrum the TD records sample, with the frequency discretisation
+    of the lines (the double indexing included) and nothing of the time stepping.
     """
     config = task_configuration(case_ref, content_hash, settings)
+    if on_fit:
+        config = config.with_settings(fd_derivatives="rheological_fit")
     result = fd.response(config, speed, f_max=settings.td_cutoff_Hz)
     psd = np.stack([result.psd(output) for output in config.outputs], axis=1)
     lines = fd.td_lines(config, speed, LINE_SEED)
@@ -89,7 +108,10 @@ def fd_task(case_ref: str, content_hash: str, settings: AnalysisSettings, speed:
                          mode_frequency_Hz=result.modes.frequency_Hz[0],
                          mode_damping_ratio=result.modes.damping_ratio[0],
                          line_frequency_Hz=on_lines.psd_frequency_Hz, line_psd=on_lines.psd,
-                         line_width_Hz=on_lines.interval_width_Hz, line_period_s=float(lines.period))
+                         line_width_Hz=on_lines.interval_width_Hz, line_period_s=float(lines.period),
+                         upcrossing_rate_Hz=result.upcrossing_rate_Hz, bandwidth=result.bandwidth,
+                         peak_factor=result.peak_factor, expected_maximum=result.expected_maximum,
+                         expected_minimum=result.expected_minimum)
 
 
 def td_task(case_ref: str, content_hash: str, settings: AnalysisSettings, speed: float, seed: int) -> TDSeedResult:
@@ -104,10 +126,12 @@ def td_task(case_ref: str, content_hash: str, settings: AnalysisSettings, speed:
 
 def same_seed_task(case_ref: str, content_hash: str, settings: AnalysisSettings, speed: float, seed: int
                    ) -> SameSeedResult | None:
-    """Both solvers on one realisation whose period is the record: its hold and fit bounds are the deterministic
-    allowance of the statistical checks. None where the same-seed run does not apply to the case (a warning says
-    why)."""
+    """Both solvers on one realisation whose period is the record, the FD on the TD's own self-excited forces (the
+    run's fit), so that its bound is the time step's first-order hold alone: the deterministic allowance of the
+    statistical checks. None where the same-seed run does not apply to the case (a warning says why)."""
     config = task_configuration(case_ref, content_hash, settings)
+    if settings.self_excited:  # the numerics part: the TD against the FD on the TD's own self-excited forces
+        config = config.with_settings(fd_derivatives="rheological_fit")
     try:
         run = same_seed_run(config, speed, seed)
     except ValueError as error:
@@ -150,12 +174,17 @@ def comparison_plan(case: Case, path, settings: AnalysisSettings | None = None) 
     tasks = []
     if not store.has_stability:
         tasks.append(Task(stability_task, common, store.write_stability))
-    tasks += [Task(fd_task, common + (speed,), store.write_fd) for speed in speeds if not store.has_fd(speed)]
+    fits = (False, True) if settings.self_excited else (False,)
+    if settings.self_excited and not store.has_rheology:
+        tasks.append(Task(rheology_task, common, store.write_rheology))
+    tasks += [Task(fd_task, common + (speed, on_fit), functools.partial(store.write_fd, on_fit=on_fit))
+              for on_fit in fits for speed in speeds if not store.has_fd(speed, on_fit)]
     tasks += [Task(td_task, common + (speed, seed), store.write_td)
               for speed in speeds for seed in seeds if not store.has_td(speed, seed)]
     tasks += [Task(same_seed_task, common + (speed, seeds[0]), functools.partial(_store_same_seed, store))
               for speed in speeds if not store.has_same_seed(speed, seeds[0])]
-    return Plan(case.name, Path(path), tuple(tasks), 1 + len(speeds) * (2 + len(seeds)) - len(tasks), store)
+    total = 1 + settings.self_excited + len(speeds) * (len(fits) + len(seeds) + 1)
+    return Plan(case.name, Path(path), tuple(tasks), total - len(tasks), store)
 
 
 def run_comparison(case: Case, path, settings: AnalysisSettings | None = None, *, executor: Executor | None = None,

@@ -27,7 +27,8 @@ from buffet.store.hdf5 import (
 from buffet.structure.dofs import DOF_UNITS
 
 FORMAT_NAME = "buffet-results"
-#: 3: settings as AnalysisSettings (with fd_derivatives), TD extremes, the FD on the TD's lines always present.
+#: 3: settings as AnalysisSettings, the FD on the run's fit beside the FD on the tables, the fit itself, FD and TD
+#: extremes, the FD on the TD's lines always present.
 FORMAT_VERSION = 3
 
 ATTR_PACKAGE_VERSION = "package_version"
@@ -39,7 +40,10 @@ CASE_GROUP = "case"
 SETTINGS_GROUP = "settings"
 STABILITY_GROUP = "stability"
 SPEEDS_GROUP = "speeds"
+RHEOLOGY_GROUP = "rheology"
 FD_GROUP = "fd"
+#: The FD on the run's rheological fit (the reference of the numerics checks), beside the FD on the tables.
+FD_FIT_GROUP = "fd_fit"
 TD_GROUP = "td"
 SAME_SEED_GROUP = "same_seed"
 
@@ -132,6 +136,9 @@ def _shapes(instance, **expected) -> None:
                              f"{shape}")
 
 
+PEAK_FIELDS = ("upcrossing_rate_Hz", "bandwidth", "peak_factor", "expected_maximum", "expected_minimum")
+
+
 @dataclass(frozen=True)
 class FDSpeedResult:
     """Frequency-domain result at one mean speed.
@@ -140,7 +147,10 @@ class FDSpeedResult:
     mode_frequency_Hz (n_m,) [Hz] and mode_damping_ratio (n_m,) [1] of the in-wind modes. The FD response on the TD
     simulator's own lines (``freqdomain.line_response``): line_frequency_Hz (N,) [Hz], the mean frequency of each
     outer interval of the lines; line_psd (N, n_out) [unit^2/Hz], the expected PSD there (it does not depend on the
-    phases); line_width_Hz [Hz], the interval width; line_period_s [s], the period T0 of the lines.
+    phases); line_width_Hz [Hz], the interval width; line_period_s [s], the period T0 of the lines. Peaks over the TD
+    record (``freqdomain.statistics.peak_statistics``), per output (n_out,): upcrossing_rate_Hz [Hz], bandwidth [1]
+    (Vanmarcke's q), peak_factor [1] (Vanmarcke's where narrow-band, else Davenport's), expected_maximum and
+    expected_minimum [m or rad] (about the mean).
     """
 
     speed_m_s: float
@@ -153,14 +163,20 @@ class FDSpeedResult:
     line_psd: np.ndarray
     line_width_Hz: float
     line_period_s: float
+    upcrossing_rate_Hz: np.ndarray
+    bandwidth: np.ndarray
+    peak_factor: np.ndarray
+    expected_maximum: np.ndarray
+    expected_minimum: np.ndarray
 
     def __post_init__(self):
         for name, ndim in (("frequency_Hz", 1), ("psd", 2), ("rms", 1), ("mode_frequency_Hz", 1),
-                           ("mode_damping_ratio", 1), ("line_frequency_Hz", 1), ("line_psd", 2)):
+                           ("mode_damping_ratio", 1), ("line_frequency_Hz", 1), ("line_psd", 2)) + tuple(
+                (name, 1) for name in PEAK_FIELDS):
             _array(self, name, ndim)
         n_out, n_m = self.rms.shape[0], self.mode_frequency_Hz.shape[0]
         _shapes(self, psd=(self.frequency_Hz.shape[0], n_out), mode_damping_ratio=(n_m,),
-                line_psd=(self.line_frequency_Hz.shape[0], n_out))
+                line_psd=(self.line_frequency_Hz.shape[0], n_out), **{name: (n_out,) for name in PEAK_FIELDS})
         for name in ("speed_m_s", "line_width_Hz", "line_period_s"):
             object.__setattr__(self, name, float(getattr(self, name)))
             if not getattr(self, name) > 0:
@@ -225,6 +241,42 @@ class StabilityResult:
                 damping_ratio=self.frequency_Hz.shape)
         object.__setattr__(self, "flutter_speed_m_s", float(self.flutter_speed_m_s))
         object.__setattr__(self, "flutter_frequency_Hz", float(self.flutter_frequency_Hz))
+
+
+@dataclass(frozen=True)
+class RheologyResult:
+    """The run's one rational-function model of the self-excited forces and how far it departs from the tables
+    (``aero.rheological.fit_for_run``).
+
+    speed_m_s (n_U,) [m/s] the run's speeds; modal_reduced_velocity (n_U, n_m) [1] each mode's V* there (NaN where a
+    mode has no in-wind frequency); modal_departure (n_U, n_m, 18) [1] each derivative's departure there relative to
+    its largest magnitude over the fitted range, and response_effect (n_U, n_m, 18) [1] its first-order effect on
+    that mode's resonant RMS; lags (n_L,) [1]; reduced_velocity (n_v,) [1], table and fitted (n_v, 18) [1] the
+    derivatives (PoliMi names) on a V* grid over the fitted range, scale (18,) [1]; inaccurate: the warnings, one a
+    line (empty when every derivative holds the stated accuracy at the modes).
+    """
+
+    speed_m_s: np.ndarray
+    modal_reduced_velocity: np.ndarray
+    modal_departure: np.ndarray
+    response_effect: np.ndarray
+    lags: np.ndarray
+    reduced_velocity: np.ndarray
+    table: np.ndarray
+    fitted: np.ndarray
+    scale: np.ndarray
+    inaccurate: str = ""
+
+    def __post_init__(self):
+        for name, ndim in (("speed_m_s", 1), ("modal_reduced_velocity", 2), ("modal_departure", 3),
+                           ("response_effect", 3), ("lags", 1), ("reduced_velocity", 1), ("table", 2), ("fitted", 2),
+                           ("scale", 1)):
+            _array(self, name, ndim)
+        n_u, n_m = self.modal_reduced_velocity.shape
+        n_v = self.reduced_velocity.shape[0]
+        _shapes(self, speed_m_s=(n_u,), modal_departure=(n_u, n_m, 18), response_effect=(n_u, n_m, 18),
+                table=(n_v, 18), fitted=(n_v, 18), scale=(18,))
+        object.__setattr__(self, "inaccurate", str(self.inaccurate))
 
 
 @dataclass(frozen=True)
@@ -309,6 +361,23 @@ LAYOUT = {
         Dataset("line_psd", "lines/psd", "out^2/Hz", ("interval",), True),
         Dataset("line_width_Hz", "lines/interval_width", "Hz"),
         Dataset("line_period_s", "lines/period", "s"),
+        Dataset("upcrossing_rate_Hz", "peaks/upcrossing_rate", "Hz", (), True),
+        Dataset("bandwidth", "peaks/bandwidth", "1", (), True),
+        Dataset("peak_factor", "peaks/peak_factor", "1", (), True),
+        Dataset("expected_maximum", "peaks/expected_maximum", "out", (), True),
+        Dataset("expected_minimum", "peaks/expected_minimum", "out", (), True),
+    ),
+    RheologyResult: (
+        Dataset("speed_m_s", "speed", "m/s", ("speed",)),
+        Dataset("modal_reduced_velocity", "modal_reduced_velocity", "1", ("speed", "mode")),
+        Dataset("modal_departure", "modal_departure", "1", ("speed", "mode", "derivative")),
+        Dataset("response_effect", "response_effect", "1", ("speed", "mode", "derivative")),
+        Dataset("lags", "lags", "1", ("lag",)),
+        Dataset("reduced_velocity", "derivatives/reduced_velocity", "1", ("reduced_velocity",)),
+        Dataset("table", "derivatives/table", "1", ("reduced_velocity", "derivative")),
+        Dataset("fitted", "derivatives/fitted", "1", ("reduced_velocity", "derivative")),
+        Dataset("scale", "derivatives/scale", "1", ("derivative",)),
+        Dataset("inaccurate", "inaccurate", ""),
     ),
     TDSeedResult: (
         Dataset("frequency_Hz", "frequency", "Hz", ("frequency",)),
@@ -371,14 +440,17 @@ def _read_result(kind, group: h5py.Group, outputs, path: Path, **known):
 
 @dataclass(frozen=True)
 class Results:
-    """Everything in a results file. ``fd`` is keyed by speed [m/s], ``td`` and ``same_seed`` by (speed, seed).
-    ``settings`` are those of the run that created the file (a file refuses results of other settings but for the
-    speeds and seeds, which key the results)."""
+    """Everything in a results file. ``fd`` (the FD on the case's derivatives) and ``fd_fit`` (on the run's
+    rheological fit, with the self-excited forces on) are keyed by speed [m/s], ``td`` and ``same_seed`` by (speed,
+    seed). ``settings`` are those of the run that created the file (a file refuses results of other settings but for
+    the speeds and seeds, which key the results)."""
 
     case: CaseRecord
     settings: AnalysisSettings
     stability: StabilityResult | None = None
+    rheology: RheologyResult | None = None
     fd: Mapping[float, FDSpeedResult] = field(default_factory=dict)
+    fd_fit: Mapping[float, FDSpeedResult] = field(default_factory=dict)
     td: Mapping[tuple[float, int], TDSeedResult] = field(default_factory=dict)
     same_seed: Mapping[tuple[float, int], SameSeedResult] = field(default_factory=dict)
 
@@ -392,6 +464,11 @@ class Results:
 
     def td_at(self, speed_m_s: float) -> list[TDSeedResult]:
         return [self.td[(speed_m_s, seed)] for seed in self.seeds(speed_m_s)]
+
+    def fd_of_td(self, speed_m_s: float) -> FDSpeedResult | None:
+        """The FD result the TD is checked against at a speed: on the run's fit, the TD's own self-excited forces
+        (the numerics part of the comparison); on the tables where no fit applies (self-excited forces off)."""
+        return self.fd_fit.get(speed_m_s, self.fd.get(speed_m_s))
 
 
 # --- the file ----------------------------------------------------------------------------------------------------
@@ -435,10 +512,11 @@ class ResultsFile:
 
     def __init__(self, path: Path, case: CaseRecord, lock: WriterLock, held: Results):
         self.path, self.case, self._lock = path, case, lock
-        self._fd = set(held.fd)
+        self._fd = {FD_GROUP: set(held.fd), FD_FIT_GROUP: set(held.fd_fit)}
         self._td = set(held.td)
         self._same_seed = set(held.same_seed)
         self._stability = held.stability is not None
+        self._rheology = held.rheology is not None
 
     @classmethod
     def open(cls, path, case: CaseRecord, settings: AnalysisSettings) -> "ResultsFile":
@@ -474,8 +552,12 @@ class ResultsFile:
     def has_stability(self) -> bool:
         return self._stability
 
-    def has_fd(self, speed_m_s: float) -> bool:
-        return float(speed_m_s) in self._fd
+    @property
+    def has_rheology(self) -> bool:
+        return self._rheology
+
+    def has_fd(self, speed_m_s: float, on_fit: bool = False) -> bool:
+        return float(speed_m_s) in self._fd[FD_FIT_GROUP if on_fit else FD_GROUP]
 
     def has_td(self, speed_m_s: float, seed: int) -> bool:
         return (float(speed_m_s), int(seed)) in self._td
@@ -487,11 +569,17 @@ class ResultsFile:
         self._update(lambda handle: _write_result(handle.create_group(STABILITY_GROUP), self.case.outputs, result))
         self._stability = True
 
-    def write_fd(self, result: FDSpeedResult) -> None:
+    def write_rheology(self, result: RheologyResult) -> None:
+        self._update(lambda handle: _write_result(handle.create_group(RHEOLOGY_GROUP), self.case.outputs, result))
+        self._rheology = True
+
+    def write_fd(self, result: FDSpeedResult, on_fit: bool = False) -> None:
+        """The FD result at a speed, on the tables (``fd``) or on the run's fit (``fd_fit``)."""
         self._check_outputs(result)
-        self._update(lambda handle: _write_result(_speed_group(handle, result.speed_m_s).create_group(FD_GROUP),
+        group = FD_FIT_GROUP if on_fit else FD_GROUP
+        self._update(lambda handle: _write_result(_speed_group(handle, result.speed_m_s).create_group(group),
                                                   self.case.outputs, result))
-        self._fd.add(result.speed_m_s)
+        self._fd[group].add(result.speed_m_s)
 
     def write_td(self, result: TDSeedResult) -> None:
         self._check_outputs(result)
@@ -574,17 +662,20 @@ def _read(handle: h5py.File, path: Path) -> Results:
     outputs = case.outputs
     stability = (_read_result(StabilityResult, handle[STABILITY_GROUP], outputs, path)
                  if STABILITY_GROUP in handle else None)
-    fd, td, same_seed = {}, {}, {}
+    rheology = (_read_result(RheologyResult, handle[RHEOLOGY_GROUP], outputs, path)
+                if RHEOLOGY_GROUP in handle else None)
+    fd, fd_fit, td, same_seed = {}, {}, {}, {}
     for speed_group in handle.get(SPEEDS_GROUP, {}).values():
         speed = float(speed_group.attrs[ATTR_SPEED])
-        if FD_GROUP in speed_group:
-            fd[speed] = _read_result(FDSpeedResult, speed_group[FD_GROUP], outputs, path, speed_m_s=speed)
+        for name, target in ((FD_GROUP, fd), (FD_FIT_GROUP, fd_fit)):
+            if name in speed_group:
+                target[speed] = _read_result(FDSpeedResult, speed_group[name], outputs, path, speed_m_s=speed)
         for kind, target, container in ((TD_GROUP, td, TDSeedResult), (SAME_SEED_GROUP, same_seed, SameSeedResult)):
             for group in speed_group.get(kind, {}).values():
                 seed = int(group.attrs[ATTR_SEED])
                 target[(speed, seed)] = _read_result(container, group, outputs, path, speed_m_s=speed, seed=seed)
-    return Results(case=case, settings=_settings(handle[SETTINGS_GROUP], path), stability=stability, fd=fd, td=td,
-                   same_seed=same_seed)
+    return Results(case=case, settings=_settings(handle[SETTINGS_GROUP], path), stability=stability,
+                   rheology=rheology, fd=fd, fd_fit=fd_fit, td=td, same_seed=same_seed)
 
 
 def seal_results_file(path) -> None:

@@ -117,7 +117,7 @@ def _configuration(task) -> Configuration:
     """The case with the record and the period of its lines equal to the gusts' period T0 (one period is
     simulated, its periodic steady state)."""
     period = task.parameter("lines_period_s")
-    return task.configuration(settings=task.settings.replace(td_duration_s=period, td_period_s=period))
+    return task.configuration().with_settings(td_duration_s=period, td_period_s=period)
 
 
 def _lines(task, config: Configuration):

@@ -1,8 +1,11 @@
 """Synthetic result objects for the tests of the store, the checks and the report: made here, independent of the
 solvers."""
+import warnings
+
 import numpy as np
 
 from buffet.cases.settings import AnalysisSettings
+from buffet.freqdomain.statistics import UnresolvedPeakWarning, peak_statistics
 from buffet.store.results import CaseRecord, FDSpeedResult, StabilityResult, TDSeedResult
 
 OUTPUTS = ("section.z", "section.theta")
@@ -29,6 +32,16 @@ def make_settings(**changes):
     return AnalysisSettings(**values)
 
 
+def peaks(f, psd, duration_s=600.0) -> dict:
+    """The peak fields of an FDSpeedResult for a one-sided PSD (n_f, n_out) on f (a synthetic PSD need not resolve
+    its peaks: the grid's warning is not the test's subject)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UnresolvedPeakWarning)
+        stats = peak_statistics(f, psd, duration_s)
+    return dict(upcrossing_rate_Hz=stats.upcrossing_rate_Hz, bandwidth=stats.bandwidth, peak_factor=stats.peak_factor,
+                expected_maximum=stats.expected_maximum, expected_minimum=stats.expected_minimum)
+
+
 def make_fd(speed, rng):
     f = np.linspace(0.001, 1.0, 64)
     psd = rng.random((64, 2))
@@ -36,7 +49,7 @@ def make_fd(speed, rng):
     return FDSpeedResult(speed_m_s=speed, frequency_Hz=f, psd=psd, rms=np.sqrt(np.trapezoid(psd, f, axis=0)),
                          mode_frequency_Hz=np.array([0.1, 0.27]), mode_damping_ratio=np.array([0.04, 0.01]),
                          line_frequency_Hz=lines, line_psd=rng.random((40, 2)), line_width_Hz=1 / 600.0,
-                         line_period_s=600.0)
+                         line_period_s=600.0, **peaks(f, psd))
 
 
 def make_td(speed, seed, rng):

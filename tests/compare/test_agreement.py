@@ -11,7 +11,7 @@ from buffet.compare.agreement import comparison_bands, psd_checks, rms_checks
 from buffet.compare.published import PUBLISHED_BAND_TORSIONAL, published_checks
 from buffet.compare.statistics import band_energy, mean_square_error, seed_interval, statistical_bandwidth
 from buffet.store.results import FDSpeedResult, Results, TDSeedResult
-from synthetic import make_case, make_settings
+from synthetic import make_case, make_settings, peaks
 
 PUBLISHED_1_1A = Path(__file__).parents[2] / "reference" / "iabse-tg31" / "published-results-step-1.1a.json"
 
@@ -104,7 +104,8 @@ def synthetic_results(rng, fd_scale=1.0, n_seeds=8, published=None, speed=45.0):
     line_psd = np.column_stack([np.interp(lines, f, psd[:, k]) for k in range(2)])
     fd = FDSpeedResult(speed, f, psd * fd_scale**2, rms * fd_scale, np.array([0.1, 0.27]), np.array([0.05, 0.02]),
                        line_frequency_Hz=lines, line_psd=line_psd * fd_scale**2, line_width_Hz=1 / duration,
-                       line_period_s=2 * duration)  # records of random variance: a part of a longer period
+                       line_period_s=2 * duration,  # records of random variance: a part of a longer period
+                       **peaks(f, psd * fd_scale**2))
     amplitude = np.sqrt(2 * line_psd / duration)
     td = {}
     for seed in range(n_seeds):

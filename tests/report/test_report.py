@@ -10,7 +10,7 @@ import numpy as np
 from buffet.cases.published import read_published
 from buffet.report.page import write_report
 from buffet.store.results import ResultsFile
-from synthetic import make_case, make_settings, make_stability
+from synthetic import make_case, make_settings, make_stability, peaks
 
 PUBLISHED_1_1A = Path(__file__).parents[2] / "reference" / "iabse-tg31" / "published-results-step-1.1a.json"
 
@@ -35,7 +35,7 @@ def _write(store, rng):
         lines = np.arange(1, 1201) / 1200.0
         line_psd = np.column_stack([np.interp(lines, f, psd[:, k]) for k in range(2)])
         store.write_fd(FDSpeedResult(speed, f, psd, rms, np.array([0.1, 0.27]), np.array([0.05, 0.02]), lines,
-                                     line_psd, 1 / 1200.0, 1200.0))
+                                     line_psd, 1 / 1200.0, 1200.0, **peaks(f, psd)))
         td_psd = np.column_stack([np.interp(f_td, f, psd[:, k]) for k in range(2)])
         for seed in range(3):
             store.write_td(TDSeedResult(speed, seed, f_td, td_psd * rng.chisquare(22, td_psd.shape) / 22,

@@ -36,8 +36,10 @@ BUFFET = [sys.executable, "-c", "import sys; from buffet.cli import main; sys.ex
 def assert_same_results(a, b):
     """Two results files hold the same numbers (every stored array bit-identical)."""
     assert a.case == b.case and a.settings == b.settings
-    assert set(a.fd) == set(b.fd) and set(a.td) == set(b.td)
+    assert set(a.fd) == set(b.fd) and set(a.fd_fit) == set(b.fd_fit) and set(a.td) == set(b.td)
+    assert (a.rheology is None) == (b.rheology is None)
     pairs = [(a.stability, b.stability)] + [(a.fd[k], b.fd[k]) for k in a.fd] + [(a.td[k], b.td[k]) for k in a.td]
+    pairs += [(a.fd_fit[k], b.fd_fit[k]) for k in a.fd_fit] + ([(a.rheology, b.rheology)] if a.rheology else [])
     for x, y in pairs:
         for item in dataclasses.fields(x):
             np.testing.assert_array_equal(getattr(x, item.name), getattr(y, item.name), err_msg=item.name)
@@ -47,7 +49,8 @@ def test_workers_two_give_the_numbers_of_workers_one(tmp_path):
     serial, parallel = tmp_path / "serial.h5", tmp_path / "parallel.h5"
     compare(serial, (15.0, 45.0), (1, 2), 200.0, workers=1)
     summary = compare(parallel, (15.0, 45.0), (1, 2), 200.0, workers=2)
-    assert summary.computed == 1 + 2 + 4 + 2  # stability, FD per speed, TD per (speed, seed), same seed per speed
+    # stability, the run's fit, FD on the tables and on the fit per speed, TD per (speed, seed), same seed per speed
+    assert summary.computed == 1 + 1 + 2 * 2 + 4 + 2
     assert_same_results(read_results(serial), read_results(parallel))
 
 
@@ -55,7 +58,7 @@ def test_rerun_skips_what_is_there_and_extends(tmp_path):
     path = tmp_path / "r.h5"
     compare(path, (15.0,), (1,), 200.0)
     again = compare(path, (15.0,), (1, 2), 200.0)
-    assert (again.computed, again.skipped) == (1, 4)
+    assert (again.computed, again.skipped) == (1, 6)
     assert read_results(path).seeds(15.0) == (1, 2)
 
 
@@ -100,7 +103,8 @@ def test_command_line_end_to_end(tmp_path):
     text = (report / "index.html").read_text()
     referenced = set(re.findall(r"href='([^']+\.png)'", text))
     assert referenced == {p.name for p in report.glob("*.png")}
-    assert len(referenced) == 2 * 2 + 2 + 1 + 2  # PSDs, RMS, modes, the same-seed run at each speed
+    # PSDs, RMS, modes, the same-seed run at each speed, the model part and the fitted derivatives
+    assert len(referenced) == 2 * 2 + 2 + 1 + 2 + 2
     assert all((report / name).stat().st_size > 1000 for name in referenced)
 
 

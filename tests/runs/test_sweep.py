@@ -33,8 +33,9 @@ def sweep(cases, directory, executor, speeds=SPEEDS, seeds=SEEDS, duration_s=DUR
 def serial_sweep(tmp_path_factory):
     directory = tmp_path_factory.mktemp("serial")
     summary = sweep(CASES, directory, SerialExecutor())
-    # Per case: the stability sweep, and per speed the FD run, the same-seed run and one TD run per seed.
-    assert summary.computed == len(CASES) * (1 + len(SPEEDS) * (2 + len(SEEDS)))
+    # Per case: the stability sweep and the run's fit, and per speed the FD on the tables and on the fit, the
+    # same-seed run and one TD run per seed.
+    assert summary.computed == len(CASES) * (2 + len(SPEEDS) * (3 + len(SEEDS)))
     return summary
 
 
@@ -85,7 +86,8 @@ def test_interrupted_sweep_resumes_to_the_whole_sweep(serial_sweep, tmp_path, mo
     monkeypatch.setattr(stored.ResultsFile, "write_td", original)
     partial = [read_results(results_path(tmp_path, name)) for name in CASES]
     assert sum(len(results.td) for results in partial) == 3
-    held = sum((results.stability is not None) + len(results.fd) + len(results.td) for results in partial)
+    held = sum((results.stability is not None) + (results.rheology is not None) + len(results.fd)
+               + len(results.fd_fit) + len(results.td) + len(results.same_seed) for results in partial)
     resumed = sweep(CASES, tmp_path, SerialExecutor())
     assert (resumed.computed, resumed.skipped) == (serial_sweep.computed - held, held)
     for name in CASES:

@@ -8,7 +8,7 @@ import pytest
 
 from buffet.cases.published import parse_published
 from buffet.store.hdf5 import ATTR_DIMS, ATTR_ENCODING, ATTR_FORMAT_VERSION, ATTR_UNITS, StoreError, StoreMismatchError
-from buffet.store.results import ResultsFile, read_results, seal_results_file
+from buffet.store.results import PEAK_FIELDS, ResultsFile, read_results, seal_results_file
 from synthetic import make_case, make_fd, make_settings, make_stability, make_td
 
 FLUTTER_ONLY = parse_published('{"flutter_speed_m_s": 77.45}', "published.json")
@@ -122,7 +122,7 @@ def test_invalid_result_names_the_field(rng):
         make_fd(15.0, rng).__class__(speed_m_s=15.0, frequency_Hz=np.ones(3), psd=np.ones((4, 2)),
                                      rms=np.ones(2), mode_frequency_Hz=np.ones(2), mode_damping_ratio=np.ones(2),
                                      line_frequency_Hz=np.ones(3), line_psd=np.ones((3, 2)), line_width_Hz=0.1,
-                                     line_period_s=600.0)
+                                     line_period_s=600.0, **{name: np.ones(2) for name in PEAK_FIELDS})
 
 
 def _filled_file(path, rng):
