@@ -1,2 +1,33 @@
 """buffet: wind buffeting and flutter of long-span bridges, a frequency-domain solver and a time-domain simulator on
-one set of definitions."""
+one set of definitions, checked against each other and against published benchmarks.
+
+The public API (:mod:`buffet.api`)::
+
+    import buffet
+
+    case = buffet.load_case("iabse-1.1a")                  # a bundled case, or the path of a TOML case file
+    onset = buffet.flutter(case)                            # p-k: onset.speed_m_s, onset.frequency_Hz
+    modes = buffet.in_wind_modes(case, [15.0, 30.0, 45.0])  # modes.frequency_Hz, modes.damping_ratio
+    fd = buffet.fd_response(case, 45.0)                     # fd.rms, fd.expected_maximum, fd.psd("section.z")
+    td = buffet.td_response(case, 45.0, td_seeds=(1, 2))    # td.rms_mean, td.maximum, td.psd
+    buffet.run_comparison(case, "results.h5", speeds_m_s=(30.0,))  # both solvers, checked, into a file
+    buffet.write_report("results.h5", "report")                    # report/index.html
+
+The names are loaded at their first use (PEP 562), so that the command line, which lives in this package too,
+starts without importing the solvers.
+"""
+import importlib
+
+__all__ = ["load_case", "configuration", "flutter", "in_wind_modes", "fd_response", "td_response", "run_comparison",
+           "write_report"]
+_HOME = {"load_case": "buffet.cases"}
+
+
+def __getattr__(name: str):
+    if name not in __all__:
+        raise AttributeError(f"module 'buffet' has no attribute {name!r}")
+    return getattr(importlib.import_module(_HOME.get(name, "buffet.api")), name)
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

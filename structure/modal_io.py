@@ -18,6 +18,7 @@ import csv
 import json
 from pathlib import Path
 
+import h5py
 import numpy as np
 
 from buffet.structure._checks import (
@@ -214,8 +215,6 @@ def read_modal_csv(directory, name: str | None = None) -> ModalModel:
 
 def write_modal_hdf5(model: ModalModel, path) -> Path:
     """Write ``model`` in the HDF5 layout (module docstring)."""
-    import h5py
-
     path = Path(path)
     with h5py.File(path, "w") as handle:
         handle.attrs["name"] = model.name
@@ -232,8 +231,6 @@ def write_modal_hdf5(model: ModalModel, path) -> Path:
 
 def read_modal_hdf5(path, name: str | None = None) -> ModalModel:
     """Read a modal model written in the HDF5 layout (module docstring). Errors name the file and dataset."""
-    import h5py
-
     path = Path(path)
     with h5py.File(path, "r") as handle:
         missing = [d for d in HDF5_DATASETS if d not in handle] + \

@@ -25,6 +25,7 @@ import time
 import warnings
 from dataclasses import dataclass
 
+import h5py
 import numpy as np
 import scipy.fft
 
@@ -279,7 +280,6 @@ class WindHistories:
         c = self.components.index(name)
         if self.values is not None:
             return self.values[:, c * self.n_points:(c + 1) * self.n_points]
-        import h5py
         with h5py.File(self.path, "r") as file:
             return file[f"{HDF5_GROUP}/{name}"][...]
 
@@ -472,7 +472,6 @@ def _record_writer(path, field, grid, seed):
     if path is None:
         yield lambda columns, histories: None
         return
-    import h5py
     n_p = field.n_points
     with h5py.File(path, "w") as file:
         group = file.create_group(HDF5_GROUP)

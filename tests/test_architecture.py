@@ -1,0 +1,151 @@
+"""The house rules, read from the code: every package imports only the packages below it, every solver call from a
+case goes through the solver-call layer, no import hides inside a function, everything is imported under the one
+name ``buffet``, and the solvers' tests depend on the shared definitions and the case files only."""
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: What each package may import of the others (its own modules are always allowed). The order is the floor plan:
+#: shared definitions, case files, solvers, the solver-call layer, the store, the checks, runs, report, studies,
+#: the command line and the public API.
+ALLOWED = {
+    "reference": set(),
+    "structure": set(),
+    "wind": set(),
+    "aero": {"structure"},
+    "cases": {"aero", "wind", "structure", "reference"},
+    "freqdomain": {"aero", "wind", "structure"},
+    "timedomain": {"aero", "wind", "structure"},
+    "analysis": {"aero", "wind", "structure", "cases", "freqdomain", "timedomain"},
+    "store": {"structure", "cases"},
+    "compare": {"store", "cases"},
+    "runs": {"analysis", "cases", "compare", "store"},
+    "report": {"aero", "compare", "store", "cases"},
+    "studies": {"aero", "wind", "structure", "analysis", "cases", "compare", "report", "runs", "store"},
+    "cli": {"analysis", "cases", "compare", "report", "runs", "store", "studies", "reference"},
+    "buffet": {"analysis", "cases", "freqdomain", "report", "runs", "timedomain"},
+}
+PACKAGES = tuple(ALLOWED)
+#: The modules above the solvers that call them: the solver-call layer's two doors.
+SOLVER_DOORS = {"analysis/fd.py": "freqdomain", "analysis/td.py": "timedomain"}
+#: Imports that are optional by design and so made where they are needed (the Dask executor).
+OPTIONAL = {"distributed"}
+
+
+def _sources(package: str):
+    return sorted((ROOT / package).rglob("*.py"))
+
+
+def _imports(path: Path):
+    """(module imported, line, inside a function) for every import statement of a file."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    inside = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            inside.update(id(sub) for sub in ast.walk(node) if isinstance(sub, (ast.Import, ast.ImportFrom)))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                yield alias.name, node.lineno, id(node) in inside
+        elif isinstance(node, ast.ImportFrom) and node.level == 0:
+            yield node.module, node.lineno, id(node) in inside
+
+
+def _package_of(module: str) -> str | None:
+    parts = module.split(".")
+    if parts[0] != "buffet":
+        return None
+    return parts[1] if len(parts) > 1 and parts[1] in ALLOWED else "buffet"
+
+
+@pytest.mark.parametrize("package", PACKAGES)
+def test_imports_point_down(package):
+    wrong = []
+    for path in _sources(package):
+        for module, line, _ in _imports(path):
+            target = _package_of(module)
+            if target is not None and target != package and target not in ALLOWED[package]:
+                wrong.append(f"{path.relative_to(ROOT)}:{line} imports {module}")
+    assert not wrong, "\n".join(wrong)
+
+
+def test_the_floor_plan_has_no_circle():
+    """The allowed imports themselves form no circle: each package can be given a floor above all it imports."""
+    floors: dict[str, int] = {}
+
+    def floor(package, path=()):
+        assert package not in path, f"circle: {' -> '.join(path + (package,))}"
+        if package not in floors:
+            floors[package] = 1 + max((floor(other, path + (package,)) for other in ALLOWED[package]), default=0)
+        return floors[package]
+
+    for package in PACKAGES:
+        floor(package)
+
+
+def test_every_solver_call_from_a_case_goes_through_the_solver_call_layer():
+    """Above the solvers, only analysis/fd.py imports freqdomain and only analysis/td.py imports timedomain."""
+    above = [p for p in PACKAGES if p not in ("aero", "wind", "structure", "reference", "cases", "freqdomain",
+                                                "timedomain")]
+    wrong = []
+    for package in above:
+        for path in _sources(package):
+            relative = str(path.relative_to(ROOT))
+            for module, line, _ in _imports(path):
+                solver = _package_of(module)
+                if solver in ("freqdomain", "timedomain") and SOLVER_DOORS.get(relative) != solver \
+                        and package != "buffet":
+                    wrong.append(f"{relative}:{line} imports {module}")
+    assert not wrong, "\n".join(wrong)
+
+
+def test_no_import_hides_inside_a_function():
+    hidden = [f"{path.relative_to(ROOT)}:{line} imports {module}" for package in PACKAGES
+              for path in _sources(package) for module, line, inside in _imports(path)
+              if inside and module.split(".")[0] not in OPTIONAL]
+    assert not hidden, "\n".join(hidden)
+
+
+def test_everything_is_imported_under_buffet():
+    """No bare ``import aero``: with the repository on sys.path it would load a second copy of a package."""
+    folders = [ROOT / name for name in PACKAGES] + [ROOT / "tests", ROOT / "benchmarks"]
+    bare = [f"{path.relative_to(ROOT)}:{line} imports {module}" for folder in folders
+            for path in sorted(folder.rglob("*.py")) for module, line, _ in _imports(path)
+            if module.split(".")[0] in PACKAGES and module.split(".")[0] != "buffet"]
+    assert not bare, "\n".join(bare)
+
+
+@pytest.mark.parametrize("tests", ["aero", "wind", "structure", "freqdomain", "timedomain"])
+def test_solver_tests_need_only_the_shared_definitions_and_the_case_files(tests):
+    allowed = {"aero", "wind", "structure", "cases", "reference", "freqdomain", "timedomain"}
+    wrong = [f"{path.relative_to(ROOT)}:{line} imports {module}"
+             for path in sorted((ROOT / "tests" / tests).rglob("*.py"))
+             for module, line, _ in _imports(path) if _package_of(module) not in (None, *allowed)]
+    assert not wrong, "\n".join(wrong)
+
+
+@pytest.mark.parametrize("command, forbidden", [
+    (["--help"], ("numpy", "buffet.freqdomain", "buffet.timedomain")),
+    (["cases"], ("buffet.freqdomain", "buffet.timedomain", "scipy.special", "numba")),
+    (["show", "iabse-2a"], ("buffet.freqdomain", "buffet.timedomain", "scipy.special", "numba")),
+    (["fd", "iabse-2a", "--speed", "45"], ("buffet.timedomain", "numba")),
+    (["fd", "iabse-1.1c", "--speed", "30", "--derivatives", "rheological_fit"], ("buffet.timedomain", "numba")),
+    (["flutter", "iabse-1.1a"], ("buffet.timedomain", "numba")),
+    (["modes", "iabse-1.1a", "--speeds", "15"], ("buffet.timedomain", "numba")),
+])
+def test_a_command_loads_only_what_it_needs(command, forbidden):
+    """In a fresh interpreter: the parser needs argparse alone, listing and showing cases no solver, and the
+    frequency-domain commands never the time-domain simulator or numba."""
+    # A module the lazy loader registered but never ran (aero._lazy) is not loaded.
+    code = ("import sys\nfrom buffet.cli import main\ntry:\n    main(sys.argv[1:])\nexcept SystemExit:\n    pass\n"
+            "loaded = [name for name, module in list(sys.modules.items()) if type(module).__name__ != '_LazyModule']\n"
+            "print('\\n'.join(loaded), file=sys.stderr)")
+    run = subprocess.run([sys.executable, "-c", code, *command], capture_output=True, text=True, cwd=ROOT.parent)
+    loaded = set(run.stderr.split("\n"))
+    found = sorted(module for module in loaded if any(module == f or module.startswith(f + ".") for f in forbidden))
+    assert not found, f"buffet {' '.join(command)} loaded {found}"
