@@ -58,6 +58,15 @@ ADMITTANCE_MODELS = ("unit", "davenport", "sears", "liepmann")
 WIND_COMPONENTS = ("u", "v", "w")
 CROSS_SPECTRUM_UW = ("none", "point_cospectrum")
 MEAN_SPEED_PROFILES = ("uniform", "linear")
+# Physical ranges of a case's numbers: wide enough for a wind-tunnel section model and the longest bridges, narrow
+# enough that the solvers' arithmetic stays far from overflow and underflow (a deck width of 1e-300 m makes the
+# reduced velocity U / (f B) overflow, a mass of 1e308 kg/m the impedance): a number outside is refused at load,
+# naming its key, instead of failing later inside a solver with a message about something else.
+LENGTH_M = (1e-3, 1e5)
+MASS = (1e-3, 1e12)  # per unit length [kg/m, kg m^2/m] and generalised [kg, kg m^2]
+FREQUENCY_HZ = (1e-4, 1e3)
+AIR_DENSITY_KG_M3 = (1e-2, 1e2)
+SPEED_FACTOR = (1e-2, 1e2)
 #: Wind nodes past which a case is refused at load time: the wind field holds n_w x n_w cross-spectra per
 #: component and frequency (10^4 nodes: 1.6 GB per frequency).
 MAX_WIND_NODES = 10_000
@@ -158,8 +167,10 @@ def _structure(case: Table, name: str, files: list[Path]) -> ModalModel:
     if kind == "section":
         dofs = table.strings("dofs", DOFS)
         n = len(dofs)
-        mass = table.numbers("mass", "positive [kg/m for y and z, kg m^2/m for theta]", positive, n)
-        frequency = table.numbers("frequency_Hz", "positive [Hz]", positive, n, required=False)
+        mass = table.bounded("mass", table.numbers("mass", "positive [kg/m for y and z, kg m^2/m for theta]",
+                                                   positive, n), MASS, "kg/m or kg m^2/m")
+        frequency = table.bounded("frequency_Hz", table.numbers("frequency_Hz", "positive [Hz]", positive, n,
+                                                                required=False), FREQUENCY_HZ, "Hz")
         stiffness = table.numbers("stiffness", "positive [N/m/m, N m/rad/m]", positive, n, required=False)
         if (frequency is None) == (stiffness is None):
             raise table.error("frequency_Hz", "exactly one of frequency_Hz or stiffness")
@@ -182,12 +193,13 @@ def _structure(case: Table, name: str, files: list[Path]) -> ModalModel:
             return read_modal_hdf5(path, name)
         except (ValueError, OSError) as error:
             raise wrap(case.file, table.key("file"), error) from None
-    span = table.number("span_m", "a positive length [m]", positive)
+    span = table.bounded("span_m", table.number("span_m", "a positive length [m]", positive), LENGTH_M, "m")
     n_sections = table.integer("n_sections", f"an integer in [1, {MAX_WIND_NODES}]", 1, MAX_WIND_NODES)
     elevation = table.number("elevation_m", "a height [m]")
     mass_table = table.table("mass", f"a table DOF -> mass per unit length, DOFs from {DOFS}")
-    mass = {dof: mass_table.number(dof, "positive [kg/m for y and z, kg m^2/m for theta]", positive,
-                                   required=False) for dof in DOFS}
+    mass = {dof: mass_table.bounded(dof, mass_table.number(dof, "positive [kg/m for y and z, kg m^2/m for theta]",
+                                                            positive, required=False), MASS, "kg/m or kg m^2/m")
+            for dof in DOFS}
     mass_table.finish()
     mass = {dof: value for dof, value in mass.items() if value is not None}
     if not mass:
@@ -200,7 +212,9 @@ def _structure(case: Table, name: str, files: list[Path]) -> ModalModel:
         half_waves = mode.integer("half_waves", f"an integer in [1, n_sections = {n_sections}]", 1)
         if half_waves > n_sections:
             raise mode.error("half_waves", f"an integer in [1, n_sections = {n_sections}]", half_waves)
-        modes.append((dof, half_waves, mode.number("frequency_Hz", "positive [Hz]", positive)))
+        frequency = mode.bounded("frequency_Hz", mode.number("frequency_Hz", "positive [Hz]", positive),
+                                 FREQUENCY_HZ, "Hz")
+        modes.append((dof, half_waves, frequency))
         mode.finish()
     damping = table.numbers("damping_ratio", "in [0, 1)", damping_ratio, len(modes))
     outputs_table = table.table("outputs_m", "a table output point -> x along the span [m]")
@@ -276,9 +290,10 @@ def _derivative_table(table: Table, files: list[Path]):
 
 def _deck(case: Table, files: list[Path]):
     deck = case.table("deck", "a table with B_m, D_m, air_density_kg_m3, static, derivatives, admittance")
-    B = deck.number("B_m", "a positive width [m]", positive)
-    D = deck.number("D_m", "a positive depth [m]", positive)
-    rho = deck.number("air_density_kg_m3", "a positive density [kg/m^3]", positive)
+    B = deck.bounded("B_m", deck.number("B_m", "a positive width [m]", positive), LENGTH_M, "m")
+    D = deck.bounded("D_m", deck.number("D_m", "a positive depth [m]", positive), LENGTH_M, "m")
+    rho = deck.bounded("air_density_kg_m3", deck.number("air_density_kg_m3", "a positive density [kg/m^3]", positive),
+                       AIR_DENSITY_KG_M3, "kg/m^3")
     static = _static(deck, B, D)
     table = deck.table("derivatives", f"a table with model = one of {DERIVATIVE_MODELS}")
     model = table.string("model", DERIVATIVE_MODELS)
@@ -326,6 +341,8 @@ def _wind(case: Table, grid: WindGrid):
                                    "most the mean speed: buffeting theory linearises in small turbulence)",
                                    lambda i: 0 <= i <= 1)
     length_scale = wind.keyed_numbers("length_scale_m", components, "a positive length [m]", positive)
+    for component, value in length_scale.items():
+        wind.bounded(f"length_scale_m.{component}", value, LENGTH_M, "m")
     coherence = wind.table("coherence", "a table with model and decay")
     coherence_model = coherence.string("model", COHERENCE_MODELS)
     decay = _decay_triples(coherence, "decay", components)
@@ -345,8 +362,10 @@ def _wind(case: Table, grid: WindGrid):
     else:
         if grid.n_points < 2:
             raise mean_speed.error("profile", "'uniform' for a section (one wind node)", profile)
-        start = mean_speed.number("factor_start", "a positive factor [-]", positive)
-        end = mean_speed.number("factor_end", "a positive factor [-]", positive)
+        start = mean_speed.bounded("factor_start", mean_speed.number("factor_start", "a positive factor [-]",
+                                                                     positive), SPEED_FACTOR, "")
+        end = mean_speed.bounded("factor_end", mean_speed.number("factor_end", "a positive factor [-]", positive),
+                                 SPEED_FACTOR, "")
         speed_factor = start + (end - start) * (grid.x - grid.x[0]) / (grid.x[-1] - grid.x[0])
     mean_speed.finish()
     wind.finish()
@@ -409,8 +428,15 @@ def _arithmetic(file: Path, key: str):
 
 
 def _check_modal_values(file: Path, model: ModalModel) -> None:
-    """Modal stiffness and damping derived from the given masses and frequencies stay finite and the stiffness
-    positive (a frequency of 1e-300 Hz underflows it to zero)."""
+    """The modal model's frequencies and generalised masses (given, or read from its files) within the physical
+    ranges, and the modal stiffness and damping derived from them finite and the stiffness positive."""
+    for name, values, (low, high), unit in (("frequencies", model.frequency_Hz, FREQUENCY_HZ, "Hz"),
+                                            ("generalised masses", model.modal_mass, MASS, "kg or kg m^2")):
+        outside = (values < low) | (values > high)
+        if np.any(outside):
+            k = int(np.flatnonzero(outside)[0])
+            raise CaseError(f"{file}: structure: the {name} of the model must lie in [{low:g}, {high:g}] {unit}; "
+                            f"mode {k + 1} has {values[k]:g}")
     for name, values, must_be_positive in (("modal stiffness M (2 pi f)^2", model.modal_stiffness, True),
                                            ("modal damping 2 zeta omega M", model.modal_damping, False)):
         if not np.all(np.isfinite(values)) or (must_be_positive and not np.all(values > 0)):

@@ -26,6 +26,8 @@ FD_DERIVATIVES = ("tables", "rheological_fit")
 MAX_TD_SAMPLES = 100_000_000
 MAX_SEEDS = 10_000
 MAX_SPEEDS = 1_000
+#: The highest mean speed a run takes [m/s]: far past any bridge's flutter, well inside the arithmetic.
+MAX_SPEED_M_S = 1_000.0
 MAX_FREQUENCIES = 1_000_000
 
 
@@ -133,6 +135,9 @@ class AnalysisSettings:
         if len(speeds) > MAX_SPEEDS:
             raise SettingsError(f"{{speeds_m_s}}: expected at most {MAX_SPEEDS} speeds, got {len(speeds)}",
                                 ("speeds_m_s",))
+        if max(speeds) > MAX_SPEED_M_S:
+            raise SettingsError(f"{{speeds_m_s}}: expected mean speeds of at most {MAX_SPEED_M_S:g} m/s, got "
+                                f"{max(speeds):g}", ("speeds_m_s",))
         object.__setattr__(self, "speeds_m_s", speeds)
         if self.linearisation not in LINEARISATIONS:
             raise SettingsError(f"{{linearisation}}: expected one of {', '.join(LINEARISATIONS)}, got "

@@ -82,6 +82,20 @@ class Table:
             return None
         return self._check_number(name, value, expected, check)
 
+    def bounded(self, name, value, bounds, unit: str):
+        """``value`` (a number, a list of them or None) after checking it lies in ``bounds = (low, high)``: a
+        physical range, told apart from the type and sign checks of :meth:`number` so that each says what failed."""
+        if value is None:
+            return None
+        low, high = bounds
+        items = value if isinstance(value, list) else [value]
+        for k, item in enumerate(items):
+            if not low <= item <= high:
+                key = f"{self.key(name)}[{k}]" if isinstance(value, list) else self.key(name)
+                raise CaseError(f"{self.file}: {key}: expected a value in the physical range [{low:g}, {high:g}]"
+                                f"{' ' + unit if unit else ''}, got {item!r}")
+        return value
+
     def integer(self, name: str, expected: str, minimum: int, maximum: int | None = None):
         value = self.raw(name, expected)
         if isinstance(value, bool) or not isinstance(value, int) or value < minimum or (
