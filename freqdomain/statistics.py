@@ -167,6 +167,9 @@ def davenport_peak_factor(rate, duration):
     rate = np.asarray(rate, dtype=float)
     if not duration > 0.0:
         raise ValueError(f"duration = {duration!r}: expected a positive duration [s]")
+    if not np.all(np.isfinite(rate) & (rate >= 0.0)):
+        raise ValueError(f"davenport_peak_factor: the up-crossing rate {rate} Hz is not a finite rate >= 0 (the "
+                         "response spectrum it comes from is not finite)")
     crossings = rate * duration
     if np.any(~(crossings > 1.0)):
         raise ValueError(f"davenport_peak_factor: nu T = {crossings} must exceed 1 (too short a duration "
