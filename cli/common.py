@@ -50,7 +50,8 @@ def settings(case: Case, args) -> AnalysisSettings:
     try:
         return case.analysis.replace(**changes)
     except SettingsError as error:
-        names = {field: SETTING_OPTIONS[field] if changes.get(field) is not None
+        options = {**SETTING_OPTIONS, "speeds_m_s": "--speed" if speed is not None else "--speeds"}
+        names = {field: options[field] if changes.get(field) is not None
                  else f"{case.path}: {SETTING_KEYS[field]}" for field in error.fields}
         raise ValueError(error.named(names)) from None
 
