@@ -39,7 +39,8 @@ def statistical_bandwidth(frequency_Hz, psd) -> float:
     """Statistical bandwidth ``B_s = (int G df)^2 / int G^2 df`` of a one-sided PSD [Hz] (B&P eq. 8.53).
 
     frequency_Hz : (n_f,) [Hz]; psd : (n_f,) one-sided PSD [unit^2/Hz]. For a lightly damped single-DOF response
-    to white noise it tends to ``pi zeta f_n`` (METHODS.md "Verification theory").
+    to white noise it tends to ``2 pi zeta f_n`` (from ``int |H|^4 dr = pi / (32 zeta^3)``; docs/methods.md,
+    "Verification theory").
     """
     frequency_Hz, psd = np.asarray(frequency_Hz, float), np.asarray(psd, float)
     variance = np.trapezoid(psd, frequency_Hz)

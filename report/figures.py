@@ -227,10 +227,18 @@ def fit_figure(results: Results, folder: ReportFolder) -> Figure | None:
     rheology = results.rheology
     if rheology is None:
         return None
-    figure, panels = plt.subplots(3, 6, figsize=(13.0, 6.6), sharex=True)
+    # A DOF the section lacks, or a derivative a flat plate does not have, is zero: not drawn.
+    magnitude = np.max(np.abs(rheology.table), axis=0)
+    shown = [i for i in range(len(POLIMI_NAMES)) if magnitude[i] > 1e-9 * np.max(magnitude)]
+    columns = min(4 if len(shown) <= 8 else 6, len(shown))
+    rows = -(-len(shown) // columns)
+    figure, panels = plt.subplots(rows, columns, figsize=(2.2 * columns, 2.2 * rows), sharex=True, squeeze=False)
+    for axes in panels.flat[len(shown):]:
+        axes.set_visible(False)
     v_star = rheology.reduced_velocity
     modal = rheology.modal_reduced_velocity[np.isfinite(rheology.modal_reduced_velocity)]
-    for i, (axes, name) in enumerate(zip(panels.flat, POLIMI_NAMES)):
+    for axes, i in zip(panels.flat, shown):
+        name = POLIMI_NAMES[i]
         axes.plot(v_star, rheology.table[:, i], color="black", lw=1.2, label="tables (held ends)")
         axes.plot(v_star, rheology.fitted[:, i], color="tab:blue", lw=0.9, ls="--", label="rheological fit")
         for value in modal:

@@ -97,7 +97,7 @@ def _model_section(results: Results, rows, figures, folder: ReportFolder) -> str
     by = {(row.output, row.speed_m_s): row for row in rows}
     table = table_html(("output",) + tuple(f"{speed:g} m/s" for speed in speeds),
                        [(f"{by[(output, speeds[0])].label} [{by[(output, speeds[0])].units}]",)
-                        + tuple(f"{100 * by[(output, speed)].relative:+.2f} %" for speed in speeds)
+                        + tuple(f"{100 * by[(output, speed)].relative:+.3g} %" for speed in speeds)
                         for output in results.case.outputs],
                        "FD RMS on the rheological fit over FD RMS on the tables, minus one (deterministic).")
     inaccurate = results.rheology.inaccurate if results.rheology is not None else ""

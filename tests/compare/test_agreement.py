@@ -23,15 +23,15 @@ def sdof_psd(f, f_n, zeta):
 
 def test_statistical_bandwidth_of_a_resonance_is_2_pi_zeta_fn():
     # Closed form for a lightly damped resonance, |H|^2 ~ 1 / (4 ((1 - r)^2 + zeta^2)): int |H|^2 dr = pi / (4 zeta),
-    # int |H|^4 dr = pi / (32 zeta^3), so B_s = 2 pi zeta f_n. (METHODS.md's "about pi zeta f_n" is a factor 2 low;
-    # the simulation below decides.)
+    # int |H|^4 dr = pi / (32 zeta^3), so B_s = 2 pi zeta f_n (the "about pi zeta f_n" sometimes quoted is a factor
+    # 2 low; the simulation below decides).
     f_n, zeta = 0.26, 0.01
     f = np.linspace(0, 5 * f_n, 400_001)
     assert statistical_bandwidth(f, sdof_psd(f, f_n, zeta)) == pytest.approx(2 * np.pi * zeta * f_n, rel=0.02)
 
 
 def test_record_length_error_matches_simulated_single_dof_records():
-    # METHODS.md example: zeta = 3 %, f_n = 0.26 Hz, T = 600 s. 300 records of a single-DOF response to white noise
+    # A lightly damped bridge mode: zeta = 3 %, f_n = 0.26 Hz, T = 600 s. 300 records of a single-DOF response to white noise
     # (bilinear discretisation, independent of the code under test); the relative error of the estimated
     # scatter of 300 RMS values is about 1/sqrt(2 * 299) = 4 %, tolerance four of those.
     f_n, zeta, dt, duration = 0.26, 0.03, 0.25, 600.0
