@@ -22,7 +22,7 @@ from buffet.timedomain import (
 from buffet.timedomain.simulation import modal_force_lines as _modal_force_lines
 from buffet.wind.amplitudes import LineAmplitudes
 
-#: Welch segments per TD record (Hann, 50 % overlap). Measured on step 1.1a at 15 m/s, the integral of the Welch PSD
+#: The TD record over the Welch segment length (Hann segments overlapping by half: 15 averaged). Measured on step 1.1a at 15 m/s, the integral of the Welch PSD
 #: departs from the record's variance by +10, +6, +3 and 0 % for 2, 4, 8 and 16 segments (narrow-band response, few
 #: segments): 8 is the compromise with the resolution 8 / T.
 WELCH_SEGMENTS = 8

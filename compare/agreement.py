@@ -23,11 +23,12 @@ expectation: the FD response on the TD's own wind lines (``FDSpeedResult.line_ps
 and double indexing of the lines), the variance a record of length T keeps after its mean is removed (a line at f
 keeps ``1 - sinc^2(f T)`` of its variance), and for the PSD the Welch estimator's Hann window and per-segment mean
 removal (:func:`welch_kernel`). The one deterministic allowance is the bound of the same-seed comparison in the
-file (``Results.same_seed``, :mod:`buffet.compare.same_seed`): the time stepping's first-order hold, derived there
-from the TD state space (with the FD on the tables it also holds the fit's departure from them).
+file (``Results.same_seed``, :mod:`buffet.compare.same_seed`): the time stepping's first-order hold, derived from
+the TD state space in :mod:`buffet.analysis.same_seed` (with the FD on the tables it also holds the fit's departure
+from them).
 - Extremes: the FD's expected largest and smallest values about the mean over the record (Vanmarcke's peak factor
-  for a narrow band, Davenport's otherwise) against the mean of the TD records' extremes about their means, with a
-  Student t interval over the seeds widened by the peak factor's approximation (:data:`PEAK_FACTOR_ALLOWANCE`) and
+  for a narrow band, Davenport's otherwise; the standard deviation that of the RMS check) against the mean of the TD
+  records' extremes about their means, with a Student t interval over the seeds widened by the peak factor's approximation (:data:`PEAK_FACTOR_ALLOWANCE`) and
   what sampling at dt takes off a peak, ``1 - cos(pi nu dt)`` for a crossing rate nu.
 
 This module reads result objects only; it computes no physics.
@@ -105,6 +106,13 @@ def item_label(output: str, speed: float) -> str:
     return f"{output} at {speed:g} m/s"
 
 
+def _rms_as_records_see_it(fd, duration_s: float) -> np.ndarray:
+    """(n_out,) the FD RMS a TD record of ``duration_s`` [s] estimates on average: the variance of the FD on the
+    TD's lines less the part each record's mean takes away, ``1 - sinc^2(f T)`` of every line kept."""
+    line_frequency, line_variance, _ = sampled_lines(fd)
+    return np.sqrt(np.sum(line_variance * record_variance_share(line_frequency, duration_s)[:, None], axis=0))
+
+
 def rms_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
     """TD RMS (of the seeds' mean square) with its interval against the FD RMS as the TD records see it, per output
     and speed (module docstring): the FD variance on the TD's lines less the part a record's mean takes away. The
@@ -116,8 +124,8 @@ def rms_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
         if fd is None or not seeds:
             continue
         duration = min(seed.duration_s for seed in seeds)
-        line_frequency, line_variance, source = sampled_lines(fd)
-        expected = np.sqrt(np.sum(line_variance * record_variance_share(line_frequency, duration)[:, None], axis=0))
+        source = sampled_lines(fd)[2]
+        expected = _rms_as_records_see_it(fd, duration)
         bound = same_seed_bound(results, speed)
         random = record_is_random(seeds) or len(seeds) == 1
         for column, output in enumerate(results.case.outputs):
@@ -324,14 +332,17 @@ def extreme_checks(results: Results, confidence: float = CONFIDENCE) -> list[Che
         if fd is None or not seeds:
             continue
         dt = results.settings.td_dt_s
+        # The extremes are about each record's own mean, of the response the TD's lines make: its standard
+        # deviation is the RMS check's target, so the expected extremes are scaled to it (the peak factor kept).
+        seen = _rms_as_records_see_it(fd, min(seed.duration_s for seed in seeds)) / fd.rms
         for column, output in enumerate(results.case.outputs):
             scale, label, units = display_scale(results, output)
             allowance = PEAK_FACTOR_ALLOWANCE + 1 - np.cos(np.pi * fd.upcrossing_rate_Hz[column] * dt)
             for kind, values, target in (
                     ("largest", [seed.maximum[column] - seed.mean[column] for seed in seeds],
-                     fd.expected_maximum[column]),
+                     fd.expected_maximum[column] * seen[column]),
                     ("smallest", [seed.minimum[column] - seed.mean[column] for seed in seeds],
-                     fd.expected_minimum[column])):
+                     fd.expected_minimum[column] * seen[column])):
                 values = np.asarray(values) * scale
                 mean = float(values.mean())
                 if values.size < 2:
@@ -348,7 +359,8 @@ def extreme_checks(results: Results, confidence: float = CONFIDENCE) -> list[Che
                 checks.append(Check(group=f"extreme: {kind} value about the mean", item=item_label(label, speed),
                                     quantity=f"{kind} value over {seeds[0].duration_s:g} s [{units}]",
                                     interval=interval, target=float(target * scale),
-                                    target_label=f"FD expected {kind} (peak factor {fd.peak_factor[column]:.3g})",
+                                    target_label=f"FD expected {kind} (peak factor {fd.peak_factor[column]:.3g}, "
+                                    "standard deviation as the records see it)",
                                     passed=passed, note=note, output=output, speed_m_s=speed))
     return checks
 

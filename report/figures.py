@@ -32,7 +32,7 @@ def psd_figure(results: Results, output: str, speed: float, folder: ReportFolder
         positive = frequency > 0
         mean_psd = np.mean([seed.psd[:, column] for seed in seeds], axis=0) * scale**2
         axes.loglog(frequency[positive], mean_psd[positive], color="tab:red", lw=1.4,
-                    label=f"TD, mean of {len(seeds)} seed(s) (Welch, {seeds[0].n_segments} segments)")
+                    label=f"TD, mean of {len(seeds)} seed(s) (Welch, segments of T/{seeds[0].n_segments})")
     if speed in results.fd:
         tables = results.fd[speed]
         positive = tables.frequency_Hz > 0

@@ -189,7 +189,8 @@ class TDSeedResult:
 
     frequency_Hz (n_f,) [Hz]; psd (n_f, n_out) Welch estimate, one-sided per Hz; rms (n_out,) standard deviation
     of the response about its mean [m or rad]; mean, maximum, minimum (n_out,) [m or rad] of the record; duration_s:
-    analysed record length [s]; n_segments: Welch segments averaged; period_s: period T0 of the wind lines the record
+    analysed record length [s]; n_segments: the record length over the Welch segment length (Hann segments
+    overlapping by half, so 2 n_segments - 1 are averaged); period_s: period T0 of the wind lines the record
     is the start of [s].
     """
 
