@@ -1,6 +1,7 @@
 """The text syntax of lists, the one way every command-line option and study parameter writes them.
 
 - Numbers: comma-separated, ``15,30,45`` (spaces allowed around items).
+- Names: comma-separated, ``z,theta``.
 - Seeds: comma-separated integers or inclusive ranges, ``1-8``, ``3``, ``1,4,7-9``; in the order given.
 
 A malformed text raises ValueError saying what was expected; whether the values are in range is for the settings
@@ -24,6 +25,14 @@ def parse_numbers(text: str) -> tuple[float, ...]:
     if not all(math.isfinite(value) for value in values):
         raise ValueError(f"{text!r}: expected finite numbers")
     return values
+
+
+def parse_names(text) -> tuple[str, ...]:
+    """``"z, theta"`` -> ("z", "theta"), or a sequence of names as a tuple: at least one, none empty."""
+    items = [item.strip() for item in str(text).split(",")] if isinstance(text, str) else [str(i) for i in text]
+    if not items or not all(items):
+        raise ValueError(f"{text!r}: expected comma-separated names, e.g. z,theta")
+    return tuple(items)
 
 
 def parse_seeds(text: str) -> tuple[int, ...]:

@@ -36,6 +36,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from buffet.analysis import fd
+from buffet.cases.syntax import parse_names
 from buffet.structure.dofs import DOFS
 from buffet.structure.grids import wind_grid
 from buffet.structure.modal import ModalModel
@@ -49,7 +50,7 @@ TITLE = "Rigid against deformable multi-sectional model (thesis 5.3.2)"
 DEFAULT_CASE = "multisection"
 SHAPES = ("deformable", "rigid")
 PARAMETERS = {
-    "dofs": Parameter(("z", "theta"), lambda text: tuple(i.strip() for i in str(text).split(",") if i.strip()),
+    "dofs": Parameter(("z", "theta"), parse_names,
                       "DOFs whose lowest mode is compared, comma-separated (z, theta, y)"),
 }
 

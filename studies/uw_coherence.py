@@ -23,6 +23,7 @@ import dataclasses
 
 import numpy as np
 
+from buffet.cases.syntax import parse_names
 from buffet.studies.base import (
     Parameter, Section, Table, fmt, make_tasks, parse_float, percent, psd_figure, resolve_parameters,
     rms_agreement_table, standard_run_task, study_module,
@@ -35,7 +36,7 @@ OFF = "off"
 DECAY_MODELS = ("geometric", "arithmetic", "u", "w")
 PARAMETERS = {
     "rho_uw": Parameter(0.3, parse_float, "point u-w correlation rho_uw of Co_uw = -rho_uw sqrt(S_u S_w), in [0, 1)"),
-    "decay_models": Parameter(DECAY_MODELS, lambda text: tuple(i.strip() for i in str(text).split(",") if i.strip()),
+    "decay_models": Parameter(DECAY_MODELS, parse_names,
                               f"u-w spatial coherence models, comma-separated, from {', '.join(DECAY_MODELS)}"),
 }
 
