@@ -12,6 +12,7 @@ from types import MappingProxyType
 import numpy as np
 
 from buffet.wind import _checks, coherence, spectra
+from buffet.wind.markov import MarkovChain, markov_chain
 from buffet.wind.components import COMPONENTS
 
 
@@ -198,11 +199,13 @@ class WindField:
         if f.ndim != 1:
             raise ValueError(f"f must have shape (n_f,); got shape {f.shape}")
         turbulence = self.turbulence
-        sigma = self.sigma
-        return np.stack([
-            spectra.spectrum(turbulence.spectrum[c], c, f[:, np.newaxis], self.mean_speed[np.newaxis, :],
-                             sigma[k][np.newaxis, :], turbulence.length_scale[c])
-            for k, c in enumerate(turbulence.components)], axis=1)
+        # evaluated once per distinct mean speed (one column for a uniform speed), then gathered
+        speeds, inverse = np.unique(self.mean_speed, return_inverse=True)
+        values = np.stack([
+            spectra.spectrum(turbulence.spectrum[c], c, f[:, np.newaxis], speeds[np.newaxis, :],
+                             turbulence.intensity[c] * speeds[np.newaxis, :], turbulence.length_scale[c])
+            for c in turbulence.components], axis=1)
+        return values[:, :, inverse.reshape(-1)]
 
     def cross_spectral_matrix(self, f, block=None) -> np.ndarray:
         """Cross-spectral matrix of the component-points, csd convention (see :mod:`wind.spectral`).
@@ -223,18 +226,66 @@ class WindField:
         numpy.ndarray, complex, shape (n_f, n, n)
             [m^2/s^2/Hz]; n = n_processes, or the block's size.
         """
+        if block is not None:
+            return self.cospectral_matrix(f, block).astype(complex)
+        f = self._frequencies(f)
+        S = np.zeros((f.size, self.n_processes, self.n_processes), dtype=complex)
+        for processes in self.blocks():
+            S[np.ix_(range(f.size), processes, processes)] = self._cospectral_matrix(f, processes)
+        return S
+
+    def cospectral_matrix(self, f, block) -> np.ndarray:
+        """The real cross-spectral matrix (co-spectrum) of one block, (n_f, n_b, n_b) [m^2/s^2/Hz]: the block's
+        sub-matrix of :meth:`cross_spectral_matrix`, whose imaginary part is zero for every model.
+
+        Parameters
+        ----------
+        f : array_like, shape (n_f,)
+            Frequency [Hz], >= 0.
+        block : int
+            Index into :meth:`blocks`.
+        """
+        f = self._frequencies(f)
+        return self._cospectral_matrix(f, self.blocks()[self._block_index(block)])
+
+    def markov_chain(self, block) -> MarkovChain | None:
+        """The block's coherence in factored form, or None where it is not a Markov chain.
+
+        A chain (:mod:`wind.markov`) is Davenport's coherence of one component whose decay distance over the pair
+        speed is a distance along a line (decay along the deck only, one mean speed); the block's cross-spectral
+        matrix is then ``diag(g) F F^T diag(g)`` with ``g = sqrt(point_spectra)`` and ``F = chain.factor(f)``.
+        Blocks of coupled u and w, Krenk's coherence and other geometries give None.
+
+        Parameters
+        ----------
+        block : int
+            Index into :meth:`blocks`.
+        """
+        return self._chains[self._block_index(block)]
+
+    @cached_property
+    def _chains(self):
+        turbulence = self.turbulence
+        chains = []
+        for processes in self.blocks():
+            if turbulence.coherence != "davenport" or len(processes) != self.n_points:
+                chains.append(None)
+                continue
+            component = turbulence.components[processes[0] // self.n_points]
+            chains.append(markov_chain(self.points, self.mean_speed, turbulence.decay[component]))
+        return tuple(chains)
+
+    def _frequencies(self, f):
         f = _checks.nonnegative("f", f)
         if f.ndim != 1:
             raise ValueError(f"f must have shape (n_f,); got shape {f.shape}")
-        blocks = self.blocks()
-        if block is not None:
-            if not (isinstance(block, (int, np.integer)) and 0 <= block < len(blocks)):
-                raise ValueError(f"block must be an index in [0, {len(blocks)}); got {block!r}")
-            return self._cospectral_matrix(f, blocks[block]).astype(complex)
-        S = np.zeros((f.size, self.n_processes, self.n_processes), dtype=complex)
-        for processes in blocks:
-            S[np.ix_(range(f.size), processes, processes)] = self._cospectral_matrix(f, processes)
-        return S
+        return f
+
+    def _block_index(self, block):
+        n_blocks = len(self.blocks())
+        if not (isinstance(block, (int, np.integer)) and not isinstance(block, bool) and 0 <= block < n_blocks):
+            raise ValueError(f"block must be an index in [0, {n_blocks}); got {block!r}")
+        return int(block)
 
     def _cospectral_matrix(self, f, processes):
         """Real cross-spectral matrix of one block (its processes from :meth:`blocks`), shape (n_f, n_b, n_b)."""

@@ -1,0 +1,169 @@
+"""Davenport's coherence along a line is a first-order Markov chain: its Cholesky factor is known in closed form and
+applying it costs O(n) per column instead of O(n^2).
+
+Davenport's coherence is ``exp(-f r_ij / U_ij)`` (:func:`wind.coherence.davenport`). When the exponent's distance
+``tau_ij = r_ij / U_ij`` [s] is a distance along a line, ``tau_ij = |t_i - t_j|`` for some coordinate t of the
+points (the decay acts along the line only, e.g. ``(C_x, 0, 0)`` on a deck, and every pair has the same mean speed),
+the coherence of points ordered by t is a product of the factors of the links between neighbours::
+
+    coh_ij(f) = prod_{k=i}^{j-1} rho_k(f),        rho_k = exp(-f (t_{k+1} - t_k))      (i < j, chain order)
+
+the correlation of a first-order autoregressive (Ornstein-Uhlenbeck) process sampled at the t_k. Its Cholesky
+factor ``coh = L L^T`` is then (i >= j)::
+
+    L_ij = s_j prod_{k=j}^{i-1} rho_k,        s_0 = 1,  s_j = sqrt(1 - rho_{j-1}^2)
+
+(each point is its predecessor times rho plus an independent innovation of variance ``1 - rho^2``), so ``L^T V``
+is the backward recurrence ``Y_{n-1} = V_{n-1}``, ``Y_j = V_j + rho_j Y_{j+1}``, ``(L^T V)_j = s_j Y_j``: n - 1
+multiply-adds per column. A block cross-spectrum ``S = diag(g) coh diag(g)`` (g the root spectra) then propagates
+as ``B^* S B^T = X^H X`` with ``X = L^T diag(g) B^T``: no n x n matrix is formed. ``1 - rho^2`` is evaluated as
+``-expm1(-2 f dt)``, which keeps its digits when the points are close or the frequency is low (rho near 1).
+
+The structure is checked, not assumed: :func:`markov_chain` returns None unless every pair's ``tau_ij`` equals
+``|t_i - t_j|`` to round-off; then the dense path (``WindField.cospectral_matrix``) applies.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from buffet.wind import _checks, coherence
+
+#: Largest deviation of a pair's ``tau_ij`` from ``|t_i - t_j|``, relative to the largest ``tau``, that still counts
+#: as a chain: round-off of the decay distances (sums of squares and their roots), a few hundred ulps.
+CHAIN_TOLERANCE = 1e-12
+
+
+@dataclass(frozen=True)
+class MarkovChain:
+    """A coherence matrix ``exp(-f |t_i - t_j|)`` of points on a line, in factored form (module docstring).
+
+    Attributes
+    ----------
+    order : (n,) int array
+        Indices of the points (the processes of a block) in chain order, increasing t.
+    lag : (n - 1,) array [s]
+        ``t_{k+1} - t_k >= 0`` between consecutive points of the chain (``r / U`` of the link).
+    """
+
+    order: np.ndarray
+    lag: np.ndarray
+
+    def __post_init__(self):
+        order = np.asarray(self.order)
+        lag = _checks.nonnegative("lag", self.lag)
+        if order.ndim != 1 or sorted(order.tolist()) != list(range(order.size)):
+            raise ValueError(f"order must be a permutation of 0..n-1; got {self.order!r}")
+        if lag.shape != (order.size - 1,):
+            raise ValueError(f"lag must have shape ({order.size - 1},) (one per link); got shape {lag.shape}")
+        for name, value in (("order", order.astype(int)), ("lag", lag)):
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
+
+    @property
+    def n_points(self) -> int:
+        return self.order.size
+
+    def links(self, f):
+        """Link factors ``rho (n_f, n - 1)`` and innovation scales ``s (n_f, n)`` at frequencies ``f`` [Hz]."""
+        inverse, rho, scale = self._distinct_links(f)
+        s = np.ones((rho.shape[1], self.n_points))
+        s[:, 1:] = scale[inverse].T
+        return rho[inverse].T, s
+
+    def _distinct_links(self, f):
+        """``rho`` and ``sqrt(1 - rho^2)`` (n_u, n_f) of the distinct lags, and the index of each link into them:
+        exponentials are taken once per distinct lag (one per frequency on a uniform grid)."""
+        f = _checks.nonnegative("f", f)
+        if f.ndim != 1:
+            raise ValueError(f"f must have shape (n_f,); got shape {f.shape}")
+        lags, inverse = np.unique(self.lag, return_inverse=True)
+        exponent = np.multiply.outer(lags, -f)
+        return inverse.reshape(-1), np.exp(exponent), np.sqrt(-np.expm1(2.0 * exponent))
+
+    def factor(self, f) -> np.ndarray:
+        """The factor ``F (n_f, n, n)`` with ``coh = F F^T`` in the points' own order (``F = P L``, P the chain
+        order): O(n^2) per frequency, for checks and small problems."""
+        f = _checks.nonnegative("f", f)
+        _, s = self.links(f)
+        t = np.concatenate([[0.0], np.cumsum(self.lag)])
+        distance = t[:, None] - t[None, :]
+        below = distance >= 0.0
+        L = np.exp(np.multiply.outer(-f, np.where(below, distance, 0.0))) * below * s[:, None, :]
+        F = np.empty_like(L)
+        F[:, self.order, :] = L
+        return F
+
+    def transpose_product(self, f, V, weights=None) -> np.ndarray:
+        """``F^T diag(weights) V`` at each frequency, by the backward recurrence of the module docstring.
+
+        Parameters
+        ----------
+        f : (n_f,) array [Hz]
+        V : (n, n_f, k) array, real or complex
+            The points' axis first, in the points' own order, so that each step of the recurrence runs over
+            contiguous memory.
+        weights : (n, n_f) array, optional
+            Per-point factors applied first (the root spectra ``g`` of ``S = diag(g) coh diag(g)``).
+
+        Returns
+        -------
+        (n, n_f, k) array X, rows in chain order, with ``V^H diag(w) coh diag(w) V = sum_i X[i]^H X[i]`` at each
+        frequency.
+        """
+        V = np.asarray(V)
+        if V.ndim != 3 or V.shape[0] != self.n_points:
+            raise ValueError(f"V must have shape ({self.n_points}, n_f, k); got shape {V.shape}")
+        inverse, rho, scale = self._distinct_links(f)
+        if rho.shape[1] != V.shape[1]:
+            raise ValueError(f"V has {V.shape[1]} frequencies, f has {rho.shape[1]}")
+        # a copy in chain order (one pass: the weights are applied while copying)
+        ordered = np.array_equal(self.order, np.arange(self.n_points))
+        if weights is None:
+            Y = V.copy() if ordered else V[self.order]
+        else:
+            weights = np.asarray(weights)
+            if weights.shape != V.shape[:2]:
+                raise ValueError(f"weights must have shape {V.shape[:2]}; got shape {weights.shape}")
+            Y = V * weights[:, :, None] if ordered else V[self.order] * weights[self.order, :, None]
+        # factors spread over the columns once, so that every step is one contiguous multiply-add
+        shape = (rho.shape[0],) + Y.shape[1:]
+        rho = np.broadcast_to(rho[:, :, None], shape).astype(Y.real.dtype)
+        scale = np.broadcast_to(scale[:, :, None], shape).astype(Y.real.dtype)
+        step = np.empty_like(Y[0])
+        for j in range(self.n_points - 2, -1, -1):
+            np.multiply(rho[inverse[j]], Y[j + 1], out=step)
+            Y[j] += step
+            Y[j + 1] *= scale[inverse[j]]  # Y[j + 1] is final: s_{j+1} = sqrt(1 - rho_j^2)
+        return Y
+
+
+def markov_chain(points, mean_speed, decay) -> MarkovChain | None:
+    """The chain of Davenport's coherence of ``points`` with ``mean_speed`` and ``decay``, or None if it is not one.
+
+    Parameters
+    ----------
+    points : (n, 3) array [m]
+    mean_speed : (n,) array [m/s]
+        Mean speed at each point; pairs use ``(U_i + U_j) / 2`` (:func:`wind.coherence.pair_mean_speed`).
+    decay : (3,) array [-]
+        ``(C_x, C_y, C_z)``.
+
+    Returns
+    -------
+    MarkovChain or None
+        None unless ``r_ij / U_ij = |t_i - t_j|`` for every pair to :data:`CHAIN_TOLERANCE` (module docstring).
+    """
+    points = _checks.float_array("points", points, ndim=2)
+    tau = (coherence.decay_distance(coherence.separations(points), decay)
+           / coherence.pair_mean_speed(mean_speed))
+    n = tau.shape[0]
+    scale = tau.max()
+    if n == 1 or scale == 0.0:
+        return MarkovChain(order=np.arange(n), lag=np.zeros(n - 1))
+    end = int(np.argmax(tau[0]))  # on a line, the point farthest from any point is an end of it
+    t = tau[end]
+    order = np.argsort(t, kind="stable")
+    if np.max(np.abs(tau - np.abs(t[:, None] - t[None, :]))) > CHAIN_TOLERANCE * scale:
+        return None
+    return MarkovChain(order=order, lag=np.diff(t[order]))
