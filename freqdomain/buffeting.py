@@ -1,34 +1,39 @@
 """Multimode buffeting response in the frequency domain: the spectral method and the thesis's complex-amplitude
 method (thesis 1.3, eqs. 1.61-1.65; METHODS.md, "The thesis's frequency-domain input").
 
-Both start from the same transfer matrix: turbulence process j (component c at wind node p) -> response r at an
-output (point, DOF), ::
+Both start from the same transfer: turbulence process j (component c at wind node p) -> modal force, ::
 
-    T(f) = Phi_out H(f) B(f),     B[m, j] = w_p Phi_p^T A_m,p(f)[:, c]       (n_out x n_processes)
+    B(f)[m, j] = w_p Phi_p^T A_m,p(f)[:, c]                                   (n_m x n_processes)
 
-with ``H`` the FRF of eq. 1.64 and ``A_m`` the buffeting matrix of ``aero.section_matrices`` at the node's mean speed
-and angle.
+with ``A_m`` the buffeting matrix of ``aero.section_matrices`` at the node's mean speed and angle
+(``modal_aero.StripTheory``), then the FRF ``H`` of eq. 1.64 and the output rows ``Phi_out``.
 
-- Spectral method: ``S_r = conj(T) S_x T^T`` (``wind.spectral.propagate_cross_spectrum``), S_x the wind
-  cross-spectral matrix; computed block by block of independent processes (``WindField.blocks``) and chunked over
-  frequency, so no (n_f, n, n) array of all frequencies is ever held.
-- Complex-amplitude method: with the line amplitudes a[k, j] of one realisation (``wind.line_amplitudes``),
-  ``X(f_k) = T(f_k) a[k]``; per independent block, ``G_r = sum over the lines of an outer interval of |X|^2 / 2``
-  divided by its width, and the blocks' PSDs add (their phases are independent, so no cross terms are formed).
+- Spectral method: per independent block of processes (``WindField.blocks``) the modal force cross-spectrum
+  ``S_Q = conj(B) S_x B^T`` (the csd convention, ``wind.spectral``), summed over blocks, then
+  ``S_q = conj(H) S_Q H^T`` and ``S_r = Phi_out S_q Phi_out^T``. The wind matrix ``S_x`` is real (no model has a
+  quad-spectrum) and so is ``B`` for a real admittance: the products are real. Where a block's coherence is a
+  Markov chain (Davenport's along the deck at one mean speed, ``WindField.markov_chain``), ``S_x = diag(g) F F^T
+  diag(g)`` with the closed-form factor F of ``wind.markov`` and ``S_Q = X^H X``, ``X = F^T diag(g) B^T`` by a
+  recurrence over the nodes: no n x n wind matrix is formed, O(n n_m^2) per frequency instead of O(n^2 n_m).
+  Otherwise the block's co-spectral matrix is formed (``WindField.cospectral_matrix``) and multiplied in.
+  Chunked over frequency: the working memory is bounded whatever the number of frequencies.
+- Complex-amplitude method: with the line amplitudes a[k, j] of one realisation (``wind.line_amplitudes``), per
+  block ``Q(f_k) = B(f_k) a[k]`` and ``X(f_k) = Phi_out H(f_k) Q(f_k)``; ``G_r = sum over the lines of an outer
+  interval of |X|^2 / 2`` divided by its width, and the blocks' PSDs add (their phases are independent, so no
+  cross terms are formed).
 """
 from dataclasses import dataclass
 
 import numpy as np
 
-from buffet.freqdomain.frf import frequency_response
-from buffet.freqdomain.modal_aero import BUFFETING_COMPONENTS, modal_aero_matrices
-from buffet.freqdomain.static import mean_state
+from buffet.freqdomain.frf import frequency_response, harmonic_response
+from buffet.freqdomain.modal_aero import BUFFETING_COMPONENTS, StripTheory
+from buffet.wind._blas import single_threaded
 from buffet.wind.field import WindField
-from buffet.wind.spectral import propagate_cross_spectrum
 
-#: Frequencies per chunk of the batched linear algebra: bounds the working memory (for 142 processes, the wind
-#: cross-spectral matrix of one chunk of 256 frequencies takes 83 MB).
-DEFAULT_CHUNK = 256
+#: Frequencies per chunk: bounds the working memory (for 71 wind nodes and 12 modes, the modal force transfer of
+#: one chunk of 512 frequencies takes 3.5 MB per component; a dense block of 142 processes would take 83 MB).
+DEFAULT_CHUNK = 512
 
 
 def wind_field(grid, turbulence, state) -> WindField:
@@ -37,35 +42,101 @@ def wind_field(grid, turbulence, state) -> WindField:
 
 
 class _Transfer:
-    """Transfer matrices from turbulence processes to modal coordinates and to outputs, at any frequencies."""
+    """Modal force transfers per block and the FRF at any frequencies, for one mean state (module docstring)."""
 
     def __init__(self, model, grid, deck, field, state, outputs, self_excited):
-        self.model, self.grid, self.deck, self.field, self.state = model, grid, deck, field, state
-        self.self_excited = self_excited
+        self.model, self.field, self.self_excited = model, field, self_excited
+        self.strips = StripTheory(grid, deck, state.node_speed, state.node_alpha)
         self.output_matrix = model.output_matrix(outputs)
-        components = field.turbulence.components
         n_p = field.n_points
-        # (process slice, column of A_m) for the components that load the deck; v carries no buffeting force
-        self.columns = [(slice(components.index(c) * n_p, (components.index(c) + 1) * n_p),
-                         BUFFETING_COMPONENTS.index(c)) for c in components if c in BUFFETING_COMPONENTS]
+        components = field.turbulence.components
+        # per block: its components, in process order; a block none of whose components loads the deck is skipped
+        self.block_components = [tuple(components[i // n_p] for i in processes[::n_p])
+                                 for processes in field.blocks()]
 
-    def modal(self, f):
-        """Modal response per unit turbulence, ``H(f) B(f)``: (n_f, n_m, n_processes) complex."""
-        aero = modal_aero_matrices(self.grid, self.deck, self.state.node_speed, self.state.node_alpha, f)
+    def evaluate(self, f):
+        """The arguments of ``frf.frequency_response`` at ``f`` (self-excited matrices included where asked)
+        and, per block, ``B^T (n_b, n_f, n_m)`` (process axis first; None for a block without buffeting)."""
+        sections = self.strips.sections(f)
         model = self.model
-        if self.self_excited:
-            H = frequency_response(f, model.modal_mass, model.modal_damping, model.modal_stiffness,
-                                   aero.stiffness, aero.damping)
-        else:
-            H = frequency_response(f, model.modal_mass, model.modal_damping, model.modal_stiffness)
-        forcing = np.zeros((f.size, model.n_modes, self.field.n_processes), dtype=complex)
-        for processes, column in self.columns:
-            forcing[:, :, processes] = aero.buffeting[:, :, :, column]
-        return H @ forcing
+        aero = self.strips.self_excited(sections) if self.self_excited else ()
+        system = (sections.frequency_Hz, model.modal_mass, model.modal_damping, model.modal_stiffness, *aero)
+        forcing = {c: self.strips.buffeting(sections, c) for c in BUFFETING_COMPONENTS
+                   if c in self.field.turbulence.components}
+        blocks = []
+        for components in self.block_components:
+            loaded = [c for c in components if c in forcing]
+            if not loaded:
+                blocks.append(None)
+            elif len(components) == 1:
+                blocks.append(forcing[components[0]])
+            else:
+                parts = [forcing[c] if c in forcing else np.zeros_like(forcing[loaded[0]]) for c in components]
+                blocks.append(np.concatenate(parts, axis=0))
+        return system, blocks
 
-    def outputs(self, f):
-        """Output response per unit turbulence ``T(f)``: (n_f, n_out, n_processes) complex."""
-        return self.output_matrix @ self.modal(f)
+
+def _gram(X):
+    """``sum_i X[i]^H X[i]`` of ``X (n, n_f, k)``: (n_f, k, k)."""
+    left = X.transpose(1, 2, 0)
+    return (np.conj(left) if np.iscomplexobj(X) else left) @ X.transpose(1, 0, 2)
+
+
+def _sandwich(Bt, S):
+    """``conj(Bt)^T S Bt`` at each frequency for a real symmetric ``S (n_f, n, n)`` and ``Bt (n, n_f, k)``, in real
+    arithmetic: (n_f, k, k)."""
+    Bt = np.ascontiguousarray(Bt.transpose(1, 0, 2))
+    if not np.iscomplexobj(Bt):
+        return np.swapaxes(Bt, 1, 2) @ (S @ Bt)
+    k = Bt.shape[2]
+    stacked = np.concatenate([Bt.real, Bt.imag], axis=2)
+    M = np.swapaxes(stacked, 1, 2) @ (S @ stacked)
+    return (M[:, :k, :k] + M[:, k:, k:]) + 1j * (M[:, :k, k:] - M[:, k:, :k])
+
+
+def _line_forces(Bt, lines):
+    """Modal force lines ``Q[k] = B(f_k) a[k]`` of one block: ``Bt (n_b, K, n_m)``, ``lines (K, n_b)`` complex;
+    (K, n_m) complex, in real arithmetic where B is real."""
+    transfer = Bt.transpose(1, 2, 0)  # (K, n_m, n_b), a view
+    if np.iscomplexobj(Bt):
+        return (transfer @ lines[:, :, None])[:, :, 0]
+    parts = transfer @ np.stack([lines.real, lines.imag], axis=2)
+    return parts[:, :, 0] + 1j * parts[:, :, 1]
+
+
+def modal_force_spectrum(field, f, blocks) -> np.ndarray:
+    """Cross-spectral matrix of the modal buffeting forces ``S_Q = sum_b conj(B_b) S_b B_b^T`` (module docstring).
+
+    Parameters
+    ----------
+    field : wind.WindField
+    f : (n_f,) array [Hz]
+    blocks : list
+        Per block of ``field.blocks()``, ``B^T (n_b, n_f, n_m)`` (modal force per unit turbulence of each of the
+        block's processes, process axis first) or None for a block that loads nothing.
+
+    Returns
+    -------
+    (n_f, n_m, n_m) array [N^2/Hz per unit modal coordinate squared], real where every B is real.
+    """
+    spectra = None
+    total = None
+    for b, Bt in enumerate(blocks):
+        if Bt is None:
+            continue
+        chain = field.markov_chain(b)
+        if chain is not None:
+            if spectra is None:
+                spectra = field.point_spectra(f)
+            G = spectra[:, field.blocks()[b][0] // field.n_points, :]
+            if np.all(G == G[:, :1]):  # one spectrum along the block (one mean speed): S = G coh
+                part = G[:, 0, None, None] * _gram(chain.transpose_product(f, Bt))
+            else:
+                part = _gram(chain.transpose_product(f, Bt, weights=np.sqrt(G.T)))
+        else:
+            part = _sandwich(Bt, field.cospectral_matrix(f, b))
+        total = part if total is None else total + part
+    return total
 
 
 def _check_frequencies(f):
@@ -151,15 +222,16 @@ def spectral_response(model, grid, deck, turbulence, state, f, outputs=None, *, 
     transfer = _Transfer(model, grid, deck, field, state, outputs, self_excited)
     n_m = model.n_modes
     modal_psd = np.zeros((f.size, n_m, n_m), dtype=complex)
-    for start in range(0, f.size, chunk):
-        part = slice(start, start + chunk)
-        modal = transfer.modal(f[part])
-        for b, processes in enumerate(field.blocks()):
-            block = modal[:, :, list(processes)]
-            if not np.any(block):
-                continue
-            modal_psd[part] += propagate_cross_spectrum(block, field.cross_spectral_matrix(f[part], block=b))
-    psd = propagate_cross_spectrum(transfer.output_matrix.astype(complex), modal_psd)
+    with single_threaded():
+        for start in range(0, f.size, chunk):
+            part = slice(start, start + chunk)
+            system, blocks = transfer.evaluate(f[part])
+            forces = modal_force_spectrum(field, f[part], blocks)
+            if forces is not None:
+                H = frequency_response(*system)
+                modal_psd[part] = np.conj(H) @ forces @ np.swapaxes(H, 1, 2)
+    rows = transfer.output_matrix
+    psd = rows @ modal_psd @ rows.T
     return BuffetingSpectra(speed_m_s=state.speed_m_s, frequency_Hz=f, outputs=outputs, psd=psd,
                             modal_psd=modal_psd)
 
@@ -229,13 +301,18 @@ def line_response(model, grid, deck, turbulence, state, amplitudes, outputs=None
     transfer = _Transfer(model, grid, deck, field, state, outputs, self_excited)
     f = amplitudes.frequency
     K, n_out = f.size, len(outputs)
-    per_block = np.zeros((len(field.blocks()), K, n_out), dtype=complex)
-    for start in range(0, K, chunk):
-        part = slice(start, start + chunk)
-        T = transfer.outputs(f[part])
-        for b, processes in enumerate(field.blocks()):
-            processes = list(processes)
-            per_block[b, part] = np.einsum("kij,kj->ki", T[:, :, processes], amplitudes.amplitude[part, processes])
+    n_blocks = len(field.blocks())
+    per_block = np.zeros((n_blocks, K, n_out), dtype=complex)
+    with single_threaded():
+        for start in range(0, K, chunk):
+            part = slice(start, start + chunk)
+            system, blocks = transfer.evaluate(f[part])
+            forces = np.zeros((system[0].size, model.n_modes, n_blocks), dtype=complex)
+            for b, (Bt, processes) in enumerate(zip(blocks, field.blocks())):
+                if Bt is not None:
+                    forces[:, :, b] = _line_forces(Bt, amplitudes.amplitude[part][:, list(processes)])
+            modal = harmonic_response(*system, forces=forces)
+            per_block[:, part] = np.moveaxis(transfer.output_matrix @ modal, 2, 0)
     loaded = [b for b in range(len(field.blocks())) if np.any(per_block[b])]
     widths = {amplitudes.interval_width[b] for b in loaded}
     if len(widths) > 1:

@@ -53,7 +53,11 @@ def impedance(f, mass, damping, stiffness, aero_stiffness=None, aero_damping=Non
         K = K + _as_stack("aero_stiffness", aero_stiffness, n_f, n)
     if aero_damping is not None:
         C = C + _as_stack("aero_damping", aero_damping, n_f, n)
-    return -(omega**2) * M + 1j * omega * C + K
+    # real and imaginary parts written separately: no complex temporaries
+    Z = np.empty((n_f, n, n), dtype=complex)
+    Z.real = -(omega**2) * M + K
+    Z.imag = omega * C
+    return Z
 
 
 def frequency_response(f, mass, damping, stiffness, aero_stiffness=None, aero_damping=None):
@@ -62,6 +66,18 @@ def frequency_response(f, mass, damping, stiffness, aero_stiffness=None, aero_da
     Same parameters as :func:`impedance`. Returns (n_f, n, n) complex: ``X(f) = H(f) Q(f)`` for harmonic modal
     forces ``Q exp(i omega t)``.
     """
+    return np.linalg.inv(impedance(f, mass, damping, stiffness, aero_stiffness, aero_damping))
+
+
+def harmonic_response(f, mass, damping, stiffness, aero_stiffness=None, aero_damping=None, *, forces):
+    """Response ``X(f) = H(f) Q(f) = Z(f)^-1 Q(f)`` to harmonic modal forces, by one solve per frequency (no
+    inverse formed: cheaper than :func:`frequency_response` when there are fewer force columns than modes).
+
+    Same parameters as :func:`impedance`, and ``forces (n_f, n, k)`` [N per unit modal coordinate]: k force
+    vectors per frequency. Returns (n_f, n, k) complex [modal coordinates].
+    """
     Z = impedance(f, mass, damping, stiffness, aero_stiffness, aero_damping)
-    n = Z.shape[-1]
-    return np.linalg.solve(Z, np.broadcast_to(np.eye(n, dtype=complex), Z.shape))
+    forces = np.asarray(forces)
+    if forces.ndim != 3 or forces.shape[:2] != Z.shape[:2]:
+        raise ValueError(f"forces: expected shape ({Z.shape[0]}, {Z.shape[1]}, k), got {forces.shape}")
+    return np.linalg.solve(Z, forces)

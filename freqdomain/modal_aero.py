@@ -7,9 +7,12 @@ For wind nodes i with weights w_i [m], mode shapes Phi_i (3, n_m), mean speed U_
 
 (thesis eqs. 1.31-1.32 in modal coordinates, strip theory). ``aero.section_matrices`` is the only source of the
 per-unit-length matrices; here they are only projected. Nodes sharing the same (U, alpha) share one call of
-``section_matrices``: with a uniform speed and no static rotation the node sum is factored out entirely.
+``section_matrices`` (:class:`StripTheory`): with a uniform speed and no static rotation there is one call for the
+whole deck, and the node sums are constant matrices, so every projection is one matrix product over all
+frequencies (``K_ae = K_aero (n_f, 9) @ P (9, n_m^2)`` with ``P = sum_i w_i Phi_i (x) Phi_i``).
 """
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -47,13 +50,109 @@ class ModalAeroMatrices:
                                  f"got shape {np.shape(getattr(self, name))}")
 
 
-def _node_groups(node_speed, node_alpha):
-    """Indices of the wind nodes grouped by identical (speed, alpha); nodes without wind (speed 0) are left out."""
-    keys = np.column_stack([node_speed, node_alpha])
-    unique, inverse = np.unique(keys, axis=0, return_inverse=True)
-    inverse = inverse.reshape(-1)
-    return [(float(U), float(alpha), np.flatnonzero(inverse == g))
-            for g, (U, alpha) in enumerate(unique) if U > 0.0]
+@dataclass(frozen=True)
+class NodeGroup:
+    """Wind nodes of one mean speed and angle, with their projections (module docstring).
+
+    Attributes
+    ----------
+    speed_m_s, alpha : float
+        [m/s], [rad] The group's mean speed and angle of attack.
+    nodes : (n_g,) int array
+        Wind-node indices.
+    weighted_shapes : (n_g, 3, n_m) array
+        ``w_i Phi_i[d, m]``.
+    projector : (9, n_m * n_m) array
+        ``sum_i w_i Phi_i[d, m] Phi_i[e, n]``, rows (d, e), columns (m, n).
+    """
+
+    speed_m_s: float
+    alpha: float
+    nodes: np.ndarray
+    weighted_shapes: np.ndarray
+    projector: np.ndarray
+
+
+class StripTheory:
+    """Strip theory over a wind grid at one mean state, prepared once and evaluated at any frequencies.
+
+    Parameters
+    ----------
+    grid : structure.WindGrid
+        Wind nodes, weights [m] and mode shapes there (n_w nodes, n_m modes).
+    deck : aero.DeckAerodynamics
+    node_speed : (n_w,) array [m/s]
+        Mean wind speed at each wind node, >= 0 (0: no wind there; the node carries no aerodynamic force).
+    node_alpha : (n_w,) array [rad]
+        Mean angle of attack at each wind node.
+    """
+
+    def __init__(self, grid, deck, node_speed, node_alpha):
+        n_w = grid.n_points
+        node_speed = np.broadcast_to(np.asarray(node_speed, dtype=float), (n_w,))
+        node_alpha = np.broadcast_to(np.asarray(node_alpha, dtype=float), (n_w,))
+        if np.any(~np.isfinite(node_speed)) or np.any(node_speed < 0.0):
+            raise ValueError(f"node_speed: expected finite mean speeds >= 0 [m/s], got {node_speed!r}")
+        if np.any(~np.isfinite(node_alpha)):
+            raise ValueError(f"node_alpha: expected finite angles [rad], got {node_alpha!r}")
+        self.deck = deck
+        self.n_points, self.n_modes = n_w, grid.shapes.shape[2]
+        weighted = grid.weights[:, None, None] * grid.shapes
+        keys = np.column_stack([node_speed, node_alpha])
+        unique, inverse = np.unique(keys, axis=0, return_inverse=True)
+        inverse = inverse.reshape(-1)
+        groups = []
+        for g, (U, alpha) in enumerate(unique):
+            if U <= 0.0:
+                continue
+            nodes = np.flatnonzero(inverse == g)
+            projector = np.einsum("idm,ien->demn", weighted[nodes], grid.shapes[nodes]).reshape(9, -1)
+            groups.append(NodeGroup(speed_m_s=float(U), alpha=float(alpha), nodes=nodes,
+                                    weighted_shapes=weighted[nodes],
+                                    projector=projector))
+        self.groups = tuple(groups)
+        self._whole = len(groups) == 1 and groups[0].nodes.size == n_w
+
+    def sections(self, f) -> "Sections":
+        """``aero.section_matrices`` of each group at frequencies ``f`` [Hz] (positive)."""
+        f = np.atleast_1d(np.asarray(f, dtype=float))
+        if f.ndim != 1 or np.any(~np.isfinite(f)) or np.any(f <= 0.0):
+            raise ValueError(f"f: expected a 1-D array of positive frequencies [Hz], got {f!r}")
+        return Sections(f, tuple(section_matrices(self.deck, g.speed_m_s, f, g.alpha) for g in self.groups))
+
+    def self_excited(self, sections):
+        """``K_ae`` and ``R_ae`` (n_f, n_m, n_m) [N/m, N s/m per unit modal coordinate] from :meth:`sections`."""
+        n_f = sections.frequency_Hz.size
+        shape = (n_f, self.n_modes, self.n_modes)
+        stiffness, damping = np.zeros(shape), np.zeros(shape)
+        for group, matrices in zip(self.groups, sections.matrices):
+            stiffness += (matrices.K_aero.reshape(n_f, 9) @ group.projector).reshape(shape)
+            damping += (matrices.R_aero.reshape(n_f, 9) @ group.projector).reshape(shape)
+        return stiffness, damping
+
+    def buffeting(self, sections, component) -> np.ndarray:
+        """Modal buffeting force per unit turbulence ``component`` ("u" or "w") at each wind node, from
+        :meth:`sections`: ``B[i, f, m] = w_i Phi_i[:, m] . A_m,i(f)[:, c]`` [N per (m/s) per unit modal
+        coordinate], shape (n_w, n_f, n_m) with the node axis first (the recurrence of ``wind.markov`` runs along
+        it); real when every group's admittance is real."""
+        column = BUFFETING_COMPONENTS.index(component)
+        n_f = sections.frequency_Hz.size
+        columns = [matrices.A_m[:, :, column] for matrices in sections.matrices]
+        complex_valued = any(np.any(A.imag) for A in columns)
+        columns = columns if complex_valued else [np.ascontiguousarray(A.real) for A in columns]
+        if self._whole:
+            return columns[0][None] @ self.groups[0].weighted_shapes
+        out = np.zeros((self.n_points, n_f, self.n_modes), dtype=complex if complex_valued else float)
+        for group, A in zip(self.groups, columns):
+            out[group.nodes] = A[None] @ group.weighted_shapes
+        return out
+
+
+class Sections(NamedTuple):
+    """The section matrices of each group of a :class:`StripTheory` at frequencies ``frequency_Hz`` (n_f,)."""
+
+    frequency_Hz: np.ndarray
+    matrices: tuple
 
 
 def modal_aero_matrices(grid, deck, node_speed, node_alpha, f) -> ModalAeroMatrices:
@@ -76,27 +175,10 @@ def modal_aero_matrices(grid, deck, node_speed, node_alpha, f) -> ModalAeroMatri
     -------
     ModalAeroMatrices
     """
-    f = np.atleast_1d(np.asarray(f, dtype=float))
-    if f.ndim != 1 or np.any(~np.isfinite(f)) or np.any(f <= 0.0):
-        raise ValueError(f"f: expected a 1-D array of positive frequencies [Hz], got {f!r}")
-    n_w = grid.n_points
-    node_speed = np.broadcast_to(np.asarray(node_speed, dtype=float), (n_w,))
-    node_alpha = np.broadcast_to(np.asarray(node_alpha, dtype=float), (n_w,))
-    if np.any(~np.isfinite(node_speed)) or np.any(node_speed < 0.0):
-        raise ValueError(f"node_speed: expected finite mean speeds >= 0 [m/s], got {node_speed!r}")
-    if np.any(~np.isfinite(node_alpha)):
-        raise ValueError(f"node_alpha: expected finite angles [rad], got {node_alpha!r}")
-    shapes = grid.shapes
-    n_m = shapes.shape[2]
-    weighted = grid.weights[:, None, None] * shapes
-    stiffness = np.zeros((f.size, n_m, n_m))
-    damping = np.zeros((f.size, n_m, n_m))
-    buffeting = np.zeros((f.size, n_m, n_w, len(BUFFETING_COMPONENTS)), dtype=complex)
-    for U, alpha, nodes in _node_groups(node_speed, node_alpha):
-        matrices = section_matrices(deck, U, f, alpha)
-        # sum over the group's nodes of w_i Phi_i^T (.) Phi_i, taken once per group: (3, n_m, 3, n_m)
-        projector = np.einsum("idm,ien->dmen", weighted[nodes], shapes[nodes])
-        stiffness += np.einsum("fde,dmen->fmn", matrices.K_aero, projector)
-        damping += np.einsum("fde,dmen->fmn", matrices.R_aero, projector)
-        buffeting[:, :, nodes, :] = np.einsum("idm,fdc->fmic", weighted[nodes], matrices.A_m)
-    return ModalAeroMatrices(frequency_Hz=f, stiffness=stiffness, damping=damping, buffeting=buffeting)
+    strips = StripTheory(grid, deck, node_speed, node_alpha)
+    sections = strips.sections(f)
+    stiffness, damping = strips.self_excited(sections)
+    buffeting = np.stack([strips.buffeting(sections, component).transpose(1, 2, 0)
+                          for component in BUFFETING_COMPONENTS], axis=-1).astype(complex)
+    return ModalAeroMatrices(frequency_Hz=sections.frequency_Hz, stiffness=stiffness, damping=damping,
+                             buffeting=buffeting)
