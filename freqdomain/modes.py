@@ -6,21 +6,41 @@ forcing), with ``K_ae, R_ae`` the modal aerodynamic matrices at the motion frequ
 evaluates them at the mode's current frequency, solves the quadratic eigenproblem (as the first-order system of size
 2 n_m), picks the eigenvalue lambda that continues mode j (largest modal assurance criterion with the mode's shape at
 the previous speed), sets ``f = Im(lambda) / (2 pi)`` and repeats until f no longer changes. The in-wind frequency
-is ``Im(lambda) / (2 pi)`` and the damping ratio ``-Re(lambda) / |lambda|``.
+is ``Im(lambda) / (2 pi)`` and the damping ratio ``-Re(lambda) / |lambda|``. The modes of one speed are iterated
+together: one stacked eigenvalue problem per iteration, the converged modes dropped from it.
 
-Flutter is the lowest speed where a mode's damping ratio crosses zero: bracketed by the tracking steps, then
-bisected to the requested tolerance (0.05 m/s by default), each trial speed tracked from the stable end.
+Which eigenvalue continues which dry mode is what the path from still air decides, so the modes are tracked, but
+not in equal small steps. From still air the first step is TRACKING_STEP_M_S (derivative tables held at their
+lowest V* give the modes a jump as U -> 0+). Each further step is tried at twice the last accepted one with a
+single p-k iteration (the eigenvalues at the frequencies of the start of the step: enough to follow the shapes)
+and accepted when two tests say it follows every mode (:func:`_continues`): each mode's eigenvector keeps a MAC of at
+least MAC_ACCEPT with its shape at the start, and no two modes' eigenvalues come near each other on the straight
+path between the ends of the step (modes that cross, or veer and exchange their shapes, make the difference of
+their eigenvalues change sign). Otherwise the step is halved, down to TRACKING_STEP_M_S, which is accepted as it
+is. Only the asked speeds are iterated to convergence. Where the modes move little (most of the range) a few long
+steps reach the speed; near crossings the path refines to the old fixed steps.
+
+Flutter is the lowest speed where a mode's damping ratio crosses zero: searched in steps of TRACKING_STEP_M_S
+(each converged, so that no crossing the fixed steps see is stepped over), then bisected to the requested
+tolerance (0.05 m/s by default), each trial tracked from the stable end.
 """
 import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
-from buffet.freqdomain.modal_aero import modal_aero_matrices
+from buffet.freqdomain.modal_aero import StripTheory
 from buffet.freqdomain.static import mean_state
+from buffet.wind._blas import single_threaded
 
-#: Largest speed step [m/s] of the tracking path: small enough that each mode moves little between steps.
+#: Speed step [m/s] of the flutter search, and the shortest step of the tracking path (accepted without the tests
+#: of :func:`_continues`): small enough that each mode moves little between steps.
 TRACKING_STEP_M_S = 2.5
+#: Least MAC between a mode's shape at the start and at the end of an accepted step of the tracking path.
+MAC_ACCEPT = 0.8
+#: Least distance between two modes' eigenvalues on the straight path of an accepted step, relative to the smaller
+#: of their distances at its ends.
+SEPARATION = 0.5
 
 
 @dataclass(frozen=True)
@@ -54,6 +74,16 @@ class InWindModes:
             if np.shape(getattr(self, name))[0] != n_U:
                 raise ValueError(f"{name}: expected leading axis of length {n_U} (speed)")
 
+    def at(self, U) -> "InWindModes":
+        """The modes at the one speed U [m/s] of ``speed_m_s`` (exactly), as an InWindModes of one speed."""
+        matches = np.flatnonzero(np.asarray(self.speed_m_s) == float(U))
+        if matches.size == 0:
+            raise ValueError(f"U = {U!r} m/s: not one of the speeds of these modes, {np.asarray(self.speed_m_s)}")
+        row = slice(matches[0], matches[0] + 1)
+        return InWindModes(speed_m_s=self.speed_m_s[row], frequency_Hz=self.frequency_Hz[row],
+                           damping_ratio=self.damping_ratio[row], eigenvalue=self.eigenvalue[row],
+                           shapes=self.shapes[row], iterations=self.iterations[row])
+
 
 @dataclass(frozen=True)
 class FlutterResult:
@@ -86,98 +116,160 @@ class FlutterError(RuntimeError):
     """A computation asked for at or above the flutter speed."""
 
 
-def _structural_matrices(model):
-    return np.diag(model.modal_mass), np.diag(model.modal_damping), np.diag(model.modal_stiffness)
+def _state_matrices(model):
+    """``M^-1`` and the structural matrices of the first-order form (modal coordinates)."""
+    return 1.0 / model.modal_mass, np.diag(model.modal_damping), np.diag(model.modal_stiffness)
 
 
-def _eigen(mass, damping, stiffness):
-    """Eigenvalues with Im >= 0 and their modal-coordinate eigenvectors (unit norm) of the quadratic problem."""
-    n = mass.shape[0]
-    inverse_mass = np.linalg.inv(mass)
-    state = np.block([[np.zeros((n, n)), np.eye(n)],
-                      [-inverse_mass @ stiffness, -inverse_mass @ damping]])
+def _eigen(inverse_mass, damping, stiffness):
+    """Eigenvalues (n_s, 2n) and unit-norm modal-coordinate eigenvectors (n_s, n, 2n) of a stack of quadratic
+    problems ``lambda^2 M + lambda C + K`` (as first-order systems of size 2n)."""
+    n_s, n = damping.shape[0], damping.shape[1]
+    state = np.zeros((n_s, 2 * n, 2 * n))
+    state[:, :n, n:] = np.eye(n)
+    state[:, n:, :n] = -inverse_mass[:, None] * stiffness
+    state[:, n:, n:] = -inverse_mass[:, None] * damping
     values, vectors = np.linalg.eig(state)
-    keep = values.imag > 0.0
-    shapes = vectors[:n, keep]
-    return values[keep], shapes / np.linalg.norm(shapes, axis=0)
+    shapes = vectors[:, :n, :]
+    return values, shapes / np.linalg.norm(shapes, axis=1, keepdims=True)
 
 
-def _mac(a, b):
-    """Modal assurance criterion between one vector a (n,) and the columns of b (n, k)."""
-    return np.abs(np.conj(a) @ b) ** 2 / (np.vdot(a, a).real * np.einsum("ik,ik->k", np.conj(b), b).real)
+def _mac(reference, shapes):
+    """Modal assurance criterion of each reference vector ``reference[:, s]`` (n, n_s) with each column of
+    ``shapes[s]`` (n_s, n, k): (n_s, k)."""
+    overlap = np.einsum("is,sik->sk", np.conj(reference), shapes)
+    return np.abs(overlap) ** 2 / (np.einsum("is,is->s", np.conj(reference), reference).real[:, None]
+                                   * np.einsum("sik,sik->sk", np.conj(shapes), shapes).real)
+
+
+@dataclass(frozen=True)
+class _ModesAt:
+    """The tracked modes at one speed (one entry per dry mode)."""
+
+    speed: float
+    eigenvalue: np.ndarray      # (n,) complex; NaN where the p-k iteration did not converge
+    guess: np.ndarray           # (n,) [Hz] frequency of the last pick, where the next speed starts
+    shapes: np.ndarray          # (n, n) complex, column j for mode j
+    iterations: np.ndarray      # (n,) int
+    mac: np.ndarray             # (n,) MAC of each pick with its reference shape (1 for the dry modes)
+    pick: np.ndarray            # (n,) index of each pick among the eigenvalues of its last iteration
 
 
 class _Tracker:
-    """p-k tracking of every mode of a model, one speed after another (module docstring)."""
+    """p-k tracking of every mode of a model over mean speed (module docstring); the modes of one speed are
+    iterated together, one stacked eigenvalue problem per iteration."""
 
     def __init__(self, model, grid, deck, speed_factor, linearisation, tolerance, max_iterations):
         self.model, self.grid, self.deck = model, grid, deck
         self.speed_factor, self.linearisation = speed_factor, linearisation
         self.tolerance, self.max_iterations = tolerance, max_iterations
-        self.mass, self.damping, self.stiffness = _structural_matrices(model)
+        self.inverse_mass, self.damping, self.stiffness = _state_matrices(model)
 
     def dry(self):
         """State at zero wind: the structural modes (uncoupled in modal coordinates)."""
+        n = self.model.n_modes
         frequency = self.model.frequency_Hz
         zeta = self.model.damping_ratio
         eigenvalue = 2 * np.pi * frequency * (-zeta + 1j * np.sqrt(1.0 - zeta**2))
-        return dict(speed=0.0, eigenvalue=eigenvalue, guess=eigenvalue.imag / (2 * np.pi),
-                    shapes=np.eye(self.model.n_modes, dtype=complex),
-                    iterations=np.zeros(self.model.n_modes, dtype=int))
+        return _ModesAt(speed=0.0, eigenvalue=eigenvalue, guess=eigenvalue.imag / (2 * np.pi),
+                        shapes=np.eye(n, dtype=complex), iterations=np.zeros(n, dtype=int), mac=np.ones(n),
+                        pick=np.arange(n))
 
-    def step(self, previous, U):
-        """Modes at speed U [m/s], each continued from ``previous`` (a state at a nearby speed)."""
+    def step(self, previous, U, *, converge=True):
+        """Modes at speed U [m/s], each continued from ``previous`` (a state at a nearby speed): per mode, the
+        eigenvalue whose shape is closest (MAC) to the mode's shape at ``previous``, its frequency iterated to
+        consistency by secant steps on ``f_eig(f) - f`` (the plain fixed-point update crawls where heavily damped
+        branches make ``f_eig(f)`` nearly parallel to f). ``converge=False`` stops after the first iteration: the
+        eigenvalues at the frequencies of ``previous``, enough to follow the modes by their shapes."""
         if U == 0.0:
             return self.dry()
         state = mean_state(self.model, self.grid, self.deck, U, self.speed_factor, self.linearisation)
+        strips = StripTheory(self.grid, self.deck, state.node_speed, state.node_alpha)
         n = self.model.n_modes
+        frequency = previous.guess.astype(float)
+        last = np.full((2, n), np.nan)            # previous (frequency, mismatch) of each mode
         eigenvalue = np.zeros(n, dtype=complex)
         shapes = np.zeros((n, n), dtype=complex)
         iterations = np.zeros(n, dtype=int)
-        guess = np.zeros(n)
-        for j in range(n):
-            reference = previous["shapes"][:, j]
-            frequency = previous["guess"][j]
-            last = None
-            for iteration in range(1, self.max_iterations + 1):
-                aero = modal_aero_matrices(self.grid, self.deck, state.node_speed, state.node_alpha, [frequency])
-                values, vectors = _eigen(self.mass, self.damping + aero.damping[0],
-                                         self.stiffness + aero.stiffness[0])
-                if values.size == 0:
-                    raise RuntimeError(f"in-wind modes at U = {U:.3f} m/s: no oscillating eigenvalue left "
-                                       f"while tracking mode {j + 1} (all overdamped)")
-                pick = int(np.argmax(_mac(reference, vectors)))
-                mismatch = values[pick].imag / (2 * np.pi) - frequency
-                if abs(mismatch) <= self.tolerance * frequency:
-                    converged = True
-                    break
-                # Secant step on the mismatch f_eig(f) - f: the plain fixed-point update crawls where heavily
-                # damped branches make f_eig(f) nearly parallel to f.
-                step = mismatch
-                if last is not None and mismatch != last[1]:
-                    secant = -mismatch * (frequency - last[0]) / (mismatch - last[1])
-                    if frequency + secant > 0.0:
-                        step = secant
-                last = (frequency, mismatch)
-                frequency = frequency + step
-            else:
-                converged = False
-                warnings.warn(f"in-wind modes at U = {U:.3f} m/s: the p-k iteration of mode {j + 1} found no "
-                              f"consistent frequency in {self.max_iterations} iterations (last f = {frequency:.6g} "
-                              "Hz); its frequency and damping are reported as NaN", RuntimeWarning, stacklevel=3)
-            eigenvalue[j] = values[pick] if converged else complex(np.nan, np.nan)
-            guess[j] = values[pick].imag / (2 * np.pi)
-            shapes[:, j] = vectors[:, pick]
-            iterations[j] = iteration
-        return dict(speed=float(U), eigenvalue=eigenvalue, guess=guess, shapes=shapes, iterations=iterations)
+        mac = np.zeros(n)
+        pick = np.zeros(n, dtype=int)
+        converged = np.zeros(n, dtype=bool)
+        active = np.arange(n)
+        for iteration in range(1, (self.max_iterations if converge else 1) + 1):
+            K_ae, R_ae = strips.self_excited(strips.sections(frequency[active]))
+            values, vectors = _eigen(self.inverse_mass, self.damping + R_ae, self.stiffness + K_ae)
+            score = np.where(values.imag > 0.0, _mac(previous.shapes[:, active], vectors), -1.0)
+            if np.any(np.all(score < 0.0, axis=1)):
+                j = int(active[np.argmax(np.all(score < 0.0, axis=1))])
+                raise RuntimeError(f"in-wind modes at U = {U:.3f} m/s: no oscillating eigenvalue left "
+                                   f"while tracking mode {j + 1} (all overdamped)")
+            chosen = np.argmax(score, axis=1)
+            rows = np.arange(active.size)
+            eigenvalue[active] = values[rows, chosen]
+            shapes[:, active] = vectors[rows, :, chosen].T
+            mac[active], pick[active], iterations[active] = score[rows, chosen], chosen, iteration
+            f = frequency[active]
+            mismatch = values[rows, chosen].imag / (2 * np.pi) - f
+            done = np.abs(mismatch) <= self.tolerance * f
+            converged[active[done]] = True
+            step = mismatch.copy()
+            f_last, m_last = last[:, active]
+            secant = -mismatch * (f - f_last) / (mismatch - m_last)
+            use = np.isfinite(secant) & (mismatch != m_last) & (f + secant > 0.0)
+            step[use] = secant[use]
+            last[:, active] = f, mismatch
+            frequency[active] = f + step
+            active = active[~done]
+            if active.size == 0:
+                break
+        if not converge:
+            return _ModesAt(speed=float(U), eigenvalue=eigenvalue, guess=eigenvalue.imag / (2 * np.pi),
+                            shapes=shapes, iterations=iterations, mac=mac, pick=pick)
+        for j in active:
+            warnings.warn(f"in-wind modes at U = {U:.3f} m/s: the p-k iteration of mode {j + 1} found no "
+                          f"consistent frequency in {self.max_iterations} iterations (last f = {frequency[j]:.6g} "
+                          "Hz); its frequency and damping are reported as NaN", RuntimeWarning, stacklevel=3)
+        return _ModesAt(speed=float(U), eigenvalue=np.where(converged, eigenvalue, complex(np.nan, np.nan)),
+                        guess=eigenvalue.imag / (2 * np.pi), shapes=shapes, iterations=iterations, mac=mac,
+                        pick=pick)
 
     def path(self, start, U):
-        """Track from state ``start`` to speed U in steps no larger than TRACKING_STEP_M_S."""
-        n_steps = max(1, int(np.ceil(abs(U - start["speed"]) / TRACKING_STEP_M_S)))
+        """Track from state ``start`` to speed U [m/s] (module docstring). From still air the first step is
+        TRACKING_STEP_M_S (the held derivative tables give the modes a jump at U -> 0+, which no step resolves);
+        then each step is tried at twice the last accepted one with one p-k iteration, and halved until
+        :func:`_continues` accepts it or it is no longer than TRACKING_STEP_M_S; the last step, to U, is iterated
+        to convergence from the last accepted state."""
         state = start
-        for speed in np.linspace(start["speed"], U, n_steps + 1)[1:]:
-            state = self.step(state, float(speed))
-        return state
+        span = TRACKING_STEP_M_S if start.speed == 0.0 else U - start.speed
+        while True:
+            speed = min(state.speed + span, U)
+            length = speed - state.speed
+            trial = self.step(state, speed, converge=False)
+            if length > TRACKING_STEP_M_S and not _continues(state, trial):
+                span = 0.5 * length
+                continue
+            if speed == U:
+                return self.step(state, U)
+            state, span = trial, 2.0 * length
+
+
+def _continues(start, end) -> bool:
+    """Whether one step from ``start`` to ``end`` follows every mode (module docstring): each mode's eigenvector
+    has a MAC of at least MAC_ACCEPT with its shape at the start, and no two modes come near each other on the
+    step: with D_0 and D_1 the differences of their eigenvalues at its ends, the straight path from D_0 to D_1
+    stays at least SEPARATION times the smaller of |D_0|, |D_1| away from zero (two modes that cross, or veer and
+    exchange their shapes, make D change sign; two modes never end on the same eigenvalue)."""
+    if not np.all(np.isfinite(end.eigenvalue)) or np.any(end.mac < MAC_ACCEPT):
+        return False
+    before = start.eigenvalue[:, None] - start.eigenvalue[None, :]
+    change = end.eigenvalue[:, None] - end.eigenvalue[None, :] - before
+    # nearest point of D_0 + t (D_1 - D_0), 0 <= t <= 1, to the origin
+    length = np.abs(change) ** 2
+    t = np.clip(-np.real(np.conj(before) * change) / np.where(length > 0.0, length, 1.0), 0.0, 1.0)
+    nearest = np.abs(before + t * change)
+    ends = np.minimum(np.abs(before), np.abs(before + change))
+    apart = nearest >= SEPARATION * ends
+    return bool(np.all(apart | np.eye(apart.shape[0], dtype=bool)))
 
 
 def _damping_ratio(eigenvalue):
@@ -194,7 +286,7 @@ def in_wind_modes(model, grid, deck, speeds, *, speed_factor=None, linearisation
     grid : structure.WindGrid
     deck : aero.DeckAerodynamics
     speeds : (n_U,) array [m/s]
-        Reference mean speeds, >= 0 (any order; each is reached by tracking up from still air).
+        Reference mean speeds, >= 0 (any order; tracked up from still air through them in increasing order).
     speed_factor : (n_w,) array [-], optional
         Local / reference mean speed at each wind node.
     linearisation : {"static_equilibrium", "undeformed"}
@@ -212,17 +304,41 @@ def in_wind_modes(model, grid, deck, speeds, *, speed_factor=None, linearisation
     if speeds.ndim != 1 or speeds.size == 0 or np.any(~np.isfinite(speeds)) or np.any(speeds < 0.0):
         raise ValueError(f"speeds: expected a 1-D array of mean speeds >= 0 [m/s], got {speeds!r}")
     tracker = _Tracker(model, grid, deck, speed_factor, linearisation, tolerance, max_iterations)
-    order = np.argsort(speeds)
     states = [None] * speeds.size
     state = tracker.dry()
-    for index in order:
-        state = tracker.path(state, float(speeds[index]))
-        states[index] = state
-    eigenvalue = np.array([s["eigenvalue"] for s in states])
+    with single_threaded():
+        for index in np.argsort(speeds):
+            state = tracker.path(state, float(speeds[index]))
+            states[index] = state
+    eigenvalue = np.array([s.eigenvalue for s in states])
     return InWindModes(speed_m_s=speeds, frequency_Hz=eigenvalue.imag / (2 * np.pi),
                        damping_ratio=_damping_ratio(eigenvalue), eigenvalue=eigenvalue,
-                       shapes=np.array([s["shapes"] for s in states]),
-                       iterations=np.array([s["iterations"] for s in states]))
+                       shapes=np.array([s.shapes for s in states]),
+                       iterations=np.array([s.iterations for s in states]))
+
+
+def _flutter_bracket(tracker, speed_max, tolerance_m_s):
+    """Converged modes at the ends (stable, unstable) of the flutter bracket: steps of TRACKING_STEP_M_S from
+    still air to the first speed where a damping ratio is negative, then bisection, each trial tracked from the
+    stable end."""
+    stable = tracker.dry()
+    while True:
+        U = min(stable.speed + TRACKING_STEP_M_S, speed_max)
+        trial = tracker.step(stable, U)
+        if np.any(_damping_ratio(trial.eigenvalue) < 0.0):
+            unstable = trial
+            break
+        if U >= speed_max:
+            raise RuntimeError(f"flutter: every mode is still damped at the highest speed searched, "
+                               f"speed_max = {speed_max} m/s")
+        stable = trial
+    while unstable.speed - stable.speed > tolerance_m_s:
+        trial = tracker.step(stable, 0.5 * (stable.speed + unstable.speed))
+        if np.any(_damping_ratio(trial.eigenvalue) < 0.0):
+            unstable = trial
+        else:
+            stable = trial
+    return stable, unstable
 
 
 def flutter(model, grid, deck, *, speed_factor=None, linearisation="static_equilibrium", speed_max=200.0,
@@ -248,36 +364,31 @@ def flutter(model, grid, deck, *, speed_factor=None, linearisation="static_equil
         raise ValueError(f"speed_max = {speed_max!r}: expected a positive finite speed [m/s] (the search steps up "
                          "to it)")
     tracker = _Tracker(model, grid, deck, speed_factor, linearisation, p_k_tolerance, max_iterations)
-    stable = tracker.dry()
-    while True:
-        U = min(stable["speed"] + TRACKING_STEP_M_S, speed_max)
-        trial = tracker.step(stable, U)
-        if np.any(_damping_ratio(trial["eigenvalue"]) < 0.0):
-            unstable = trial
-            break
-        if U >= speed_max:
-            raise RuntimeError(f"flutter: every mode is still damped at the highest speed searched, "
-                               f"speed_max = {speed_max} m/s")
-        stable = trial
-    while unstable["speed"] - stable["speed"] > tolerance_m_s:
-        trial = tracker.step(stable, 0.5 * (stable["speed"] + unstable["speed"]))
-        if np.any(_damping_ratio(trial["eigenvalue"]) < 0.0):
-            unstable = trial
-        else:
-            stable = trial
-    zeta_low = _damping_ratio(stable["eigenvalue"])
-    zeta_high = _damping_ratio(unstable["eigenvalue"])
+    with single_threaded():
+        stable, unstable = _flutter_bracket(tracker, speed_max, tolerance_m_s)
+    zeta_low = _damping_ratio(stable.eigenvalue)
+    zeta_high = _damping_ratio(unstable.eigenvalue)
     mode = int(np.nanargmin(zeta_high))
     share = zeta_low[mode] / (zeta_low[mode] - zeta_high[mode])
-    low, high = stable["speed"], unstable["speed"]
-    f_low, f_high = (s["eigenvalue"][mode].imag / (2 * np.pi) for s in (stable, unstable))
+    low, high = stable.speed, unstable.speed
+    f_low, f_high = (s.eigenvalue[mode].imag / (2 * np.pi) for s in (stable, unstable))
     return FlutterResult(speed_m_s=low + share * (high - low), frequency_Hz=f_low + share * (f_high - f_low),
                          mode=mode, bracket_m_s=(low, high))
 
 
-def require_below_flutter(model, grid, deck, U, *, speed_factor=None, linearisation="static_equilibrium"):
-    """The in-wind modes at U [m/s]; FlutterError naming the flutter speed if any mode is undamped there."""
-    modes = in_wind_modes(model, grid, deck, [U], speed_factor=speed_factor, linearisation=linearisation)
+def require_below_flutter(model, grid, deck, U, *, speed_factor=None, linearisation="static_equilibrium",
+                          modes=None):
+    """The in-wind modes at U [m/s]; FlutterError naming the flutter speed if any mode is undamped there.
+
+    ``modes`` are the in-wind modes at U when already known (an :class:`InWindModes` of the one speed U, e.g.
+    ``InWindModes.at`` of a sweep); None tracks them here (:func:`in_wind_modes`).
+    """
+    if modes is None:
+        modes = in_wind_modes(model, grid, deck, [U], speed_factor=speed_factor, linearisation=linearisation)
+    elif not isinstance(modes, InWindModes) or not np.array_equal(modes.speed_m_s, [float(U)]):
+        raise ValueError(f"modes: expected the InWindModes of the one speed U = {float(U)!r} m/s, got "
+                         f"{type(modes).__name__}" + (f" at {modes.speed_m_s} m/s" if isinstance(modes, InWindModes)
+                                                      else ""))
     if np.any(modes.damping_ratio[0] <= 0.0):
         onset = flutter(model, grid, deck, speed_factor=speed_factor, linearisation=linearisation,
                         speed_max=max(float(U), TRACKING_STEP_M_S))

@@ -78,7 +78,7 @@ class BuffetingResult:
 
 def buffeting_response(model, grid, deck, turbulence, U, *, speed_factor=None,
                        linearisation="static_equilibrium", outputs=None, self_excited=True, f_min=1e-3,
-                       f_max=None, n_base=400, duration_s=600.0, chunk=DEFAULT_CHUNK) -> BuffetingResult:
+                       f_max=None, n_base=400, duration_s=600.0, chunk=DEFAULT_CHUNK, modes=None) -> BuffetingResult:
     """Buffeting response statistics at reference mean speed U (module docstring).
 
     Parameters
@@ -106,6 +106,10 @@ def buffeting_response(model, grid, deck, turbulence, U, *, speed_factor=None,
         [s] Record length T of the expected extremes (the TD's record, not its period T0).
     chunk : int
         Frequencies per chunk of the spectral method.
+    modes : InWindModes, optional
+        The in-wind modes at U when already known (``InWindModes.at(U)`` of a sweep's :func:`in_wind_modes`, with
+        the same ``speed_factor`` and ``linearisation``); None tracks them here. With ``self_excited=False`` the
+        dry modes are used and ``modes`` must be None.
 
     Returns
     -------
@@ -115,7 +119,10 @@ def buffeting_response(model, grid, deck, turbulence, U, *, speed_factor=None,
     if not np.isfinite(U) or U <= 0.0:
         raise ValueError(f"U = {U!r}: expected a positive mean wind speed [m/s]")
     if self_excited:
-        modes = require_below_flutter(model, grid, deck, U, speed_factor=speed_factor, linearisation=linearisation)
+        modes = require_below_flutter(model, grid, deck, U, speed_factor=speed_factor, linearisation=linearisation,
+                                      modes=modes)
+    elif modes is not None:
+        raise ValueError("modes: without self-excited forces the resonances are the dry modes; give modes=None")
     else:
         modes = in_wind_modes(model, grid, deck, [0.0])
     state = mean_state(model, grid, deck, U, speed_factor, linearisation)
