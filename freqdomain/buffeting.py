@@ -32,8 +32,12 @@ from buffet.wind._blas import single_threaded
 from buffet.wind.field import WindField
 
 #: Frequencies per chunk: bounds the working memory (for 71 wind nodes and 12 modes, the modal force transfer of
-#: one chunk of 512 frequencies takes 3.5 MB per component; a dense block of 142 processes would take 83 MB).
+#: one chunk of 512 frequencies takes 3.5 MB per component).
 DEFAULT_CHUNK = 512
+#: Frequencies per formed co-spectral matrix of a block (the dense path): 64 x 71^2 reals are 2.6 MB, which stay in
+#: the last-level cache between forming the matrix and multiplying it in (a 512-frequency block of 142 coupled
+#: processes would take 83 MB).
+DENSE_CHUNK = 64
 
 
 def wind_field(grid, turbulence, state) -> WindField:
@@ -74,6 +78,11 @@ class _Transfer:
                 parts = [forcing[c] if c in forcing else np.zeros_like(forcing[loaded[0]]) for c in components]
                 blocks.append(np.concatenate(parts, axis=0))
         return system, blocks
+
+
+def _pieces(n, size):
+    """Slices of ``range(n)`` of at most ``size``."""
+    return [slice(start, start + size) for start in range(0, n, size)]
 
 
 def _gram(X):
@@ -134,7 +143,8 @@ def modal_force_spectrum(field, f, blocks) -> np.ndarray:
             else:
                 part = _gram(chain.transpose_product(f, Bt, weights=np.sqrt(G.T)))
         else:
-            part = _sandwich(Bt, field.cospectral_matrix(f, b))
+            part = np.concatenate([_sandwich(Bt[:, piece], field.cospectral_matrix(f[piece], b))
+                                   for piece in _pieces(f.size, DENSE_CHUNK)])
         total = part if total is None else total + part
     return total
 

@@ -152,7 +152,6 @@ class _ModesAt:
     shapes: np.ndarray          # (n, n) complex, column j for mode j
     iterations: np.ndarray      # (n,) int
     mac: np.ndarray             # (n,) MAC of each pick with its reference shape (1 for the dry modes)
-    pick: np.ndarray            # (n,) index of each pick among the eigenvalues of its last iteration
 
 
 class _Tracker:
@@ -172,8 +171,7 @@ class _Tracker:
         zeta = self.model.damping_ratio
         eigenvalue = 2 * np.pi * frequency * (-zeta + 1j * np.sqrt(1.0 - zeta**2))
         return _ModesAt(speed=0.0, eigenvalue=eigenvalue, guess=eigenvalue.imag / (2 * np.pi),
-                        shapes=np.eye(n, dtype=complex), iterations=np.zeros(n, dtype=int), mac=np.ones(n),
-                        pick=np.arange(n))
+                        shapes=np.eye(n, dtype=complex), iterations=np.zeros(n, dtype=int), mac=np.ones(n))
 
     def step(self, previous, U, *, converge=True):
         """Modes at speed U [m/s], each continued from ``previous`` (a state at a nearby speed): per mode, the
@@ -192,7 +190,6 @@ class _Tracker:
         shapes = np.zeros((n, n), dtype=complex)
         iterations = np.zeros(n, dtype=int)
         mac = np.zeros(n)
-        pick = np.zeros(n, dtype=int)
         converged = np.zeros(n, dtype=bool)
         active = np.arange(n)
         for iteration in range(1, (self.max_iterations if converge else 1) + 1):
@@ -207,7 +204,7 @@ class _Tracker:
             rows = np.arange(active.size)
             eigenvalue[active] = values[rows, chosen]
             shapes[:, active] = vectors[rows, :, chosen].T
-            mac[active], pick[active], iterations[active] = score[rows, chosen], chosen, iteration
+            mac[active], iterations[active] = score[rows, chosen], iteration
             f = frequency[active]
             mismatch = values[rows, chosen].imag / (2 * np.pi) - f
             done = np.abs(mismatch) <= self.tolerance * f
@@ -224,14 +221,13 @@ class _Tracker:
                 break
         if not converge:
             return _ModesAt(speed=float(U), eigenvalue=eigenvalue, guess=eigenvalue.imag / (2 * np.pi),
-                            shapes=shapes, iterations=iterations, mac=mac, pick=pick)
+                            shapes=shapes, iterations=iterations, mac=mac)
         for j in active:
             warnings.warn(f"in-wind modes at U = {U:.3f} m/s: the p-k iteration of mode {j + 1} found no "
                           f"consistent frequency in {self.max_iterations} iterations (last f = {frequency[j]:.6g} "
                           "Hz); its frequency and damping are reported as NaN", RuntimeWarning, stacklevel=3)
         return _ModesAt(speed=float(U), eigenvalue=np.where(converged, eigenvalue, complex(np.nan, np.nan)),
-                        guess=eigenvalue.imag / (2 * np.pi), shapes=shapes, iterations=iterations, mac=mac,
-                        pick=pick)
+                        guess=eigenvalue.imag / (2 * np.pi), shapes=shapes, iterations=iterations, mac=mac)
 
     def path(self, start, U):
         """Track from state ``start`` to speed U [m/s] (module docstring). From still air the first step is

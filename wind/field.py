@@ -323,12 +323,15 @@ class WindField:
             values = coherence.davenport(f, pairs[:, 0], pairs[:, 1])
         else:
             values = coherence.krenk(f, pairs[:, 0], pairs[:, 2], pairs[:, 1], self.turbulence.length_scale[key])
-        return values[:, inverse].reshape(f.size, self.n_points, self.n_points)
+        # np.take keeps frequency-major (C) order: values[:, inverse] comes out frequency-fastest, which makes every
+        # later matrix product per frequency strided
+        return np.take(values, inverse.reshape(-1), axis=1).reshape(f.size, self.n_points, self.n_points)
 
     @cached_property
     def _pair_geometry(self):
-        """Per coherence key: the distinct (decay distance, pair speed, separation length) rows and the index of
-        each pair of points into them."""
+        """Per coherence key: the distinct (decay distance, pair speed) rows, with the separation length for
+        Krenk's model (Davenport's depends on the first two only: on a cambered deck with decay along it, n_p
+        distinct rows, not n_p^2), and the index of each pair of points into them."""
         separation = coherence.separations(self.points)
         speed = coherence.pair_mean_speed(self.mean_speed).ravel()
         length = np.linalg.norm(separation, axis=-1).ravel()
@@ -337,6 +340,8 @@ class WindField:
             decays["uw"] = self.turbulence.uw_decay
         geometry = {}
         for key, decay in decays.items():
-            rows = np.column_stack([coherence.decay_distance(separation, decay).ravel(), speed, length])
-            geometry[key] = np.unique(rows, axis=0, return_inverse=True)
+            columns = [coherence.decay_distance(separation, decay).ravel(), speed]
+            if key != "uw" and self.turbulence.coherence == "krenk":
+                columns.append(length)
+            geometry[key] = np.unique(np.column_stack(columns), axis=0, return_inverse=True)
         return geometry

@@ -120,12 +120,12 @@ class MarkovChain:
         # a copy in chain order (one pass: the weights are applied while copying)
         ordered = np.array_equal(self.order, np.arange(self.n_points))
         if weights is None:
-            Y = V.copy() if ordered else V[self.order]
+            Y = V.copy() if ordered else np.take(V, self.order, axis=0)
         else:
             weights = np.asarray(weights)
             if weights.shape != V.shape[:2]:
                 raise ValueError(f"weights must have shape {V.shape[:2]}; got shape {weights.shape}")
-            Y = V * weights[:, :, None] if ordered else V[self.order] * weights[self.order, :, None]
+            Y = V * weights[:, :, None] if ordered else np.take(V, self.order, axis=0) * weights[self.order, :, None]
         # factors spread over the columns once, so that every step is one contiguous multiply-add
         shape = (rho.shape[0],) + Y.shape[1:]
         rho = np.broadcast_to(rho[:, :, None], shape).astype(Y.real.dtype)
@@ -161,8 +161,10 @@ def markov_chain(points, mean_speed, decay) -> MarkovChain | None:
     scale = tau.max()
     if n == 1 or scale == 0.0:
         return MarkovChain(order=np.arange(n), lag=np.zeros(n - 1))
-    end = int(np.argmax(tau[0]))  # on a line, the point farthest from any point is an end of it
-    t = tau[end]
+    # on a line, the point farthest from any point is an end of it; the chain starts at the end given first, so
+    # that points already in line order keep their order
+    end = int(np.argmax(tau[0]))
+    t = tau[min(end, int(np.argmax(tau[end])))]
     order = np.argsort(t, kind="stable")
     if np.max(np.abs(tau - np.abs(t[:, None] - t[None, :]))) > CHAIN_TOLERANCE * scale:
         return None
