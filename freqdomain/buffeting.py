@@ -113,7 +113,7 @@ def _line_forces(Bt, lines):
     return parts[:, :, 0] + 1j * parts[:, :, 1]
 
 
-def modal_force_spectrum(field, f, blocks) -> np.ndarray:
+def _force_spectrum(field, f, blocks) -> np.ndarray:
     """Cross-spectral matrix of the modal buffeting forces ``S_Q = sum_b conj(B_b) S_b B_b^T`` (module docstring).
 
     Parameters
@@ -236,7 +236,7 @@ def spectral_response(model, grid, deck, turbulence, state, f, outputs=None, *, 
         for start in range(0, f.size, chunk):
             part = slice(start, start + chunk)
             system, blocks = transfer.evaluate(f[part])
-            forces = modal_force_spectrum(field, f[part], blocks)
+            forces = _force_spectrum(field, f[part], blocks)
             if forces is not None:
                 H = frequency_response(*system)
                 modal_psd[part] = np.conj(H) @ forces @ np.swapaxes(H, 1, 2)
@@ -244,6 +244,33 @@ def spectral_response(model, grid, deck, turbulence, state, f, outputs=None, *, 
     psd = rows @ modal_psd @ rows.T
     return BuffetingSpectra(speed_m_s=state.speed_m_s, frequency_Hz=f, outputs=outputs, psd=psd,
                             modal_psd=modal_psd)
+
+
+def modal_force_spectrum(model, grid, deck, turbulence, state, f, *, chunk=DEFAULT_CHUNK) -> np.ndarray:
+    """Cross-spectral matrix of the generalised buffeting forces at a given mean state, ``S_Q = sum_b conj(B_b) S_b
+    B_b^T`` over the independent blocks b of turbulence processes (module docstring), csd convention.
+
+    Parameters
+    ----------
+    model, grid, deck, turbulence, state, f, chunk
+        As for :func:`spectral_response`.
+
+    Returns
+    -------
+    (n_f, n_m, n_m) complex array [N^2/Hz per unit modal coordinate squared]
+    """
+    f = _check_frequencies(f)
+    chunk = _check_chunk(chunk)
+    field = wind_field(grid, turbulence, state)
+    transfer = _Transfer(model, grid, deck, field, state, model.output_keys, self_excited=False)
+    forces = np.zeros((f.size, model.n_modes, model.n_modes), dtype=complex)
+    with single_threaded():
+        for start in range(0, f.size, chunk):
+            part = slice(start, start + chunk)
+            part_forces = _force_spectrum(field, f[part], transfer.evaluate(f[part])[1])
+            if part_forces is not None:
+                forces[part] = part_forces
+    return forces
 
 
 @dataclass(frozen=True)

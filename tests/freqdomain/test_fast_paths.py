@@ -11,9 +11,8 @@ import pytest
 
 from buffet.aero.admittance import SearsAdmittance
 from buffet.cases import load_case
-from buffet.freqdomain import (frequency_response, line_response, mean_state, modal_aero_matrices,
-                               spectral_response, wind_field)
-from buffet.freqdomain.frf import harmonic_response
+from buffet.freqdomain import (frequency_response, harmonic_response, line_response, mean_state,
+                               modal_aero_matrices, modal_force_spectrum, spectral_response, wind_field)
 from buffet.freqdomain.modal_aero import BUFFETING_COMPONENTS
 from buffet.structure.grids import wind_grid
 from buffet.wind import Turbulence, line_amplitudes, propagate_cross_spectrum
@@ -53,8 +52,9 @@ def _setting(bridge, profile=False, sears=False, coupled=False, self_excited=Tru
     return case.model, grid, deck, turbulence, state, self_excited
 
 
-def _direct_transfer(model, grid, deck, turbulence, state, self_excited, f):
-    """T (n_f, n_out, n_processes) from the full modal buffeting matrix, process order of the wind field."""
+def _direct_transfer(model, grid, deck, turbulence, state, self_excited, f, *, modal_force=False):
+    """T (n_f, n_out, n_processes) from the full modal buffeting matrix, process order of the wind field (B alone,
+    (n_f, n_m, n_processes), with ``modal_force``)."""
     aero = modal_aero_matrices(grid, deck, state.node_speed, state.node_alpha, f)
     se = (aero.stiffness, aero.damping) if self_excited else ()
     H = frequency_response(f, model.modal_mass, model.modal_damping, model.modal_stiffness, *se)
@@ -63,7 +63,13 @@ def _direct_transfer(model, grid, deck, turbulence, state, self_excited, f):
     for c, name in enumerate(turbulence.components):
         if name in BUFFETING_COMPONENTS:
             B[:, :, c * grid.n_points:(c + 1) * grid.n_points] = aero.buffeting[..., BUFFETING_COMPONENTS.index(name)]
-    return field, model.output_matrix(KEYS) @ H @ B
+    return field, B if modal_force else model.output_matrix(KEYS) @ H @ B
+
+
+def _worst(computed, expected):
+    """Largest deviation per frequency relative to the largest auto-spectrum there (the PSDs span decades in f)."""
+    scale = np.abs(np.einsum("fii->fi", expected)).max(axis=1)
+    return np.max(np.abs(computed - expected).max(axis=(1, 2)) / scale)
 
 
 @pytest.mark.parametrize("variant", VARIANTS)
@@ -74,10 +80,17 @@ def test_spectral_response_is_the_propagated_cross_spectrum(bridge, variant):
         spectra = spectral_response(model, grid, deck, turbulence, state, F, KEYS, self_excited=self_excited,
                                     chunk=16)
         field, T = _direct_transfer(model, grid, deck, turbulence, state, self_excited, F)
-    expected = propagate_cross_spectrum(T, field.cross_spectral_matrix(F))
-    # per frequency, relative to the largest auto-spectrum there (the PSDs span many decades over f)
-    scale = np.abs(np.einsum("fii->fi", expected)).max(axis=1)
-    assert np.max(np.abs(spectra.psd - expected).max(axis=(1, 2)) / scale) < 1e-12
+    assert _worst(spectra.psd, propagate_cross_spectrum(T, field.cross_spectral_matrix(F))) < 1e-12
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_modal_force_spectrum_is_the_propagated_cross_spectrum(bridge, variant):
+    model, grid, deck, turbulence, state, self_excited = _setting(bridge, **VARIANTS[variant])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        forces = modal_force_spectrum(model, grid, deck, turbulence, state, F, chunk=16)
+        field, B = _direct_transfer(model, grid, deck, turbulence, state, self_excited, F, modal_force=True)
+    assert _worst(forces, propagate_cross_spectrum(B, field.cross_spectral_matrix(F))) < 1e-12
 
 
 @pytest.mark.parametrize("variant", VARIANTS)
