@@ -114,7 +114,8 @@ def _line_forces(Bt, lines):
 
 
 def _force_spectrum(field, f, blocks) -> np.ndarray:
-    """Cross-spectral matrix of the modal buffeting forces ``S_Q = sum_b conj(B_b) S_b B_b^T`` (module docstring).
+    """Cross-spectral matrix of the modal buffeting forces ``S_Q = sum_b conj(B_b) S_b B_b^T`` (module docstring);
+    the blocks' transfers are used up (the Markov recurrence runs in their memory).
 
     Parameters
     ----------
@@ -139,9 +140,9 @@ def _force_spectrum(field, f, blocks) -> np.ndarray:
                 spectra = field.point_spectra(f)
             G = spectra[:, field.blocks()[b][0] // field.n_points, :]
             if np.all(G == G[:, :1]):  # one spectrum along the block (one mean speed): S = G coh
-                part = G[:, 0, None, None] * _gram(chain.transpose_product(f, Bt))
+                part = G[:, 0, None, None] * _gram(chain.transpose_product(f, Bt, overwrite=True))
             else:
-                part = _gram(chain.transpose_product(f, Bt, weights=np.sqrt(G.T)))
+                part = _gram(chain.transpose_product(f, Bt, weights=np.sqrt(G.T), overwrite=True))
         else:
             part = np.concatenate([_sandwich(Bt[:, piece], field.cospectral_matrix(f[piece], b))
                                    for piece in _pieces(f.size, DENSE_CHUNK)])
@@ -230,8 +231,9 @@ def spectral_response(model, grid, deck, turbulence, state, f, outputs=None, *, 
     outputs = tuple(model.output_keys if outputs is None else outputs)
     field = wind_field(grid, turbulence, state)
     transfer = _Transfer(model, grid, deck, field, state, outputs, self_excited)
-    n_m = model.n_modes
+    n_m, rows = model.n_modes, transfer.output_matrix
     modal_psd = np.zeros((f.size, n_m, n_m), dtype=complex)
+    psd = np.zeros((f.size, len(outputs), len(outputs)), dtype=complex)
     with single_threaded():
         for start in range(0, f.size, chunk):
             part = slice(start, start + chunk)
@@ -240,8 +242,7 @@ def spectral_response(model, grid, deck, turbulence, state, f, outputs=None, *, 
             if forces is not None:
                 H = frequency_response(*system)
                 modal_psd[part] = np.conj(H) @ forces @ np.swapaxes(H, 1, 2)
-    rows = transfer.output_matrix
-    psd = rows @ modal_psd @ rows.T
+                psd[part] = rows @ modal_psd[part] @ rows.T
     return BuffetingSpectra(speed_m_s=state.speed_m_s, frequency_Hz=f, outputs=outputs, psd=psd,
                             modal_psd=modal_psd)
 

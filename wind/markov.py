@@ -94,7 +94,7 @@ class MarkovChain:
         F[:, self.order, :] = L
         return F
 
-    def transpose_product(self, f, V, weights=None) -> np.ndarray:
+    def transpose_product(self, f, V, weights=None, *, overwrite=False) -> np.ndarray:
         """``F^T diag(weights) V`` at each frequency, by the backward recurrence of the module docstring.
 
         Parameters
@@ -105,6 +105,9 @@ class MarkovChain:
             contiguous memory.
         weights : (n, n_f) array, optional
             Per-point factors applied first (the root spectra ``g`` of ``S = diag(g) coh diag(g)``).
+        overwrite : bool
+            Work in the memory of ``V`` (a writable array, then returned) where the points are already in chain
+            order, instead of a copy.
 
         Returns
         -------
@@ -117,15 +120,21 @@ class MarkovChain:
         inverse, rho, scale = self._distinct_links(f)
         if rho.shape[1] != V.shape[1]:
             raise ValueError(f"V has {V.shape[1]} frequencies, f has {rho.shape[1]}")
-        # a copy in chain order (one pass: the weights are applied while copying)
-        ordered = np.array_equal(self.order, np.arange(self.n_points))
-        if weights is None:
-            Y = V.copy() if ordered else np.take(V, self.order, axis=0)
-        else:
+        if weights is not None:
             weights = np.asarray(weights)
             if weights.shape != V.shape[:2]:
                 raise ValueError(f"weights must have shape {V.shape[:2]}; got shape {weights.shape}")
-            Y = V * weights[:, :, None] if ordered else np.take(V, self.order, axis=0) * weights[self.order, :, None]
+        # in chain order, in place or in a copy (one pass: the weights are applied while copying)
+        if not np.array_equal(self.order, np.arange(self.n_points)):
+            Y = np.take(V, self.order, axis=0)
+            if weights is not None:
+                Y *= weights[self.order, :, None]
+        elif overwrite:
+            Y = V
+            if weights is not None:
+                Y *= weights[:, :, None]
+        else:
+            Y = V.copy() if weights is None else V * weights[:, :, None]
         # factors spread over the columns once, so that every step is one contiguous multiply-add
         shape = (rho.shape[0],) + Y.shape[1:]
         rho = np.broadcast_to(rho[:, :, None], shape).astype(Y.real.dtype)
