@@ -105,3 +105,15 @@ def test_chain_rejects_bad_input():
         chain.transpose_product(F, np.zeros((F.size, 3, 1)))
     with pytest.raises(ValueError, match=r"weights must have shape"):
         chain.transpose_product(F, np.zeros((3, F.size, 1)), weights=np.ones((F.size, 3)))
+
+
+def test_overwrite_works_in_the_memory_of_v_and_gives_the_same_product():
+    rng = np.random.default_rng(8)
+    chain = markov_chain(deck_points(6), np.full(6, 40.0), (10.0, 0.0, 0.0))
+    assert np.array_equal(chain.order, np.arange(6))  # points given in line order keep it
+    V = rng.normal(size=(6, F.size, 3))
+    weights = rng.uniform(0.5, 2.0, size=(6, F.size))
+    expected = chain.transpose_product(F, V, weights=weights)
+    X = chain.transpose_product(F, V, weights=weights, overwrite=True)
+    assert X is V
+    np.testing.assert_array_equal(X, expected)
