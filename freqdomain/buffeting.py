@@ -34,6 +34,10 @@ from buffet.wind.field import WindField
 #: Frequencies per chunk: bounds the working memory (for 71 wind nodes and 12 modes, the modal force transfer of
 #: one chunk of 512 frequencies takes 3.5 MB per component).
 DEFAULT_CHUNK = 512
+#: Bytes of the section matrices of one group at one frequency (K_aero, R_aero real 3 x 3, A_m complex 3 x 2), and
+#: the memory they may take when evaluated for several chunks at once.
+SECTION_BYTES = 8 * (9 + 9 + 2 * 6)
+SECTIONS_BUDGET_BYTES = 4 * 2**20
 #: Frequencies per formed co-spectral matrix of a block (the dense path): 64 x 71^2 reals are 2.6 MB, which stay in
 #: the last-level cache between forming the matrix and multiplying it in (a 512-frequency block of 142 coupled
 #: processes would take 83 MB).
@@ -58,10 +62,25 @@ class _Transfer:
         self.block_components = [tuple(components[i // n_p] for i in processes[::n_p])
                                  for processes in field.blocks()]
 
-    def evaluate(self, f):
-        """The arguments of ``frf.frequency_response`` at ``f`` (self-excited matrices included where asked)
-        and, per block, ``B^T (n_b, n_f, n_m)`` (process axis first; None for a block without buffeting)."""
-        sections = self.strips.sections(f)
+    def chunks(self, f, chunk):
+        """``(part, system, blocks)`` for the chunks ``f[part]`` of at most ``chunk`` frequencies (:meth:`evaluate`).
+
+        The section matrices are evaluated for as many chunks at once as SECTIONS_BUDGET_BYTES holds (for a deck of
+        one mean speed and angle, once for every frequency): their cost is mostly per call, the derivative tables
+        read name by name.
+        """
+        per_frequency = SECTION_BYTES * max(1, len(self.strips.groups))
+        span = chunk * max(1, SECTIONS_BUDGET_BYTES // (per_frequency * chunk))
+        for outer in range(0, f.size, span):
+            sections = self.strips.sections(f[outer:outer + span])
+            for start in range(0, sections.frequency_Hz.size, chunk):
+                part = slice(start, start + chunk)
+                yield slice(outer + start, outer + start + chunk), *self.evaluate(sections.part(part))
+
+    def evaluate(self, sections):
+        """The arguments of ``frf.frequency_response`` at the frequencies of ``sections``
+        (``StripTheory.sections``; self-excited matrices included where asked) and, per block, ``B^T (n_b, n_f,
+        n_m)`` (process axis first; None for a block without buffeting)."""
         model = self.model
         aero = self.strips.self_excited(sections) if self.self_excited else ()
         system = (sections.frequency_Hz, model.modal_mass, model.modal_damping, model.modal_stiffness, *aero)
@@ -235,9 +254,7 @@ def spectral_response(model, grid, deck, turbulence, state, f, outputs=None, *, 
     modal_psd = np.zeros((f.size, n_m, n_m), dtype=complex)
     psd = np.zeros((f.size, len(outputs), len(outputs)), dtype=complex)
     with single_threaded():
-        for start in range(0, f.size, chunk):
-            part = slice(start, start + chunk)
-            system, blocks = transfer.evaluate(f[part])
+        for part, system, blocks in transfer.chunks(f, chunk):
             forces = _force_spectrum(field, f[part], blocks)
             if forces is not None:
                 H = frequency_response(*system)
@@ -266,9 +283,8 @@ def modal_force_spectrum(model, grid, deck, turbulence, state, f, *, chunk=DEFAU
     transfer = _Transfer(model, grid, deck, field, state, model.output_keys, self_excited=False)
     forces = np.zeros((f.size, model.n_modes, model.n_modes), dtype=complex)
     with single_threaded():
-        for start in range(0, f.size, chunk):
-            part = slice(start, start + chunk)
-            part_forces = _force_spectrum(field, f[part], transfer.evaluate(f[part])[1])
+        for part, _, blocks in transfer.chunks(f, chunk):
+            part_forces = _force_spectrum(field, f[part], blocks)
             if part_forces is not None:
                 forces[part] = part_forces
     return forces
@@ -342,9 +358,7 @@ def line_response(model, grid, deck, turbulence, state, amplitudes, outputs=None
     n_blocks = len(field.blocks())
     per_block = np.zeros((n_blocks, K, n_out), dtype=complex)
     with single_threaded():
-        for start in range(0, K, chunk):
-            part = slice(start, start + chunk)
-            system, blocks = transfer.evaluate(f[part])
+        for part, system, blocks in transfer.chunks(f, chunk):
             forces = np.zeros((system[0].size, model.n_modes, n_blocks), dtype=complex)
             for b, (Bt, processes) in enumerate(zip(blocks, field.blocks())):
                 if Bt is not None:

@@ -154,6 +154,11 @@ class Sections(NamedTuple):
     frequency_Hz: np.ndarray
     matrices: tuple
 
+    def part(self, index) -> "Sections":
+        """The same at ``frequency_Hz[index]`` (a slice)."""
+        return Sections(self.frequency_Hz[index],
+                        tuple(type(m)(*(array[index] for array in m)) for m in self.matrices))
+
 
 def modal_aero_matrices(grid, deck, node_speed, node_alpha, f) -> ModalAeroMatrices:
     """Integrate ``aero.section_matrices`` over a wind grid (strip theory, module docstring).
