@@ -1,21 +1,41 @@
-"""Time one wind speed of IABSE step 2a (12 modes, 71 nodes, u and w, 3000 frequencies) with buffet's
-frequency-domain solver and with wawi 0.0.19's ``Model.run_freqsim`` (after ``precompute_windaction`` on the
-same grid) on the same model, in the same run.
+"""Frequency-domain buffeting of IABSE step 2a (12 modes, 71 wind nodes, u and w, one speed, mean state given):
+buffet's two methods against wawi 0.0.19's ``Model.run_freqsim`` as its users run it, side by side in one run.
 
-Run with the interpreter of the benchmark environment (see benchmarks/README.md)::
+Usage (the python of an environment with wawi 0.0.19 as the only argument that is needed)::
 
-    /work/bench-venv/bin/python benchmarks/fd_full_bridge.py [--speed 30] [--frequencies 3000]
+    python benchmarks/fd_full_bridge.py --wawi-python PYTHON [--speed 45] [--frequencies 3000] [--repeat 7]
 
-Both solvers get the same modal model, the same wind (von Karman u and w, Davenport coherence along the deck), the
-same flutter-derivative tables (converted to Scanlan's notation for wawi with ``aero.notation``), the same
-Davenport admittance and the same frequency grid (wawi's aerodynamic matrices and wind action are evaluated on it,
-not interpolated from a coarser one). wawi needs a finite-element description of the deck: a chain of beam elements
-through the 71 nodes, horizontal (elevation 0) so that the element axes are the section axes of the benchmark, with
-the mode shapes on (uy, uz, rx) and rx = -theta (wawi's rx about the deck axis x is nose-down for wind along +y).
-RMS values are integrated with the trapezoidal rule on the common grid for both.
+- wawi runs in its own environment through ``benchmarks/_wawi_driver.py``: the model built from the benchmark file,
+  ``run_freqsim`` with its defaults on ``np.linspace(1e-4, 4, N)`` rad/s (its aerodynamic matrices and wind action
+  evaluated on its own reduced set of frequencies and interpolated), best of ``--repeat`` runs (at most 3); a
+  second, labelled wawi row limits its OpenBLAS to one thread.
+- buffet ``freqdomain.spectral_response`` on the same N frequencies (``omega / 2 pi``), and
+  ``freqdomain.line_response`` (the complex-FFT method) on the first N lines of the realisation the time domain
+  draws (``wind.draw_lines`` with its default period T0 = 71 x 600 s, so N = 3000 lines reach 0.070 Hz), both at
+  the same mean state, best of ``--repeat`` runs after a warm-up. Their RMS on the common grid is compared with
+  wawi's.
+- A second, labelled buffet row forces the dense path (the co-spectral matrix of each block formed and multiplied
+  in), which is what fields without the Markov structure take (span-wise varying speed, Krenk's coherence, coupled
+  u and w).
+
+The floor. The modal force cross-spectra ``S_Q = sum_c B_c S_c B_c^T`` are real (Davenport's admittance and the
+coherence are real; the admittance is a scalar per frequency and component): per frequency and component,
+``B_c S_c`` takes n_m n_p^2 = 12 x 71^2 = 60 492 multiply-adds and ``(B_c S_c) B_c^T`` n_m^2 n_p = 10 224, so two
+components and 3000 frequencies take 2 x 3000 x 70 716 = 424.3 million multiply-adds, 0.85 GFLOP. The script
+prints that floor in time at this machine's one-thread dgemm rate (measured here), the rate each buffet path
+achieves counted against it, and the flops the Markov factorisation of the coherence actually needs (per frequency
+and component 3 flops per link and mode for the recurrence, 2 n_m^2 n_p for the Gram product: 0.14 GFLOP).
+
+Also printed: time and peak memory (tracemalloc, around the call) for 1000, 3000 and 10000 frequencies and lines,
+which must grow no faster than linearly. Machine, date and load average (before and after) head and close the
+output.
 """
 import argparse
-import resource
+import contextlib
+import json
+import os
+import platform
+import subprocess
 import sys
 import time
 import tracemalloc
@@ -23,113 +43,153 @@ import warnings
 from pathlib import Path
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-np.trapz = np.trapezoid  # wawi 0.0.19 calls np.trapz, removed in numpy 2.4
+from buffet.cases import load_case
+from buffet.freqdomain import line_response, mean_state, spectral_response, wind_field
+from buffet.reference import REFERENCE_DIR
+from buffet.wind import WindField, draw_lines
 
-from buffet.aero.admittance import davenport_admittance  # noqa: E402
-from buffet.aero.notation import SCANLAN_NAMES, polimi_to_scanlan  # noqa: E402
-from buffet.cases.case import load_case  # noqa: E402
-from buffet.freqdomain import mean_state, spectral_response  # noqa: E402
+HERE = Path(__file__).resolve().parent
+CASE_FILE = REFERENCE_DIR / "iabse-tg31" / "step-2a-full-bridge.json"
+DURATION_S = 600.0  # the time domain's record: its default period is 71 x 600 s
+FLOOR_MULTIPLY_ADDS = 2 * (12 * 71**2 + 12**2 * 71)  # per frequency, two components of 71 processes, 12 modes
+CHAIN_FLOPS = 2 * (71 * 12 + 70 * 12 * 3 + 2 * 12**2 * 71)  # per frequency: weights, recurrence, Gram
+#: wawi's second row: OpenBLAS limited to one thread (by default it takes every core, and on a shared machine its
+#: threads wait on each other); buffet runs its solver on one BLAS thread always.
+ONE_BLAS_THREAD = {"OPENBLAS_NUM_THREADS": "1"}
 
-def ours(case, U, f):
-    state = mean_state(case.model, case.grid, case.deck, U, case.speed_factor, "undeformed")
+
+def machine():
+    return (f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python "
+            f"{platform.python_version()}, numpy {np.__version__}")
+
+
+def load():
+    return "load average {:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
+
+
+def best_of(function, repeat):
+    """Best and median wall time [s] of ``repeat`` calls, and the best CPU time of this process [s] (what other
+    processes on the cores inflate least)."""
+    times, cpu = [], []
+    for _ in range(repeat):
+        start, start_cpu = time.perf_counter(), time.process_time()
+        function()
+        times.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
+    return min(times), float(np.median(times)), min(cpu)
+
+
+def peak_memory(function):
     tracemalloc.start()
-    start = time.perf_counter()
-    spectra = spectral_response(case.model, case.grid, case.deck, case.turbulence, state, f, case.outputs)
-    elapsed = time.perf_counter() - start
+    function()
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
-    auto = np.real(np.einsum("fii->fi", spectra.psd))
-    return elapsed, peak, np.sqrt(np.trapezoid(auto, f, axis=0))
+    return peak
 
 
-def _scanlan_callables(deck):
-    """wawi ADs: callables of Scanlan's reduced velocity v = U / (B omega) = V* / (2 pi), from buffet's tables.
-
-    wawi asks for the 18 derivatives one after the other at the same v, so the conversion of the whole row is
-    cached on the last v (its cost is then wawi's own per-call overhead, not ours repeated 18 times)."""
-    last = {}
-
-    def row(v):
-        v = float(v)
-        if last.get("v") != v:
-            v_star = np.array([2.0 * np.pi * v])
-            last["v"], last["row"] = v, polimi_to_scanlan(deck.derivatives.values(v_star, 0.0), v_star)[0]
-        return last["row"]
-
-    return {name: (lambda v, k=k: float(row(v)[k])) for k, name in enumerate(SCANLAN_NAMES)}
+def dgemm_rate():
+    """One-thread dgemm rate [GFLOP/s] on 1000 x 1000 matrices (best of 5)."""
+    a = np.random.default_rng(0).random((1000, 1000))
+    with threadpool_limits(limits=1, user_api="blas"):
+        seconds = best_of(lambda: a @ a, 5)[0]
+    return 2e-9 * 1000**3 / seconds
 
 
-def wawi_run(case, U, f):
-    import beef
-    from beef import fe
-    from wawi.model import Aero, AeroSection, Model, ModalDry, Windstate
-    from wawi.structural import var_from_modal
-    from wawi.wind import ADs
+@contextlib.contextmanager
+def dense_path():
+    """Every block through its formed co-spectral matrix: the path of fields that are not a Markov chain."""
+    original = WindField.markov_chain
+    WindField.markov_chain = lambda self, block: None
+    try:
+        yield
+    finally:
+        WindField.markov_chain = original
 
-    model, deck, turbulence = case.model, case.deck, case.turbulence
-    n_nodes = model.nodes.shape[0]
-    labels = np.arange(1, n_nodes + 1)
-    nodes = np.column_stack([labels, model.nodes[:, 0], np.zeros(n_nodes), np.zeros(n_nodes)])
-    part = fe.Part(nodes, beef.nodes_to_beam_element_matrix(labels))
-    for element in part.elements:
-        element.assign_e2(np.array([0.0, 1.0, 0.0]))
-    part.assign_global_dofs()
-    part.update_all_geometry()
-    phi = np.zeros((6 * n_nodes, model.n_modes))
-    phi[1::6] = model.shapes[:, 0, :]
-    phi[2::6] = model.shapes[:, 1, :]
-    phi[3::6] = -model.shapes[:, 2, :]
-    dry = ModalDry({"full": phi}, m=model.modal_mass, omega_n=model.omega, xi0=model.damping_ratio)
-    static = deck.static
-    section = AeroSection(D=deck.D, B=deck.B, ADs=ADs(ad_type="buffet tables", **_scanlan_callables(deck)),
-                          Cd=static.CD * deck.B / deck.D, dCd=static.KD * deck.B / deck.D, Cl=static.CL,
-                          dCl=static.KL, Cm=static.CM, dCm=static.KM,
-                          admittance=lambda f_star: np.full((4, 3), float(np.ravel(davenport_admittance(f_star))[0])))
-    decay = turbulence.decay
-    wind = Windstate(U, 90.0, Iu=turbulence.intensity["u"], Iv=0.0, Iw=turbulence.intensity["w"],
-                     Cuy=decay["u"][0], Cwy=decay["w"][0], Lux=turbulence.length_scale["u"], Lvx=1.0,
-                     Lwx=turbulence.length_scale["w"], spectrum_type="vonKarman", rho=deck.air_density)
-    aero = Aero(sections={"deck": section}, element_assignments={"deck": [el.label for el in part.elements]})
-    system = Model(aero=aero, eldef=part, modal_dry=dry, windstate=wind, n_dry_modes=model.n_modes)
-    system.connect_eldef()
-    system.assign_dry_modes()
-    omega = 2.0 * np.pi * f
-    start = time.perf_counter()
-    # wind action on the common grid itself (run_freqsim alone would use 50 log-spaced points and interpolate)
-    system.precompute_windaction(omega, omega_reduced=omega, print_progress=False)
-    system.run_freqsim(omega, omega_aero=omega, include_action=["aero"], include_selfexcited=["aero"],
-                       print_progress=False, ensure_at_peaks=False)
-    elapsed = time.perf_counter() - start
-    rows = model.output_matrix(case.outputs)
-    variance = var_from_modal(omega, system.results.S, rows)
-    return elapsed, np.sqrt(variance)
+
+def wawi(python, U, n_frequencies, repeat, environment=None):
+    runs = []
+    for _ in range(repeat):
+        output = subprocess.run([python, str(HERE / "_wawi_driver.py"), str(CASE_FILE), str(U), str(n_frequencies)],
+                                capture_output=True, text=True,
+                                env=dict(os.environ, MPLBACKEND="Agg", **(environment or {})))
+        if output.returncode:
+            raise RuntimeError(f"wawi driver failed:\n{output.stderr}")
+        runs.append(json.loads(output.stdout.strip().splitlines()[-1]))
+    best = min(runs, key=lambda run: run["solve_s"])
+    return best["solve_s"], float(np.median([run["solve_s"] for run in runs])), best["rms"]
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--speed", type=float, default=30.0, help="mean wind speed [m/s]")
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--wawi-python", required=True, help="python of the environment with wawi 0.0.19")
+    parser.add_argument("--speed", type=float, default=45.0, help="mean wind speed [m/s] (default 45)")
     parser.add_argument("--frequencies", type=int, default=3000, help="frequencies of the common grid")
+    parser.add_argument("--repeat", type=int, default=7, help="runs of each buffet timing (wawi: at most 3)")
     args = parser.parse_args()
     warnings.simplefilter("ignore")  # derivative tables held beyond their V* range: the benchmark's rule
+    print(f"{machine()}; {time.strftime('%Y-%m-%d %H:%M')}; {load()} before")
     case = load_case("iabse-2a")
-    f = np.linspace(case.analysis.frequency_min_Hz, case.analysis.frequency_max_Hz, args.frequencies)
-    ours(case, args.speed, f[:50])  # warm-up (imports, caches)
-    t_ours, peak_ours, rms_ours = ours(case, args.speed, f)
-    start_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    t_wawi, rms_wawi = wawi_run(case, args.speed, f)
-    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    print(f"IABSE step 2a at U = {args.speed:g} m/s: {case.model.n_modes} modes, {case.grid.n_points} wind nodes, "
-          f"u and w, {f.size} frequencies {f[0]:g}-{f[-1]:g} Hz")
-    print(f"buffet spectral_response: {t_ours:8.2f} s, peak traced memory {peak_ours / 2**20:.0f} MiB")
-    print(f"wawi 0.0.19 run_freqsim:  {t_wawi:8.2f} s (process max RSS {rss / 1024:.0f} MiB, "
-          f"{start_rss / 1024:.0f} MiB before wawi)")
-    print(f"speed-up: {t_wawi / t_ours:.1f} x")
+    model, grid, deck, turbulence = case.model, case.grid, case.deck, case.turbulence
+    U, n = args.speed, args.frequencies
+    state = mean_state(model, grid, deck, U, case.speed_factor, case.analysis.linearisation)
+    f = np.linspace(1e-4, 4.0, n) / (2 * np.pi)
+    field = wind_field(grid, turbulence, state)
+    draw = draw_lines(field, DURATION_S, (n + 0.5) / (71 * DURATION_S), seed=1)
+    lines = draw.amplitudes()
+
+    def spectral(frequencies=f):
+        return spectral_response(model, grid, deck, turbulence, state, frequencies, case.outputs)
+
+    def on_lines(amplitudes=lines):
+        return line_response(model, grid, deck, turbulence, state, amplitudes, case.outputs)
+
+    spectral(f[:50]), on_lines()  # warm-up
+    t_spectral = best_of(spectral, args.repeat)
+    t_lines = best_of(on_lines, args.repeat)
+    with dense_path():
+        t_dense = best_of(spectral, max(1, args.repeat // 2))
+    t_draw = best_of(lambda: draw_lines(field, DURATION_S, (n + 0.5) / (71 * DURATION_S), seed=1).amplitudes(), 3)
+    auto = np.real(np.einsum("fii->fi", spectral().psd))
+    rms = dict(zip(case.outputs, np.sqrt(np.trapezoid(auto, f, axis=0))))
+    t_wawi, t_wawi_median, rms_wawi = wawi(args.wawi_python, U, n, min(args.repeat, 3))
+    t_wawi_one, t_wawi_one_median, _ = wawi(args.wawi_python, U, n, min(args.repeat, 3), ONE_BLAS_THREAD)
+
+    rate = dgemm_rate()
+    floor_gflop = 1e-9 * 2 * FLOOR_MULTIPLY_ADDS * n
+    print(f"IABSE step 2a at U = {U:g} m/s: {model.n_modes} modes, {grid.n_points} wind nodes, u and w; "
+          f"{n} frequencies {f[0]:.3g}-{f[-1]:.3g} Hz (wawi: the same as rad/s); {lines.frequency.size} lines "
+          f"{lines.frequency[0]:.3g}-{lines.frequency[-1]:.3g} Hz of the default draw (T0 = {lines.period:g} s)")
+    print(f"floor: modal force cross-spectra {floor_gflop:.3f} GFLOP (real, dense), {1e3 * floor_gflop / rate:.0f} ms "
+          f"at this core's dgemm rate {rate:.1f} GFLOP/s; the Markov path needs {1e-9 * CHAIN_FLOPS * n:.3f} GFLOP")
+    print(f"{'':46s} {'best':>9s} {'median':>9s} {'CPU best':>9s} {'wawi / buffet':>14s} "
+          f"{'dense-floor GFLOP/s':>20s}")
+    rows = [("buffet spectral_response (Markov path)", t_spectral), ("buffet line_response, complex-FFT method",
+                                                                     t_lines),
+            ("second row: buffet spectral_response, dense", t_dense)]
+    for label, (best, median, cpu) in rows:
+        print(f"{label:46s} {1e3 * best:7.1f} ms {1e3 * median:7.1f} ms {1e3 * cpu:6.1f} ms {t_wawi / best:13.1f}x "
+              f"{floor_gflop / best:20.2f}")
+    print(f"{'wawi 0.0.19 run_freqsim, its defaults':46s} {1e3 * t_wawi:7.1f} ms {1e3 * t_wawi_median:7.1f} ms")
+    print(f"{'second row: wawi, one BLAS thread':46s} {1e3 * t_wawi_one:7.1f} ms {1e3 * t_wawi_one_median:7.1f} ms "
+          f"(buffet spectral {t_wawi_one / t_spectral[0]:.1f}x, lines {t_wawi_one / t_lines[0]:.1f}x faster)")
+    print(f"(the {lines.frequency.size} lines themselves, wind.draw_lines(...).amplitudes(): {1e3 * t_draw[0]:.1f} ms)")
     print(f"{'output':<16} {'RMS buffet':>12} {'RMS wawi':>12} {'difference':>11}")
-    for key, a, b in zip(case.outputs, rms_ours, rms_wawi):
-        print(f"{key:<16} {a:12.5g} {b:12.5g} {100 * (b / a - 1):10.2f} %")
+    for key in case.outputs:
+        print(f"{key:<16} {rms[key]:12.5g} {rms_wawi[key]:12.5g} {100 * (rms_wawi[key] / rms[key] - 1):10.2f} %")
+
+    print("growth with the number of frequencies (spectral) and lines (complex-FFT): time, peak traced memory")
+    for size in (1000, 3000, 10000):
+        grid_f = np.linspace(1e-4, 4.0, size) / (2 * np.pi)
+        amplitudes = draw_lines(field, DURATION_S, (size + 0.5) / (71 * DURATION_S), seed=1).amplitudes()
+        t_s = best_of(lambda: spectral(grid_f), args.repeat)[0]
+        t_l = best_of(lambda: on_lines(amplitudes), args.repeat)[0]
+        m_s, m_l = peak_memory(lambda: spectral(grid_f)), peak_memory(lambda: on_lines(amplitudes))
+        print(f"  {size:6d}: spectral {1e3 * t_s:7.1f} ms ({1e6 * t_s / size:5.1f} us each), "
+              f"{m_s / 2**20:6.1f} MiB; lines {1e3 * t_l:7.1f} ms ({1e6 * t_l / size:5.1f} us each), "
+              f"{m_l / 2**20:6.1f} MiB (the lines themselves {amplitudes.amplitude.nbytes / 2**20:.1f} MiB)")
+    print(f"{load()} after")
 
 
 if __name__ == "__main__":

@@ -1,5 +1,5 @@
 """Multimode buffeting response in the frequency domain: the spectral method and the thesis's complex-amplitude
-method (thesis 1.3, eqs. 1.61-1.65; METHODS.md, "The thesis's frequency-domain input").
+method (thesis 1.3, eqs. 1.61-1.65; the lines of Deodatis 1996, ``wind.amplitudes``).
 
 Both start from the same transfer: turbulence process j (component c at wind node p) -> modal force, ::
 
