@@ -1,7 +1,7 @@
 """Frequency-domain buffeting of IABSE step 2a (12 modes, 71 wind nodes, u and w, one speed, mean state given):
 buffet's two methods against wawi 0.0.19's ``Model.run_freqsim`` as its users run it, side by side in one run.
 
-Usage (the python of an environment with wawi 0.0.19 as the only argument that is needed)::
+Usage, with the project's python; ``--wawi-python`` is the python of an environment with wawi 0.0.19::
 
     python benchmarks/fd_full_bridge.py --wawi-python PYTHON [--speed 45] [--frequencies 3000] [--repeat 7]
 
@@ -36,7 +36,6 @@ import json
 import os
 import platform
 import subprocess
-import sys
 import time
 import tracemalloc
 import warnings
