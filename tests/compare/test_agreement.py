@@ -11,7 +11,7 @@ from buffet.compare.agreement import comparison_bands, psd_checks, rms_checks
 from buffet.compare.published import PUBLISHED_BAND_TORSIONAL, published_checks
 from buffet.compare.statistics import band_energy, mean_square_error, seed_interval, statistical_bandwidth
 from buffet.store.results import FDSpeedResult, Results, TDSeedResult
-from synthetic import make_case, make_settings
+from synthetic import make_case, make_settings, peaks
 
 PUBLISHED_1_1A = Path(__file__).parents[2] / "reference" / "iabse-tg31" / "published-results-step-1.1a.json"
 
@@ -23,15 +23,15 @@ def sdof_psd(f, f_n, zeta):
 
 def test_statistical_bandwidth_of_a_resonance_is_2_pi_zeta_fn():
     # Closed form for a lightly damped resonance, |H|^2 ~ 1 / (4 ((1 - r)^2 + zeta^2)): int |H|^2 dr = pi / (4 zeta),
-    # int |H|^4 dr = pi / (32 zeta^3), so B_s = 2 pi zeta f_n. (METHODS.md's "about pi zeta f_n" is a factor 2 low;
-    # the simulation below decides.)
+    # int |H|^4 dr = pi / (32 zeta^3), so B_s = 2 pi zeta f_n (the "about pi zeta f_n" sometimes quoted is a factor
+    # 2 low; the simulation below decides).
     f_n, zeta = 0.26, 0.01
     f = np.linspace(0, 5 * f_n, 400_001)
     assert statistical_bandwidth(f, sdof_psd(f, f_n, zeta)) == pytest.approx(2 * np.pi * zeta * f_n, rel=0.02)
 
 
 def test_record_length_error_matches_simulated_single_dof_records():
-    # METHODS.md example: zeta = 3 %, f_n = 0.26 Hz, T = 600 s. 300 records of a single-DOF response to white noise
+    # A lightly damped bridge mode: zeta = 3 %, f_n = 0.26 Hz, T = 600 s. 300 records of a single-DOF response to white noise
     # (bilinear discretisation, independent of the code under test); the relative error of the estimated
     # scatter of 300 RMS values is about 1/sqrt(2 * 299) = 4 %, tolerance four of those.
     f_n, zeta, dt, duration = 0.26, 0.03, 0.25, 600.0
@@ -104,7 +104,8 @@ def synthetic_results(rng, fd_scale=1.0, n_seeds=8, published=None, speed=45.0):
     line_psd = np.column_stack([np.interp(lines, f, psd[:, k]) for k in range(2)])
     fd = FDSpeedResult(speed, f, psd * fd_scale**2, rms * fd_scale, np.array([0.1, 0.27]), np.array([0.05, 0.02]),
                        line_frequency_Hz=lines, line_psd=line_psd * fd_scale**2, line_width_Hz=1 / duration,
-                       line_period_s=2 * duration)  # records of random variance: a part of a longer period
+                       line_period_s=2 * duration,  # records of random variance: a part of a longer period
+                       **peaks(f, psd * fd_scale**2))
     amplitude = np.sqrt(2 * line_psd / duration)
     td = {}
     for seed in range(n_seeds):
