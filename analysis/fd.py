@@ -25,13 +25,12 @@ from buffet.analysis.configuration import Configuration
 from buffet.freqdomain import (
     BuffetingLines, BuffetingResult, BuffetingSpectra, FlutterResult, InWindModes, MeanState, buffeting_response,
     flutter as _flutter, frequency_response, in_wind_modes as _in_wind_modes, line_response, mean_state as _mean_state,
-    ModalAeroMatrices, modal_aero_matrices, spectral_response, static_equilibrium as _static_equilibrium, wind_field,
+    ModalAeroMatrices, modal_aero_matrices, modal_force_spectrum, spectral_response,
+    static_equilibrium as _static_equilibrium,
 )
-from buffet.freqdomain.modal_aero import BUFFETING_COMPONENTS
 from buffet.freqdomain.static import StaticEquilibrium, node_speeds
 from buffet.wind.amplitudes import LineAmplitudes, default_period, draw_lines
 from buffet.wind.field import WindField
-from buffet.wind.spectral import propagate_cross_spectrum
 
 # The stability sweep of a run: in-wind modes at this many speeds from 0 to STABILITY_SPAN times the highest of the
 # run speeds and the flutter speed, for the figure of frequency and damping against speed.
@@ -236,21 +235,7 @@ def modal_frf(config: Configuration, U: float, f) -> np.ndarray:
 
 
 def modal_force_psd(config: Configuration, U: float, f) -> np.ndarray:
-    """Cross-spectral matrix of the generalised buffeting forces at U [m/s], (n_f, n_m, n_m) complex [N^2/Hz per
-    unit modal coordinate squared]: ``conj(B) S_x B^T`` with ``B[m, j] = w_p Phi_p^T A_m,p[:, c]`` over each
-    independent block of turbulence processes x (``wind.spectral.propagate_cross_spectrum``)."""
-    f = np.asarray(f, dtype=float)
-    state = mean_state(config, U)
-    field = wind_field(config.grid, config.turbulence, state)
-    aero = modal_aero_matrices(config.grid, config.deck, state.node_speed, state.node_alpha, f)
-    n_p, n_m = field.n_points, config.model.n_modes
-    forcing = np.zeros((f.size, n_m, field.n_processes), dtype=complex)
-    for c, name in enumerate(config.turbulence.components):
-        if name in BUFFETING_COMPONENTS:
-            forcing[:, :, c * n_p:(c + 1) * n_p] = aero.buffeting[:, :, :, BUFFETING_COMPONENTS.index(name)]
-    psd = np.zeros((f.size, n_m, n_m), dtype=complex)
-    for b, processes in enumerate(field.blocks()):
-        block = forcing[:, :, list(processes)]
-        if np.any(block):
-            psd += propagate_cross_spectrum(block, field.cross_spectral_matrix(f, block=b))
-    return psd
+    """Cross-spectral matrix of the generalised buffeting forces at U [m/s] about the run's mean state, (n_f, n_m,
+    n_m) complex [N^2/Hz per unit modal coordinate squared] (``freqdomain.modal_force_spectrum``)."""
+    return modal_force_spectrum(config.model, config.grid, deck(config), config.turbulence, mean_state(config, U),
+                                np.asarray(f, dtype=float))
