@@ -6,7 +6,7 @@ cluster), and the results checked bit-identical across executors.
 Throughput is simulations (FD + TD tasks) per minute of wall time of the whole command, the stability sweep
 included. Usage:
 
-    /work/venv/bin/python benchmarks/sweep.py [--case iabse-2a] [--speeds 20,30] [--seeds 8] [--duration 600]
+    .venv/bin/python benchmarks/sweep.py [--case iabse-2a] [--speeds 20,30] [--seeds 8] [--duration 600]
                                              [--no-dask]
 """
 import argparse

@@ -1,6 +1,6 @@
 """Closed forms: single-DOF oscillator under white noise, FRF algebra, the dry structure, the linear static problem.
 
-Convention of the white-noise closed form (METHODS.md, "Verification theory"): for ``m x'' + c x' + k x = F`` with
+Convention of the white-noise closed form (docs/methods.md, "Verification theory"): for ``m x'' + c x' + k x = F`` with
 F white of two-sided PSD S0 per rad/s, ``sigma_x^2 = pi S0 / (k c) = pi S0 / (2 zeta m^2 omega_n^3)``; the project's
 one-sided PSD per Hz is ``G0 = 4 pi S0``.
 """
