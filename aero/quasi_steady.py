@@ -100,7 +100,8 @@ def quasi_steady_matrices(static: StaticValues, *, B, air_density, U, B1=(0.0, 0
 def b1_from_derivatives(derivatives: FlutterDerivatives, reduced_velocity, *, B, alpha=0.0):
     """The QSTC lengths ``(B1y, B1z, B1theta)`` [m] from measured derivatives at a high V* (thesis eq. 1.41).
 
-    By eqs. 1.42-1.44, ``B1y = B p2 / p1``, ``B1z = B h2 / h1``, ``B1theta = B a2 / a1``.
+    By eqs. 1.42-1.44, ``B1y = B p2 / p1``, ``B1z = B h2 / h1``, ``B1theta = B a2 / a1``. A pair that is zero
+    (a section without that force, e.g. no drag on a flat plate) has no length to find: 0 there.
 
     Parameters
     ----------
@@ -115,6 +116,9 @@ def b1_from_derivatives(derivatives: FlutterDerivatives, reduced_velocity, *, B,
     row = dict(zip(POLIMI_NAMES, derivatives.values(np.array([float(reduced_velocity)]), alpha)[0]))
     lengths = []
     for damping, coupling in (("p1", "p2"), ("h1", "h2"), ("a1", "a2")):
+        if row[damping] == 0.0 and row[coupling] == 0.0:
+            lengths.append(0.0)
+            continue
         if row[damping] == 0.0:
             raise ValueError(f"B1 from eq. 1.41 needs {damping} != 0 at V* = {reduced_velocity!r}, got 0")
         lengths.append(B * row[coupling] / row[damping])

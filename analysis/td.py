@@ -13,6 +13,7 @@ import functools
 
 import numpy as np
 
+from buffet.aero.quasi_steady import b1_from_derivatives
 from buffet.analysis import fd
 from buffet.analysis.configuration import Configuration
 from buffet.timedomain import (
@@ -28,7 +29,12 @@ from buffet.wind.amplitudes import LineAmplitudes
 WELCH_SEGMENTS = 8
 
 
-def mean_angle(config: Configuration, U: float, nonlinear: bool = False) -> np.ndarray:
+#: The nonlinear quasi-steady models of the TD: QST (thesis eqs. 1.17-1.35, B1 = 0) and QSTC (the rotation arms B1
+#: of eq. 1.41 from the case's derivatives, :func:`quasi_steady_lengths`).
+QUASI_STEADY = ("qst", "qstc")
+
+
+def mean_angle(config: Configuration, U: float, nonlinear: str | None = None) -> np.ndarray:
     """The mean angle of attack of the TD linearisation at each wind node [rad] (n_w,): the FD's mean state
     (:func:`buffet.analysis.fd.mean_state`; zeros about the undeformed deck); zeros on the nonlinear path."""
     if nonlinear:
@@ -36,16 +42,29 @@ def mean_angle(config: Configuration, U: float, nonlinear: bool = False) -> np.n
     return fd.mean_state(config, U).node_alpha
 
 
+def quasi_steady_lengths(config: Configuration, U: float) -> tuple[float, float, float]:
+    """The QSTC lengths ``(B1y, B1z, B1theta)`` [m] at U [m/s] (thesis eq. 1.41): from the case's derivatives at the
+    highest reduced velocity the response reaches, ``V* = U / (f_1 B)`` of the lowest mode, the nearest a run comes
+    to the quasi-steady limit (``aero.quasi_steady.b1_from_derivatives``; held end values beyond a table warn)."""
+    deck = config.deck
+    v_star = float(U) / (float(np.min(config.model.frequency_Hz)) * deck.B)
+    return b1_from_derivatives(deck.derivatives, v_star, B=deck.B)
+
+
 @functools.lru_cache(maxsize=4)
-def simulation(config: Configuration, U: float, nonlinear: bool = False) -> Simulation:
+def simulation(config: Configuration, U: float, nonlinear: str | None = None) -> Simulation:
     """The seed-independent part of a TD run at U [m/s] (rheological fit, exact discretisation) with the settings'
-    record, time step, cut-off and period, once per configuration and speed in a process. ``nonlinear``:
-    quasi-steady forces at the instantaneous angle of attack instead of the linear path."""
+    record, time step, cut-off and period, once per configuration and speed in a process. ``nonlinear``: None for
+    the linear path, or one of :data:`QUASI_STEADY`, quasi-steady forces at the instantaneous angle of attack."""
+    if nonlinear not in (None,) + QUASI_STEADY:
+        raise ValueError(f"nonlinear: expected None or one of {', '.join(QUASI_STEADY)}, got {nonlinear!r}")
     settings = config.settings
     fit = fd.run_fit(config).fit if settings.self_excited and not nonlinear else None
+    arm = quasi_steady_lengths(config, U) if nonlinear == "qstc" else (0.0, 0.0, 0.0)
     return prepare_simulation(config.model, config.grid, config.deck, config.turbulence, float(U),
                               duration=settings.td_duration_s, dt=settings.td_dt_s, cutoff_Hz=settings.td_cutoff_Hz,
-                              period=settings.td_period_s, self_excited=settings.self_excited, nonlinear=nonlinear,
+                              period=settings.td_period_s, self_excited=settings.self_excited,
+                              nonlinear=nonlinear is not None, rotation_arm=arm,
                               alpha=mean_angle(config, U, nonlinear), speed_factor=config.speed_factor, fit=fit,
                               keys=config.outputs)
 

@@ -113,15 +113,17 @@ def _time_domain(subparsers) -> None:
         "Simulate the buffeting response of the case at mean speed U [m/s] for each seed: modal buffeting forces "
         "with the case's admittance, rheological self-excited forces (when the case has them) integrated exactly "
         "with a first-order hold, periodic steady state over one period. With --nonlinear, nonlinear quasi-steady "
-        "forces (static coefficients at the instantaneous angle of attack, QST: B1 = 0) integrated by Newmark's "
-        "average acceleration. Prints per output (\"<point>.<dof>\", y and z in m, theta in rad) the mean and "
+        "forces (static coefficients at the instantaneous angle of attack; qst: B1 = 0; qstc: the rotation arms B1 "
+        "of thesis eq. 1.41 from the case's derivatives at the lowest mode's V* = U / (f_1 B)) integrated by "
+        "Newmark's average acceleration after a spin-up derived from their slowest decay. Prints per output (\"<point>.<dof>\", y and z in m, theta in rad) the mean and "
         "standard deviation over seeds of the RMS, the mean extremes, and the seed-averaged Welch PSD [m^2/Hz or "
         "rad^2/Hz] at the --psd-at frequencies [Hz]. A non-finite response (above flutter) is an error.")
     add_case(td)
     add_speeds(td, one=True)
     add_time_domain(td)
     td.add_argument("--psd-at", metavar="F1,F2,...", help="frequencies [Hz] at which to print the PSD")
-    td.add_argument("--nonlinear", action="store_true", help="nonlinear quasi-steady forces (QST)")
+    td.add_argument("--nonlinear", nargs="?", const="qst", choices=("qst", "qstc"), metavar="{qst,qstc}",
+                    help="nonlinear quasi-steady forces, QST (the default of --nonlinear alone) or QSTC")
     add_output(td, metavar="FILE.h5", help="also write every seed's response histories [m, rad] at the case's "
                "output points to this HDF5 file (under a temporary name, renamed when complete)", replaceable=True)
     add_json(td)

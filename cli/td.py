@@ -92,7 +92,7 @@ def response(args) -> int:
                      "minimum_mean": float(statistics.minimum[:, i].mean()),
                      "psd": [float(v) for v in psd[:, i]]} for i, key in enumerate(statistics.keys)}
     report = {"case": case.name, "speed_m_s": speed, "seeds": list(settings.td_seeds),
-              "duration_s": settings.td_duration_s, "dt_s": settings.td_dt_s, "nonlinear": bool(args.nonlinear),
+              "duration_s": settings.td_duration_s, "dt_s": settings.td_dt_s, "nonlinear": args.nonlinear,
               "psd_frequency_Hz": psd_at, "outputs": outputs,
               "file": None if args.output is None else str(args.output)}
     if args.json:
@@ -100,7 +100,8 @@ def response(args) -> int:
         print()
         return 0
     print(f"{case.name} at U = {speed:g} m/s, {len(settings.td_seeds)} seeds of {settings.td_duration_s:g} s "
-          f"({'nonlinear quasi-steady' if args.nonlinear else 'linear'}); y, z in m, theta in rad")
+          f"({'nonlinear quasi-steady, ' + args.nonlinear.upper() if args.nonlinear else 'linear'}); y, z in m, "
+          "theta in rad")
     print(f"{'output':>16}  {'RMS mean':>11}  {'RMS std':>11}" + "".join(f"  PSD@{f:g}Hz" for f in psd_at))
     for key, row in outputs.items():
         print(f"{key:>16}  {row['rms_mean']:11.4g}  {row['rms_std']:11.3g}" +

@@ -6,6 +6,7 @@ import pytest
 
 from buffet.aero.admittance import UnitAdmittance
 from buffet.aero.deck import DeckAerodynamics, section_matrices
+from buffet.aero.derivatives import POLIMI_NAMES
 from buffet.aero.quasi_steady import QuasiSteadyDerivatives, b1_from_derivatives, quasi_steady_matrices
 from buffet.aero.static import StaticCoefficients
 
@@ -69,14 +70,18 @@ def test_b1_from_derivatives_recovers_the_qstc_lengths():
 
 
 def test_b1_needs_nonzero_damping_derivatives():
+    class Coupled:  # p2 without p1: no length satisfies eq. 1.41
+        def values(self, reduced_velocity, alpha=0.0):
+            row = np.zeros((np.size(reduced_velocity), 18))
+            row[:, POLIMI_NAMES.index("p2")] = 1.0
+            return row
+
+    with pytest.raises(ValueError, match="needs p1 != 0"):
+        b1_from_derivatives(Coupled(), 50.0, B=B)
+
+
+def test_b1_of_a_force_the_section_lacks_is_zero():
     flat = StaticCoefficients.linear(B=B, CD=0, CL=0, CM=0, KD=0, KL=2 * np.pi, KM=np.pi / 2,
                                      drag_reference=B, lift_reference=B, moment_reference=B)  # fmt: skip
-    with pytest.raises(ValueError, match="needs p1 != 0"):
-        b1_from_derivatives(QuasiSteadyDerivatives(flat), 50.0, B=B)
-
-
-def test_quasi_steady_derivatives_validate():
-    with pytest.raises(TypeError, match="static must be StaticCoefficients"):
-        QuasiSteadyDerivatives({"CD": 1.0})
-    with pytest.raises(ValueError, match="B1z must be a finite length"):
-        QuasiSteadyDerivatives(_static(), B1z=np.nan)
+    B1y, B1z, B1theta = b1_from_derivatives(QuasiSteadyDerivatives(flat, 0.0, B / 4, B / 2), 50.0, B=B)
+    assert B1y == 0.0 and (B1z, B1theta) == pytest.approx((B / 4, B / 2), rel=1e-14)

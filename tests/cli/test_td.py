@@ -62,3 +62,34 @@ def test_td_writes_every_seeds_histories_to_hdf5_whose_std_is_the_reported_rms(c
             assert np.mean([r[()].max() for r in records]) == pytest.approx(row["maximum_mean"], rel=1e-12)
         assert file["seed_1/time"].attrs["units"] == "s" and file["seed_1/time"].size == 500
     assert sorted(item.name for item in tmp_path.iterdir()) == ["histories.h5"]  # no temporary left
+
+
+@pytest.mark.filterwarnings("ignore:the nonlinear quasi-steady forces carry no frequency-dependent admittance")
+def test_nonlinear_offers_qst_and_qstc_and_they_differ(capsys):
+    """QSTC adds the rotation arms B1 of eq. 1.41, ``B h2 / h1`` and ``B a2 / a1`` at the lowest mode's V* (none
+    lateral: the flat plate has no drag): a different record from QST; --nonlinear alone is QST."""
+    from buffet.aero.notation import POLIMI_NAMES
+    from buffet.analysis import td
+    from buffet.analysis.configuration import Configuration
+    from buffet.cases import load_case
+
+    case = load_case("iabse-1.1a")
+    config = Configuration.of(case, case.analysis.replace(td_duration_s=100.0))
+    B1y, B1z, B1theta = td.simulation(config, 30.0, "qstc").rotation_arm
+    row = dict(zip(POLIMI_NAMES, case.deck.derivatives.values([30.0 / (0.1 * case.deck.B)])[0]))
+    assert B1y == 0.0 and (B1z, B1theta) == pytest.approx(
+        (case.deck.B * row["h2"] / row["h1"], case.deck.B * row["a2"] / row["a1"]), rel=1e-12)
+    assert not td.simulation(config, 30.0, "qst").rotation_arm.any()
+    rms = {}
+    for argv in (["--nonlinear"], ["--nonlinear", "qst"], ["--nonlinear", "qstc"]):
+        assert main(["td", "iabse-1.1a", "--speed", "30", "--seeds", "1", "--duration", "100", "--json"] + argv) == 0
+        report = json.loads(capsys.readouterr().out)
+        rms[tuple(argv)] = report["outputs"]["section.theta"]["rms_mean"], report["nonlinear"]
+    assert rms[("--nonlinear",)] == rms[("--nonlinear", "qst")] and rms[("--nonlinear", "qst")][1] == "qst"
+    assert rms[("--nonlinear", "qstc")][0] != rms[("--nonlinear", "qst")][0]
+
+
+def test_an_unknown_nonlinear_model_is_refused(capsys):
+    with pytest.raises(SystemExit):
+        main(["td", "iabse-1.1a", "--speed", "30", "--nonlinear", "qs"])
+    assert "--nonlinear" in capsys.readouterr().err
