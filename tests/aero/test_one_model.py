@@ -2,6 +2,7 @@
 (aero.rational.RationalDerivatives) has the time domain's continuous state-space FRF, to round-off; the run's fit
 follows the tables as the frequency domain evaluates them, and says where it does not."""
 import dataclasses
+import re
 import warnings
 
 import numpy as np
@@ -14,8 +15,8 @@ from buffet.aero.rational import RationalDerivatives, derivative_factors, deriva
 from buffet.cases import load_case
 from buffet.freqdomain import frequency_response, modal_aero_matrices
 from buffet.timedomain.aeroelastic import aeroelastic_system
-from buffet.aero.rheological import (FitAccuracyError, FitAccuracyWarning, derivative_departure,
-                                           fit_for_run, fit_rheological, run_fit_range)
+from buffet.aero.rheological import (FitAccuracyError, FitAccuracyWarning, OutsideMeasuredRangeWarning,
+                                     derivative_departure, fit_for_run, fit_rheological, run_fit_range)
 
 
 class _Unit:
@@ -46,8 +47,9 @@ def test_fd_on_the_fit_has_the_td_continuous_frf(name):
     model = case.model
     speeds = np.array(case.analysis.speeds_m_s[:2])
     fit_range = run_fit_range(speeds, model.frequency_Hz, case.deck.B)
-    with warnings.catch_warnings():
+    with warnings.catch_warnings():  # the fit's accuracy and range are the subject of the tests below
         warnings.simplefilter("ignore", FitAccuracyWarning)
+        warnings.simplefilter("ignore", OutsideMeasuredRangeWarning)
         fit = fit_for_run(case.deck, model, case.grid, fit_range, n_lags=4).fit
     deck = dataclasses.replace(case.deck, derivatives=fit.derivatives)
     f = np.union1d(np.geomspace(0.005, 1.0, 120), model.frequency_Hz)
@@ -90,6 +92,7 @@ def test_run_fit_range_spans_every_mode_at_every_speed():
         run_fit_range(speeds, np.ones((3, 3)), case.deck.B)
 
 
+@pytest.mark.filterwarnings("ignore::buffet.aero.rheological.OutsideMeasuredRangeWarning")  # asserted inside
 def test_run_fit_follows_the_held_tables_and_names_what_it_misses():
     """Step 1.1c over 15-60 m/s: the modal V* reach 1.76, below the table's 5, where the frequency domain holds the
     end values; the fit's target there is those held values (independently: DerivativeTable.values itself). Where a
@@ -97,8 +100,12 @@ def test_run_fit_follows_the_held_tables_and_names_what_it_misses():
     refused when that changes a mode's resonant RMS by more than the tolerance (here p5, the lateral damping)."""
     case = load_case("iabse-1.1c")
     fit_range = run_fit_range((15.0, 60.0), case.model.frequency_Hz, case.deck.B)
-    with pytest.warns(FitAccuracyWarning, match=r"p5 departs .* at V\* = "):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         run = fit_for_run(case.deck, case.model, case.grid, fit_range, n_lags=4)
+    misses = [str(w.message) for w in caught if issubclass(w.category, FitAccuracyWarning)]
+    assert any(re.search(r"p5 departs .* at V\* = ", message) for message in misses), misses
+    assert any(issubclass(w.category, OutsideMeasuredRangeWarning) and "1.74" in str(w.message) for w in caught)
     assert run.fit.held_tables and run.fit.measured_ranges["h1"] == fit_range.reduced_velocity_range
     v = np.array([1.8, 3.0, 4.9])
     departure = derivative_departure(run.fit, case.deck.derivatives, v)

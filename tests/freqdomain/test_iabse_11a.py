@@ -28,6 +28,8 @@ def _arguments(case):
     return dict(speed_factor=case.speed_factor, linearisation=case.analysis.linearisation)
 
 
+# Near flutter the flat plate's heave mode is overdamped: the p-k finds no oscillatory root for it (NaN, warned).
+@pytest.mark.filterwarnings("ignore:in-wind modes at U = .* found no consistent frequency")
 def test_flutter_speed(case):
     result = flutter(case.model, case.grid, case.deck, **_arguments(case))
     assert result.speed_m_s == pytest.approx(PUBLISHED["flutter_speed_m_s"], rel=5e-3)

@@ -82,6 +82,8 @@ def test_modal_matrices_are_the_weighted_sum_of_section_matrices_with_per_node_s
     assert np.allclose(modal.stiffness, stiffness)
 
 
+# Near flutter the flat plate's heave mode is overdamped: the p-k finds no oscillatory root for it (NaN, warned).
+@pytest.mark.filterwarnings("ignore:in-wind modes at U = .* found no consistent frequency")
 def test_buffeting_at_or_above_flutter_is_refused_with_the_flutter_speed():
     case = load_case("iabse-1.1a")
     with pytest.raises(FlutterError, match=r"flutter speed 7\d\.\d\d m/s"):
