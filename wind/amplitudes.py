@@ -57,6 +57,12 @@ FACTOR_AT = ("interval", "line")
 
 DEFAULT_FACTOR_AT = "interval"
 
+COLUMN_ORDERS = ("drawn", "natural")
+"""Which factor column each line of an outer interval carries: a permutation drawn from the seed per interval, or
+column m on the interval's line m (Deodatis's assignment)."""
+
+DEFAULT_COLUMN_ORDER = "drawn"
+
 DEFAULT_MAX_BYTES = 32 * 2**20
 """Default bound on the working memory of the chunked factorisation [bytes]: small chunks stay in cache (measured
 on 201 points x 2 blocks x 3000 lines: 6.8 s with 16 MiB, 8.7 s with 256 MiB, on a loaded machine)."""
@@ -64,6 +70,10 @@ on 201 points x 2 blocks x 3000 lines: 6.8 s with 16 MiB, 8.7 s with 256 MiB, on
 _WORK_ARRAYS = 4
 """Arrays of n_b x n_b float64 alive per frequency while a chunk is built and factorised (matrix, coherence
 temporary, Cholesky factor and its workspace)."""
+
+_CHAIN_WORK_ARRAYS = 3
+"""Arrays of n_rows x n_b float64 alive per frequency while a chain's closed-form factor rows are formed (the
+exponent, the factor, its gathered columns)."""
 
 _LINE_ROUNDING = 1e-9
 """Absorbs rounding in f_max * T0 when it is meant to be an integer (5 Hz x 600 s = 3000 lines)."""
@@ -88,6 +98,15 @@ def _check_factor_at(factor_at):
     if factor_at not in FACTOR_AT:
         raise ValueError(f"factor_at must be one of {FACTOR_AT}; got {factor_at!r}")
     return factor_at
+
+
+def _check_column_order(column_order, factor_at):
+    if column_order not in COLUMN_ORDERS:
+        raise ValueError(f"column_order must be one of {COLUMN_ORDERS}; got {column_order!r}")
+    if factor_at == "line" and column_order != "natural":
+        raise ValueError(f"factor_at='line' evaluates column m at the frequency of line m of its interval, so it "
+                         f"needs column_order='natural'; got column_order={column_order!r}")
+    return column_order
 
 
 def _check_period(duration, period):
@@ -120,6 +139,8 @@ class LineAmplitudes:
         Outer interval width ``n_b / period`` of each block [Hz].
     factor_at : str
         ``"interval"`` or ``"line"`` (module docstring).
+    column_order : str
+        ``"drawn"`` or ``"natural"``: how the lines of an interval took the factor's columns (module docstring).
     """
 
     frequency: np.ndarray
@@ -129,10 +150,12 @@ class LineAmplitudes:
     blocks: tuple
     interval_width: tuple
     factor_at: str
+    column_order: str = DEFAULT_COLUMN_ORDER
 
     def __post_init__(self):
         duration, period = _check_period(self.duration, self.period)
         _check_factor_at(self.factor_at)
+        _check_column_order(self.column_order, self.factor_at)
         frequency = _checks.float_array("frequency", self.frequency, ndim=1)
         K = frequency.size
         if not np.allclose(frequency, np.arange(1, K + 1) / period, rtol=1e-12, atol=0):
@@ -162,9 +185,9 @@ class LineAmplitudes:
 
         ``S_est[l, i, j] = sum_{k in interval l} conj(a_ki) a_kj / 2 / df_b``: each line carries one column of
         the factor with one phase shared by all processes, so the phases cancel and
-        ``S_est = sum_m L_im conj(L_jm)``: the target at the interval's mean frequency exactly with
-        ``factor_at="interval"``, to within its variation over the interval with ``"line"``. Lines after the last
-        complete interval are left out.
+        ``S_est = sum_m L_im conj(L_jm)`` whichever line carries which column: the target at the interval's mean
+        frequency exactly with ``factor_at="interval"``, to within its variation over the interval with
+        ``"line"``. Lines after the last complete interval are left out.
 
         Parameters
         ----------
@@ -210,6 +233,11 @@ class LineDraw:
         ``Phi_k`` of each block [rad].
     factor_at : str
         ``"interval"`` or ``"line"``.
+    column_order : str
+        ``"drawn"`` or ``"natural"`` (module docstring).
+    columns : tuple of numpy.ndarray or None
+        With ``"drawn"``, per block the (N, n_b) int array whose row l is the permutation of the factor's columns
+        over the lines of interval l (line m carries column ``columns[b][l, m]``); None with ``"natural"``.
     """
 
     field: WindField
@@ -218,12 +246,15 @@ class LineDraw:
     frequency: np.ndarray
     phases: np.ndarray
     factor_at: str
+    column_order: str
+    columns: tuple | None
 
     def __post_init__(self):
         if not isinstance(self.field, WindField):
             raise ValueError(f"field must be a WindField; got {type(self.field).__name__}")
         duration, period = _check_period(self.duration, self.period)
         _check_factor_at(self.factor_at)
+        _check_column_order(self.column_order, self.factor_at)
         frequency = _checks.float_array("frequency", self.frequency, ndim=1)
         if not np.allclose(frequency, np.arange(1, frequency.size + 1) / period, rtol=1e-12, atol=0):
             raise ValueError(f"frequency must be k / period for k = 1..{frequency.size} with period {period!r} s")
@@ -238,6 +269,8 @@ class LineDraw:
             object.__setattr__(self, name, value)
         object.__setattr__(self, "duration", duration)
         object.__setattr__(self, "period", period)
+        object.__setattr__(self, "columns", _checked_columns(self.columns, self.column_order, self.field.blocks(),
+                                                             frequency.size))
 
     @property
     def blocks(self):
@@ -252,10 +285,12 @@ class LineDraw:
         """The factor columns of one block's lines, interval by interval, without phases or the semi-definite
         warning.
 
-        ``W[l, j, m] = conj(L_jm)`` of line ``k = l n_b + m + 1`` (zero past line K), the factor evaluated per
-        :attr:`factor_at`: ``amplitude[k, j] = sqrt(2 df_b) W[l, j, m] exp(i Phi_k)`` (:meth:`phased`). With
-        ``factor_at="interval"`` ``W[l]`` is the conjugate of the factor at interval l itself, so no copy is
-        reordered; it is also the layout the FFT form of the histories transforms (Deodatis's ``B_jm(l)``).
+        ``W[l, j, m] = conj(L_jc)`` of line ``k = l n_b + m + 1`` (zero past line K), ``c = m`` with
+        ``column_order="natural"`` and ``c = columns[block][l, m]`` with ``"drawn"``, the factor evaluated per
+        :attr:`factor_at`: ``amplitude[k, j] = sqrt(2 df_b) W[l, j, m] exp(i Phi_k)`` (:meth:`phased`). It is the
+        layout the FFT form of the histories transforms (Deodatis's ``B_jm(l)``). The factor is the closed form of
+        :meth:`wind.field.WindField.chain_factor` where the block is a Markov chain, the Cholesky factor of the
+        block's cross-spectral matrix (:func:`wind.decomposition.factorise`) elsewhere.
 
         Parameters
         ----------
@@ -266,7 +301,7 @@ class LineDraw:
             whatever ``rows`` is, so asking for rows in several calls costs the factorisation each time.
         max_bytes : int
             Bound on the working memory of the factorisation [bytes]: frequencies are processed in chunks of
-            ``max_bytes // (4 * 8 * n_b^2)``.
+            ``max_bytes // (4 * 8 * n_b^2)`` (``max_bytes // (3 * 8 * n_rows * n_b)`` for a chain).
 
         Returns
         -------
@@ -280,8 +315,17 @@ class LineDraw:
         _check_block(block, self.blocks)
         processes = self.blocks[block]
         max_bytes = int(_checks.positive("max_bytes", max_bytes))
-        return _block_factor(lambda f: self.field._cospectral_matrix(f, processes), len(processes),
-                             self.frequency, self.factor_at, rows, max_bytes)
+        n_b = len(processes)
+        rows = np.arange(n_b)[slice(None) if rows is None else rows]
+        columns = None if self.columns is None else self.columns[block]
+        if self.field.markov_chain(block) is not None:
+            factor = _chain_factor(lambda f: self.field.chain_factor(f, block, rows))
+            work = _CHAIN_WORK_ARRAYS * 8 * rows.size * n_b
+        else:
+            factor = dense_factor(lambda f: self.field._cospectral_matrix(f, processes), rows)
+            work = _WORK_ARRAYS * 8 * n_b * n_b
+        return _block_factor(factor, n_b, rows.size, self.frequency, self.factor_at, max(1, max_bytes // work),
+                             columns)
 
     def unit_phasors(self, block):
         """``sqrt(2 df_b) exp(i Phi_k)`` of a block's lines in the interval layout, (N, 1, n_b) complex (zero past
@@ -328,7 +372,29 @@ class LineDraw:
         warn_semi_definite_blocks(fallbacks, evaluated)
         return LineAmplitudes(frequency=self.frequency, amplitude=amplitude, period=self.period,
                               duration=self.duration, blocks=self.blocks, interval_width=self.interval_width,
-                              factor_at=self.factor_at)
+                              factor_at=self.factor_at, column_order=self.column_order)
+
+
+def _checked_columns(columns, column_order, blocks, K):
+    """The drawn permutations, validated and read-only; None for the natural order."""
+    if column_order == "natural":
+        if columns is not None:
+            raise ValueError("columns must be None with column_order='natural'")
+        return None
+    if columns is None or len(columns) != len(blocks):
+        raise ValueError(f"column_order='drawn' needs one permutation array per block ({len(blocks)})")
+    checked = []
+    for b, (permutation, processes) in enumerate(zip(columns, blocks)):
+        n_b = len(processes)
+        permutation = np.array(permutation)
+        if permutation.shape != (-(-K // n_b), n_b) or not np.array_equal(np.sort(permutation, axis=1),
+                                                                           np.broadcast_to(np.arange(n_b),
+                                                                                           permutation.shape)):
+            raise ValueError(f"columns[{b}] must hold a permutation of 0..{n_b - 1} for each of the "
+                             f"{-(-K // n_b)} intervals; got shape {permutation.shape}")
+        permutation.setflags(write=False)
+        checked.append(permutation)
+    return tuple(checked)
 
 
 def warn_semi_definite_blocks(fallbacks, evaluated):
@@ -340,7 +406,8 @@ def warn_semi_definite_blocks(fallbacks, evaluated):
     warn_semi_definite(fallback, frequency)
 
 
-def draw_lines(field, duration, f_max, seed, *, period=None, factor_at=DEFAULT_FACTOR_AT):
+def draw_lines(field, duration, f_max, seed, *, period=None, factor_at=DEFAULT_FACTOR_AT,
+               column_order=DEFAULT_COLUMN_ORDER):
     """The line grid and phases of one realisation (:class:`LineDraw`), amplitudes not yet evaluated.
 
     Parameters
@@ -352,11 +419,15 @@ def draw_lines(field, duration, f_max, seed, *, period=None, factor_at=DEFAULT_F
     f_max : float
         Highest frequency simulated [Hz]; K = floor(f_max T0) lines (at least the largest block size).
     seed : int or None
-        Seed of ``numpy.random.default_rng``; the phases ``(n_blocks, K)`` are drawn at once.
+        Seed of ``numpy.random.default_rng``; the phases ``(n_blocks, K)`` are drawn at once, then (``"drawn"``)
+        the column permutations of every interval, block by block.
     period : float or None
         T0 [s], at least ``duration``; :func:`default_period` (``n_max duration``) when None.
     factor_at : str
         ``"interval"`` (default) or ``"line"``: see the module docstring (cost and accuracy measured there).
+    column_order : str
+        ``"drawn"`` (default, :data:`DEFAULT_COLUMN_ORDER`) or ``"natural"`` (module docstring); ``"line"``
+        needs ``"natural"``.
     """
     if not isinstance(field, WindField):
         raise ValueError(f"field must be a WindField; got {type(field).__name__}")
@@ -365,18 +436,24 @@ def draw_lines(field, duration, f_max, seed, *, period=None, factor_at=DEFAULT_F
     duration, period = _check_period(duration, period)
     f_max = float(_checks.positive("f_max", f_max))
     _check_factor_at(factor_at)
+    _check_column_order(column_order, factor_at)
     K = int(np.floor(f_max * period + _LINE_ROUNDING))
     largest = max(len(b) for b in field.blocks())
     if K < largest:
         raise ValueError(f"f_max * period = {f_max * period:g} gives K = {K} lines, fewer than the {largest} "
                          "processes of a block: raise f_max or the period")
-    phases = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, size=(len(field.blocks()), K))
+    rng = np.random.default_rng(seed)
+    phases = rng.uniform(0.0, 2.0 * np.pi, size=(len(field.blocks()), K))
+    columns = None
+    if column_order == "drawn":
+        columns = tuple(rng.permuted(np.tile(np.arange(len(b)), (-(-K // len(b)), 1)), axis=1)
+                        for b in field.blocks())
     return LineDraw(field=field, duration=duration, period=period, frequency=np.arange(1, K + 1) / period,
-                    phases=phases, factor_at=factor_at)
+                    phases=phases, factor_at=factor_at, column_order=column_order, columns=columns)
 
 
 def line_amplitudes(field, duration, f_max, seed, *, period=None, factor_at=DEFAULT_FACTOR_AT,
-                    max_bytes=DEFAULT_MAX_BYTES):
+                    column_order=DEFAULT_COLUMN_ORDER, max_bytes=DEFAULT_MAX_BYTES):
     """Draw the line amplitudes of one realisation of a wind field.
 
     Parameters
@@ -396,6 +473,8 @@ def line_amplitudes(field, duration, f_max, seed, *, period=None, factor_at=DEFA
     factor_at : str
         ``"interval"`` (default; one factorisation per outer interval) or ``"line"`` (one per line, Deodatis
         exactly): see the module docstring for the measured cost and accuracy.
+    column_order : str
+        ``"drawn"`` (default) or ``"natural"``: which column each line of an interval carries (module docstring).
     max_bytes : int
         Bound on the working memory of the factorisation [bytes]: frequencies are processed in chunks of
         ``max_bytes // (4 * 8 * n_b^2)`` (about four float64 n_b x n_b arrays per frequency). The result itself
@@ -411,19 +490,33 @@ def line_amplitudes(field, duration, f_max, seed, *, period=None, factor_at=DEFA
         Once, when some of the matrices were only semi-definite.
     """
     max_bytes = int(_checks.positive("max_bytes", max_bytes))
-    return draw_lines(field, duration, f_max, seed, period=period, factor_at=factor_at).amplitudes(max_bytes)
+    return draw_lines(field, duration, f_max, seed, period=period, factor_at=factor_at,
+                      column_order=column_order).amplitudes(max_bytes)
 
 
-def _block_factor(cross_spectrum, n_b, frequency, factor_at, rows, max_bytes):
-    """``W[l, j, m] = conj(L_jm)`` of line ``l n_b + m + 1`` for the ``rows`` (positions in the block; all when
-    None), zero past the K lines; ``cross_spectrum(f) -> (n_f, n_b, n_b)`` the block's matrix (csd convention) and
-    ``frequency`` the K line frequencies k / T0. Returns (W (N, n_rows, n_b), the bool mask of evaluation
-    frequencies factorised by eigen-decomposition, the evaluation frequencies)."""
+def dense_factor(cross_spectrum, rows=None):
+    """``factor(f) -> (L[:, rows], fallback)``: the rows of the Cholesky factor of ``cross_spectrum(f)`` ((n_f, n_b,
+    n_b), Hermitian by construction), eigen-decomposition where it is only semi-definite
+    (:func:`wind.decomposition.factorise_quietly`); all rows when None."""
+    def factor(f):
+        L, fallback = factorise_quietly(cross_spectrum(f), f, check_hermitian=False)
+        return (L if rows is None else L[:, rows, :]), fallback
+    return factor
+
+
+def _chain_factor(rows_of):
+    """``factor(f) -> (rows_of(f), no fallback)`` for a closed-form factor, exact at every frequency."""
+    return lambda f: (rows_of(f), np.zeros(f.size, dtype=bool))
+
+
+def _block_factor(factor, n_b, n_rows, frequency, factor_at, chunk, columns=None):
+    """``W[l, j, m] = conj(L_jc)`` of line ``l n_b + m + 1``, zero past the K lines, ``c = m`` or
+    ``columns[l, m]`` (the drawn order, (N, n_b)); ``factor(f) -> (L (n_f, n_rows, n_b), fallback (n_f,))`` the
+    rows wanted of the block's factor, evaluated ``chunk`` frequencies at a time, and ``frequency`` the K line
+    frequencies k / T0. Returns (W (N, n_rows, n_b), the bool mask of evaluation frequencies factorised by
+    eigen-decomposition, the evaluation frequencies)."""
     K = frequency.size
-    rows = np.arange(n_b)[slice(None) if rows is None else rows]
-    every_row = rows.size == n_b and np.array_equal(rows, np.arange(n_b))
     intervals = -(-K // n_b)
-    chunk = max(1, max_bytes // (_WORK_ARRAYS * 8 * n_b * n_b))
     if factor_at == "line":
         evaluated = frequency
     else:
@@ -432,16 +525,16 @@ def _block_factor(cross_spectrum, n_b, frequency, factor_at, rows, max_bytes):
     fallback = np.zeros(evaluated.size, dtype=bool)
     for start in range(0, evaluated.size, chunk):
         part = slice(start, min(start + chunk, evaluated.size))
-        L, fallback[part] = factorise_quietly(cross_spectrum(evaluated[part]), evaluated[part], check_hermitian=False)
+        L, fallback[part] = factor(evaluated[part])
         if W is None:
-            W = np.zeros((intervals, rows.size, n_b), dtype=L.dtype)
-        if not every_row:
-            L = L[:, rows, :]
+            W = np.zeros((intervals, n_rows, n_b), dtype=L.dtype)
         if factor_at == "line":
             interval, column = np.divmod(np.arange(part.start, part.stop), n_b)
             W[interval, :, column] = L[np.arange(L.shape[0]), :, column]
-        else:
+        elif columns is None:
             W[part] = L
+        else:
+            W[part] = np.take_along_axis(L, columns[part, np.newaxis, :], axis=2)
     W[-1, :, K - (intervals - 1) * n_b:] = 0.0  # the columns of a partial last interval past line K
     if np.iscomplexobj(W):
         np.conj(W, out=W)

@@ -263,6 +263,39 @@ class WindField:
         """
         return self._chains[self._block_index(block)]
 
+    def chain_factor(self, f, block, rows=None) -> np.ndarray:
+        """The closed-form factor of a chain block's cross-spectral matrix, ``diag(g) F`` with ``F`` of
+        :meth:`wind.markov.MarkovChain.factor` (rows in the block's order, columns in chain order), or its
+        ``rows``: ``S = (g F)(g F)^T`` exactly, lower triangular when the points are in chain order (then the
+        Cholesky factor itself).
+
+        Parameters
+        ----------
+        f : array_like, shape (n_f,)
+            Frequency [Hz], >= 0.
+        block : int
+            Index into :meth:`blocks`, a block whose :meth:`markov_chain` is not None.
+        rows : slice, sequence of int or None
+            Positions within the block (all when None).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_f, n_rows, n_b) [m/s/Hz^0.5]
+        """
+        chain = self.markov_chain(block)
+        if chain is None:
+            raise ValueError(f"block {block} is not a Markov chain (coupled u-w, Krenk's coherence, points off a "
+                             "line or speeds varying along it): factorise its cross-spectral matrix")
+        f = self._frequencies(f)
+        processes = self.blocks()[block]
+        component = self.turbulence.components.index(self.turbulence.components[processes[0] // self.n_points])
+        root = np.sqrt(self.point_spectra(f)[:, component, :])
+        if rows is not None:
+            root = root[:, np.arange(self.n_points)[rows]]
+        factor = chain.factor(f, rows)
+        factor *= root[:, :, np.newaxis]
+        return factor
+
     @cached_property
     def _chains(self):
         turbulence = self.turbulence

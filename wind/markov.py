@@ -81,17 +81,35 @@ class MarkovChain:
         exponent = np.multiply.outer(lags, -f)
         return inverse.reshape(-1), np.exp(exponent), np.sqrt(-np.expm1(2.0 * exponent))
 
-    def factor(self, f) -> np.ndarray:
+    def factor(self, f, rows=None) -> np.ndarray:
         """The factor ``F (n_f, n, n)`` with ``coh = F F^T`` in the points' own order (``F = P L``, P the chain
-        order): O(n^2) per frequency, for checks and small problems."""
+        order, so column m belongs to the m-th point of the chain), or its ``rows`` (points, in their own order)
+        only: ``F_im = s_m exp(-f (t_i - t_m))`` where ``t_i >= t_m``, zero elsewhere; O(n) per row and
+        frequency, with no factorisation.
+
+        Parameters
+        ----------
+        f : (n_f,) array [Hz]
+        rows : slice, sequence of int or None
+            The points whose rows are wanted (all when None).
+
+        Returns
+        -------
+        (n_f, n_rows, n) array
+        """
         f = _checks.nonnegative("f", f)
         _, s = self.links(f)
         t = np.concatenate([[0.0], np.cumsum(self.lag)])
-        distance = t[:, None] - t[None, :]
+        position = np.empty(self.n_points, dtype=int)
+        position[self.order] = np.arange(self.n_points)  # chain position of each point
+        if rows is not None:
+            position = position[np.arange(self.n_points)[rows]]
+        distance = t[position, None] - t[None, :]
         below = distance >= 0.0
-        L = np.exp(np.multiply.outer(-f, np.where(below, distance, 0.0))) * below * s[:, None, :]
-        F = np.empty_like(L)
-        F[:, self.order, :] = L
+        F = np.multiply.outer(-f, np.where(below, distance, 0.0))
+        np.exp(F, out=F)
+        F *= below
+        F *= s[:, None, :]
         return F
 
     def transpose_product(self, f, V, weights=None, *, overwrite=False) -> np.ndarray:

@@ -3,7 +3,7 @@ target PSD of process j over the simulated band [0, K / T0] to the accuracy of t
 
 Per outer interval of width df_b the lines give df_b sum_m |L_jm(f_m)|^2: with the factor per interval
 (``factor_at="interval"``) all columns at the interval's mean frequency, so exactly df_b S_jj there (the midpoint
-rule); per line (``"line"``) the columns at their own frequencies inside the interval. Either way a Riemann sum of
+rule) whichever line carries which column (``column_order``); per line (``"line"``) the columns at their own frequencies inside the interval. Either way a Riemann sum of
 the target with an error of order df_b times the variation of the spectrum. The spectra here decrease from G(0), so
 the Riemann sum alone is within df_b G_jj(0); the bound used is that one step, df_b G_jj(0), for the Riemann sum,
 the spread of the columns and the partial last interval together (per line, over 2000 drawn cases the largest
@@ -57,15 +57,17 @@ def cases(draw):
     duration = n_b * L_max / U_min / INTERVAL_REDUCED_WIDTH
     lines_per_process = draw(st.integers(20, 60))
     f_max = (lines_per_process * n_b + draw(st.integers(0, n_b - 1)) + 0.5) / duration
-    factor_at = draw(st.sampled_from(["interval", "line"]))
-    return field, duration, f_max, draw(st.integers(0, 2**32 - 1)), factor_at
+    factor_at, column_order = draw(st.sampled_from([("interval", "drawn"), ("interval", "natural"),
+                                                     ("line", "natural")]))
+    return field, duration, f_max, draw(st.integers(0, 2**32 - 1)), factor_at, column_order
 
 
 @settings(max_examples=25, deadline=None)
 @given(case=cases())
 def test_discrete_energy_is_the_band_integral_of_the_target(case):
-    field, duration, f_max, seed, factor_at = case
-    lines = line_amplitudes(field, duration, f_max, seed, period=duration, factor_at=factor_at)
+    field, duration, f_max, seed, factor_at, column_order = case
+    lines = line_amplitudes(field, duration, f_max, seed, period=duration, factor_at=factor_at,
+                            column_order=column_order)
     energy = np.sum(np.abs(lines.amplitude) ** 2, axis=0) / 2
     band = lines.frequency[-1]
     turbulence, n_p = field.turbulence, field.n_points

@@ -2,12 +2,14 @@
 estimate with the factor per interval and per line, seeding and chunking (frequencies, processes), and the csd
 convention of the generated histories (scipy.signal.csd)."""
 
+import warnings
+
 import numpy as np
 import pytest
 from scipy import signal
 
 from buffet.wind import LineAmplitudes, SemiDefiniteWarning, Turbulence, WindField, factorise, line_amplitudes
-from buffet.wind.amplitudes import _block_factor, default_period, draw_lines
+from buffet.wind.amplitudes import _block_factor, default_period, dense_factor, draw_lines
 from wind_fields import deck_points, uw_turbulence
 
 
@@ -63,7 +65,8 @@ def test_with_the_factor_per_interval_the_estimate_is_the_target_at_the_interval
 
 def test_spectral_estimate_is_the_factor_columns_at_their_own_lines_whatever_the_phases(coupled_field):
     field = coupled_field
-    lines = line_amplitudes(field, duration=160.0, f_max=0.5, seed=3, period=160.0, factor_at="line")
+    lines = line_amplitudes(field, duration=160.0, f_max=0.5, seed=3, period=160.0, factor_at="line",
+                            column_order="natural")
     n_b = 8
     centre, estimate = lines.spectral_estimate(0)
     assert estimate.shape == (10, n_b, n_b)
@@ -74,7 +77,8 @@ def test_spectral_estimate_is_the_factor_columns_at_their_own_lines_whatever_the
         column = L[k, :, k % n_b]
         expected[k // n_b] += np.outer(column, np.conj(column))
     np.testing.assert_allclose(estimate, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
-    other = line_amplitudes(field, duration=160.0, f_max=0.5, seed=4, period=160.0, factor_at="line")
+    other = line_amplitudes(field, duration=160.0, f_max=0.5, seed=4, period=160.0, factor_at="line",
+                            column_order="natural")
     assert not np.allclose(other.amplitude, lines.amplitude)
     np.testing.assert_allclose(other.spectral_estimate(0)[1], estimate, rtol=1e-12,
                                atol=1e-12 * np.abs(expected).max())
@@ -86,7 +90,8 @@ def test_spectral_estimate_converges_to_the_target_with_the_interval_width(coupl
     doubles."""
     errors = []
     for duration in (200.0, 400.0, 800.0):
-        lines = line_amplitudes(coupled_field, duration=duration, f_max=0.4, seed=2, period=duration, factor_at="line")
+        lines = line_amplitudes(coupled_field, duration=duration, f_max=0.4, seed=2, period=duration,
+                                factor_at="line", column_order="natural")
         centre, estimate = lines.spectral_estimate(0)
         band = (centre > 0.1) & (centre < 0.3)
         target = coupled_field.cross_spectral_matrix(centre[band])
@@ -96,14 +101,15 @@ def test_spectral_estimate_converges_to_the_target_with_the_interval_width(coupl
     assert errors[-1] < 0.06
 
 
-@pytest.mark.parametrize("factor_at", ["interval", "line"])
-def test_same_seed_same_amplitudes_whatever_the_chunking(uncoupled_field, factor_at):
+@pytest.mark.parametrize("factor_at, column_order", [("interval", "drawn"), ("interval", "natural"),
+                                                     ("line", "natural")])
+def test_same_seed_same_amplitudes_whatever_the_chunking(uncoupled_field, factor_at, column_order):
     """Chunks of frequencies (max_bytes) and of processes (block_lines rows): the same amplitudes bit for bit."""
-    whole = line_amplitudes(uncoupled_field, duration=100.0, f_max=0.5, seed=11, factor_at=factor_at)
-    chunked = line_amplitudes(uncoupled_field, duration=100.0, f_max=0.5, seed=11, factor_at=factor_at,
-                              max_bytes=4 * 8 * 9 * 7)
+    order = dict(factor_at=factor_at, column_order=column_order)
+    whole = line_amplitudes(uncoupled_field, duration=100.0, f_max=0.5, seed=11, **order)
+    chunked = line_amplitudes(uncoupled_field, duration=100.0, f_max=0.5, seed=11, max_bytes=4 * 8 * 9 * 7, **order)
     np.testing.assert_array_equal(whole.amplitude, chunked.amplitude)
-    draw = draw_lines(uncoupled_field, 100.0, 0.5, 11, factor_at=factor_at)
+    draw = draw_lines(uncoupled_field, 100.0, 0.5, 11, **order)
     for b, processes in enumerate(draw.blocks):
         for rows in (slice(0, 1), slice(1, 3), [0, 2]):
             part, _, _ = draw.block_lines(b, rows, max_bytes=4 * 8 * 9 * 5)
@@ -121,16 +127,30 @@ def test_blocks_draw_independent_phases(uncoupled_field):
 
 
 def test_one_warning_for_all_chunks_when_semi_definite():
-    fully_coherent = uw_turbulence(coupled=False)
-    fully_coherent = Turbulence(**{**vars(fully_coherent), "decay": {"u": (0.0, 0.0, 0.0), "w": (0.0, 0.0, 0.0)}})
-    field = WindField(deck_points(5), 40.0, fully_coherent)  # coherence 1 everywhere: rank one
+    """Coupled u and w (factorised dense), every coherence 1: rank two, so Cholesky fails at every frequency."""
+    coherent = uw_turbulence(coupled=True)
+    coherent = Turbulence(**{**vars(coherent), "decay": {"u": (0.0, 0.0, 0.0), "w": (0.0, 0.0, 0.0)},
+                             "uw_decay": (0.0, 0.0, 0.0)})
+    field = WindField(deck_points(5), 40.0, coherent)
+    assert field.markov_chain(0) is None
     with pytest.warns(SemiDefiniteWarning) as record:
-        lines = line_amplitudes(field, duration=100.0, f_max=0.5, seed=1, period=100.0, factor_at="line",
-                                max_bytes=4 * 8 * 25 * 10)
+        line_amplitudes(field, duration=100.0, f_max=0.5, seed=1, period=100.0, factor_at="line",
+                        column_order="natural", max_bytes=4 * 8 * 100 * 10)
     assert len(record) == 1
     assert "at 50 of 50 frequencies, the lowest f = 0.01 Hz (index 0)" in str(record[0].message)
-    # rank one: the triangular factor has one non-zero column, m = 0, so each interval's estimate is the target
-    # at its first line exactly
+
+
+def test_a_fully_coherent_chain_needs_no_eigen_decomposition():
+    """Coherence 1 everywhere along a line is a chain with zero lags: its closed-form factor has the one non-zero
+    column m = 0 (s_m = 0 for m > 0) and no warning, so each interval's estimate is the target at its first line
+    exactly."""
+    fully_coherent = uw_turbulence(coupled=False)
+    fully_coherent = Turbulence(**{**vars(fully_coherent), "decay": {"u": (0.0, 0.0, 0.0), "w": (0.0, 0.0, 0.0)}})
+    field = WindField(deck_points(5), 40.0, fully_coherent)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SemiDefiniteWarning)
+        lines = line_amplitudes(field, duration=100.0, f_max=0.5, seed=1, period=100.0, factor_at="line",
+                                column_order="natural", max_bytes=3 * 8 * 25 * 10)
     _, estimate = lines.spectral_estimate(1)
     first_lines = lines.frequency[: estimate.shape[0] * 5 : 5]
     target = field.cross_spectral_matrix(first_lines, block=1)
@@ -153,7 +173,7 @@ def test_histories_have_the_target_csd_including_the_sign_of_the_quad_spectrum()
 
     frequency = np.arange(1, 401) / period
     phases = np.random.default_rng(9).uniform(0, 2 * np.pi, frequency.size)
-    W, _, _ = _block_factor(target, n_b, frequency, "line", None, max_bytes=2**20)  # W[l, j, m] = conj(L_jm)
+    W, _, _ = _block_factor(dense_factor(target), n_b, n_b, frequency, "line", chunk=64)  # W[l, j, m] = conj(L_jm)
     amplitude = np.sqrt(2 * n_b / period) * W.transpose(0, 2, 1).reshape(-1, n_b) * np.exp(1j * phases)[:, None]
     x, fs = histories(amplitude, period)
     f, S12 = signal.csd(x[:, 0], x[:, 1], fs=fs, window="boxcar", nperseg=x.shape[0], detrend=False)
