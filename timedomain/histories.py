@@ -29,8 +29,8 @@ import h5py
 import numpy as np
 import scipy.fft
 
-from buffet.wind.amplitudes import (DEFAULT_FACTOR_AT, DEFAULT_MAX_BYTES, default_period, draw_lines,
-                             warn_semi_definite_blocks)
+from buffet.wind.amplitudes import (DEFAULT_COLUMN_ORDER, DEFAULT_FACTOR_AT, DEFAULT_MAX_BYTES, default_period,
+                                    draw_lines, warn_semi_definite_blocks)
 from buffet.wind.field import WindField
 
 DEFAULT_MEMORY_BUDGET_BYTES = 2 * 1024**3
@@ -168,7 +168,8 @@ def interval_histories(lines, n_period, n_samples, *, workers=None) -> np.ndarra
         ``lines[l, j, m]`` is the amplitude of process j on line ``k = l n_b + m + 1`` at ``f_k = k / T0``
         (:meth:`wind.amplitudes.LineDraw.phased`); its units are those of the histories.
     n_period : int
-        Samples of one period, P = T0 / dt; must be a multiple of ``n_b`` with ``N <= M = P / n_b``.
+        Samples of one period, P = T0 / dt; must be a multiple of ``n_b`` with ``N <= M = P / n_b``, and
+        ``N n_b <= P / 2`` lines (Nyquist).
     n_samples : int
         Samples returned, ``p = 0..n_samples-1`` (any number: ``g_jm`` is periodic in ``M``).
 
@@ -179,45 +180,96 @@ def interval_histories(lines, n_period, n_samples, *, workers=None) -> np.ndarra
 
     Notes
     -----
-    ``g_jm(p) = M ifft_l(lines[:, j, m])(p mod M)``, ``n n_b`` FFTs of length ``M``, then the sum over the columns
-    with ``exp(2 pi i (m + 1) p / P)``, one process at a time, so that every sample of a process is formed by the
-    same operations whatever else is in ``lines``.
+    Processes go two at a time (j = 2q, 2q + 1, the last alone when n is odd), as one complex signal
+    ``z = x_j + i x_j'`` whose two-sided spectrum holds ``(a_j + i a_j') / 2`` on line k and
+    ``(conj(a_j) + i conj(a_j')) / 2`` on line ``P - k``: one complex transform for two real histories.
+    ``g_m(p) = M ifft_l(Z[:, m])(p mod M)``, ``n_b`` FFTs of length ``M`` per pair, then the sum over the columns
+    with ``exp(2 pi i (m + 1) p / P)``; every pair is formed by the same operations whatever else is in ``lines``.
     """
     lines = np.asarray(lines)
     if lines.ndim != 3:
         raise ValueError(f"lines: expected shape (N, n, n_b), got {lines.shape}")
     n_intervals, n, n_b = lines.shape
-    buffer = _interval_buffer(n, n_b, n_intervals, n_period)
-    buffer[:, :n_intervals, :] = lines.transpose(1, 0, 2)
-    return _interval_transform(buffer, n_intervals, n_period, n_samples, workers)
-
-
-def _interval_buffer(n, n_b, n_intervals, n_period):
-    """The FFT buffer (n, M, n_b) complex of :func:`interval_histories`, zero past the N intervals."""
-    if n_period % n_b:
-        raise ValueError(f"n_period = {n_period} is not a multiple of the {n_b} columns of an interval")
-    M = n_period // n_b
-    if n_intervals > M:
-        raise ValueError(f"{n_intervals} intervals do not fit the FFT length M = n_period / n_b = {M}")
-    return np.zeros((n, M, n_b), dtype=complex)
-
-
-def _interval_transform(buffer, n_intervals, n_period, n_samples, workers):
-    """Histories (n_samples, n) from a filled buffer (n, M, n_b); the buffer is overwritten."""
-    n, M, n_b = buffer.shape
-    if not 0 < n_samples:
-        raise ValueError(f"n_samples: expected at least 1, got {n_samples}")
-    transformed = scipy.fft.ifft(buffer, axis=1, overwrite_x=True, workers=workers)
-    p = np.arange(n_samples)
-    rows = slice(None, n_samples) if n_samples <= M else p % M
-    angle = (2.0 * np.pi / n_period) * (np.outer(p, np.arange(1, n_b + 1)) % n_period)
-    cos, sin = np.cos(angle), np.sin(angle)
+    transform = _IntervalTransform(n_b, n_intervals, n_period, n_samples, workers)
     histories = np.empty((n_samples, n))
-    for j in range(n):
-        g = transformed[j, rows]
-        histories[:, j] = np.einsum("pm,pm->p", g.real, cos) - np.einsum("pm,pm->p", g.imag, sin)
-    histories *= M
+    for first in range(0, n, 2):
+        pair = slice(first, min(first + 2, n))
+        histories[:, pair] = transform(lines[:, pair, :])
     return histories
+
+
+class _IntervalTransform:
+    """Histories of pairs of processes from their lines in the interval layout (:func:`interval_histories`):
+    the FFT buffer (M, n_b) and the twiddles (n_samples, n_b) made once per block and reused for every pair."""
+
+    def __init__(self, n_b, n_intervals, n_period, n_samples, workers):
+        if n_period % n_b:
+            raise ValueError(f"n_period = {n_period} is not a multiple of the {n_b} columns of an interval")
+        M = n_period // n_b
+        if n_intervals > M:
+            raise ValueError(f"{n_intervals} intervals do not fit the FFT length M = n_period / n_b = {M}")
+        if 2 * (n_intervals - 1) * n_b >= n_period:
+            raise ValueError(f"{n_intervals} intervals of {n_b} lines reach past the Nyquist line of "
+                             f"{n_period} samples per period")
+        if not 0 < n_samples:
+            raise ValueError(f"n_samples: expected at least 1, got {n_samples}")
+        self.n_period, self.n_samples, self.workers = n_period, n_samples, workers
+        self.M, self.lines = M, n_intervals * n_b
+        self.buffer = np.empty((M, n_b), dtype=complex)
+        p = np.arange(n_samples)
+        self.rows = slice(None, n_samples) if n_samples <= M else p % M
+        angle = (2.0 * np.pi / n_period) * (np.outer(p, np.arange(1, n_b + 1)) % n_period)
+        self.twiddle = np.exp(1j * angle)
+        self.twiddle *= M  # the 1 / M of the inverse FFT
+
+    @property
+    def nbytes(self):
+        return self.buffer.nbytes + self.twiddle.nbytes
+
+    def __call__(self, pair, phasor=None):
+        """Histories (n_samples, 1 or 2) of the lines ``pair`` (N, 1 or 2, n_b), or of ``pair * phasor`` for a
+        factor's rows ``pair`` and the unit phasors (N, 1, n_b) of the lines (the product is not formed)."""
+        P, lines = self.n_period, self.lines
+        flat = self.buffer.reshape(-1)  # index k - 1 of line k
+        n_b = pair.shape[2]
+        positive = flat[:lines].reshape(-1, n_b)
+        # line P - k at index P - 1 - k: the positive lines in reverse; they meet the positive ones only on the
+        # Nyquist line (or on zeros past line K of a partial last interval), where the two halves add
+        overlap = P - 1 - lines < lines
+        negative = flat[P - 1 - lines : P - 1][::-1].reshape(-1, n_b)
+        if overlap:
+            flat[lines:P - 1] = 0.0
+            negative = np.empty_like(positive)
+        else:
+            flat[lines : P - 1 - lines] = 0.0
+        flat[P - 1] = 0.0  # line P: the mean
+        combined = np.empty(positive.shape, dtype=complex)  # (a_j + i a_j') / 2, or of the factor rows
+        combined.real = pair[:, 0, :].real
+        combined.imag = pair[:, 0, :].imag
+        if pair.shape[1] == 2:
+            combined.real -= pair[:, 1, :].imag
+            combined.imag += pair[:, 1, :].real
+        combined *= 0.5
+        if np.iscomplexobj(pair):  # (conj(a_j) + i conj(a_j')) / 2: not the same combination
+            conjugate = np.conj(pair[:, 0, :])
+            if pair.shape[1] == 2:
+                conjugate += 1j * np.conj(pair[:, 1, :])
+            conjugate *= 0.5
+        else:
+            conjugate = combined
+        if phasor is None:
+            positive[...] = combined
+            negative[...] = conjugate
+        else:
+            np.multiply(combined, phasor[:, 0, :], out=positive)
+            np.multiply(conjugate, np.conj(phasor[:, 0, :]), out=negative)
+        if overlap:
+            flat[P - 1 - lines : P - 1][::-1] += negative.reshape(-1)
+        transformed = scipy.fft.ifft(self.buffer, axis=0, overwrite_x=True, workers=self.workers)
+        z = np.einsum("pm,pm->p", transformed[self.rows], self.twiddle)
+        if pair.shape[1] == 2:
+            return np.column_stack([z.real, z.imag])
+        return z.real[:, np.newaxis].copy()
 
 
 @dataclass(frozen=True)
@@ -323,7 +375,8 @@ def band_limited_std(field: WindField, cutoff_Hz, n_frequencies=4000) -> np.ndar
 
 
 def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=None, factor_at=DEFAULT_FACTOR_AT,
-                  hdf5_path=None, memory_budget_bytes=DEFAULT_MEMORY_BUDGET_BYTES, workers=None) -> WindHistories:
+                  column_order=DEFAULT_COLUMN_ORDER, hdf5_path=None, memory_budget_bytes=DEFAULT_MEMORY_BUDGET_BYTES,
+                  workers=None) -> WindHistories:
     """Turbulence histories of every process of ``field`` (Shinozuka-Deodatis, double indexing; Deodatis 1996).
 
     Parameters
@@ -344,6 +397,8 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
         (:func:`wind.amplitudes.default_period`).
     factor_at : str
         ``"interval"`` or ``"line"``: where the cross-spectral matrix is factorised (:mod:`wind.amplitudes`).
+    column_order : str
+        ``"drawn"`` or ``"natural"``: which factor column each line of an interval carries (:mod:`wind.amplitudes`).
     hdf5_path : str or None
         Write the record to this HDF5 file (group :data:`HDF5_GROUP`). Required when the record does not fit the
         memory budget; it is then written chunk by chunk and not kept in memory.
@@ -364,15 +419,18 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
     if isinstance(memory_budget_bytes, bool) or not np.isfinite(memory_budget_bytes) or memory_budget_bytes <= 0:
         raise ValueError(f"memory_budget_bytes: expected a size > 0 [bytes], got {memory_budget_bytes!r}")
     start = time.perf_counter()
-    draw = draw_lines(field, grid.duration, cutoff_Hz, seed, period=grid.period, factor_at=factor_at)
+    draw = draw_lines(field, grid.duration, cutoff_Hz, seed, period=grid.period, factor_at=factor_at,
+                      column_order=column_order)
     n, K = field.n_processes, draw.frequency.size
     plans = [_block_plan(len(b), K, grid) for b in draw.blocks]
     record_bytes = 8 * grid.n_samples * n
-    least = DEFAULT_MAX_BYTES + max(plan.factor_bytes_per_row + plan.bytes_per_process for plan in plans)
+    least = DEFAULT_MAX_BYTES + max(plan.fixed_bytes + plan.smallest_chunk * (plan.factor_bytes_per_row
+                                                                             + plan.bytes_per_process)
+                                    for plan in plans)
     if least > memory_budget_bytes:
-        raise ValueError(f"one process at a time needs {least / 2**20:.3g} MiB (its factor rows, lines and FFT), "
-                         f"above the memory budget of {memory_budget_bytes / 2**20:.3g} MiB; raise "
-                         "memory_budget_bytes, lower the cut-off or shorten the period")
+        raise ValueError(f"the smallest chunk of processes needs {least / 2**20:.3g} MiB (factor rows, lines and "
+                         f"FFT of two processes), above the memory budget of {memory_budget_bytes / 2**20:.3g} MiB;"
+                         " raise the memory budget, lower the cut-off or shorten the period")
     in_memory = record_bytes + least <= memory_budget_bytes
     if not in_memory and hdf5_path is None:
         raise ValueError(f"the record needs {record_bytes / 2**20:.3g} MiB, above the memory budget of "
@@ -388,15 +446,18 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
             processes = np.asarray(processes)
             plan = plans[b]
             n_b = processes.size
-            keep_factor = plan.factor_bytes_per_row * n_b + plan.bytes_per_process <= available
+            room = available - plan.fixed_bytes
+            keep_factor = plan.factor_bytes_per_row * n_b + plan.smallest_chunk * plan.bytes_per_process <= room
             if keep_factor:
                 factor, fallback, f = draw.block_factor(b)
-                chunk = (available - plan.factor_bytes_per_row * n_b) // plan.bytes_per_process
+                chunk = (room - plan.factor_bytes_per_row * n_b) // plan.bytes_per_process
             else:
                 factor = None
-                chunk = available // (plan.factor_bytes_per_row + plan.bytes_per_process)
-            buffer = _interval_buffer(min(chunk, n_b), n_b, plan.n_intervals, grid.n_period) \
+                chunk = room // (plan.factor_bytes_per_row + plan.bytes_per_process)
+            chunk = max(plan.smallest_chunk, chunk - chunk % plan.smallest_chunk)  # whole pairs
+            transform = _IntervalTransform(n_b, plan.n_intervals, grid.n_period, grid.n_samples, workers) \
                 if plan.interval_form else None
+            phasor = draw.unit_phasors(b)
             for first in range(0, n_b, chunk):
                 rows = slice(first, min(n_b, first + chunk))
                 if factor is None:
@@ -407,12 +468,12 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
                 # sum_k |a_kj|^2 / 2 with |a_kj|^2 = 2 df_b |W_lj m|^2
                 line_std[columns] = np.sqrt(draw.interval_width[b] * _row_energy(W))
                 if plan.interval_form:
-                    used = buffer[: columns.size]
-                    used[:, plan.n_intervals:] = 0.0
-                    draw.phased(b, W, out=used[:, : plan.n_intervals].transpose(1, 0, 2))
-                    histories = _interval_transform(used, plan.n_intervals, grid.n_period, grid.n_samples, workers)
+                    histories = np.empty((grid.n_samples, columns.size))
+                    for pair in range(0, columns.size, 2):
+                        two = slice(pair, min(pair + 2, columns.size))
+                        histories[:, two] = transform(W[:, two], phasor)
                 else:
-                    in_line_order = np.ascontiguousarray(draw.phased(b, W).transpose(0, 2, 1))
+                    in_line_order = np.ascontiguousarray((W * phasor).transpose(0, 2, 1))
                     in_line_order = in_line_order.reshape(-1, columns.size)[:K]
                     histories = lines_to_histories(in_line_order, grid.n_period, grid.n_samples, workers=workers)
                     del in_line_order
@@ -420,8 +481,8 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
                 if values is not None:
                     values[:, columns] = histories
                 write(columns, histories)
-            del buffer
-            del factor
+                del W, histories
+            del transform, factor
             fallbacks.append(fallback)
             evaluated.append(f)
     warn_semi_definite_blocks(fallbacks, evaluated)
@@ -449,20 +510,27 @@ def _row_energy(W):
 class _BlockPlan:
     interval_form: bool
     n_intervals: int
+    smallest_chunk: int
+    fixed_bytes: int
     factor_bytes_per_row: int
     bytes_per_process: int
 
 
 def _block_plan(n_b, n_lines, grid) -> _BlockPlan:
-    """Memory per process of one block: its factor row (``W[:, j]``, N x n_b float64), and its lines and FFT work."""
+    """Memory of one block: fixed (the FFT buffer and twiddles of :class:`_IntervalTransform`, a pair's lines and
+    their conjugates), and per process its factor row (``W[:, j]``, N x n_b float64) and its history with its copy
+    into the record or the file. Processes go in whole pairs (the FFT form transforms two at a time)."""
     n_intervals = -(-n_lines // n_b)
     interval_form = grid.n_period % n_b == 0
-    out = 2 * 8 * grid.n_samples  # the history and its copy into the record
+    out = 2 * 8 * grid.n_samples
     if interval_form:
-        work = 16 * grid.n_period  # the buffer of n_b transforms of length M = P / n_b, transformed in place
+        fixed = 16 * grid.n_period + 16 * grid.n_samples * n_b + 4 * 16 * n_intervals * n_b
+        work = 0
     else:
+        fixed = 0
         work = 2 * 16 * n_lines + 16 * (grid.n_period // 2 + 1) + 8 * grid.n_period
-    return _BlockPlan(interval_form, n_intervals, 8 * n_b * n_intervals, work + out)
+    return _BlockPlan(interval_form, n_intervals, 2 if interval_form and n_b > 1 else 1, fixed,
+                      8 * n_b * n_intervals, work + out)
 
 
 @contextlib.contextmanager

@@ -71,9 +71,9 @@ _WORK_ARRAYS = 4
 """Arrays of n_b x n_b float64 alive per frequency while a chunk is built and factorised (matrix, coherence
 temporary, Cholesky factor and its workspace)."""
 
-_CHAIN_WORK_ARRAYS = 3
-"""Arrays of n_rows x n_b float64 alive per frequency while a chain's closed-form factor rows are formed (the
-exponent, the factor, its gathered columns)."""
+_CHAIN_WORK_ARRAYS = 4
+"""Arrays of n_b float64 alive per frequency while a chain's closed-form factor rows are formed into the result
+(the state of the recurrence, its link factors, the innovations and the column positions)."""
 
 _LINE_ROUNDING = 1e-9
 """Absorbs rounding in f_max * T0 when it is meant to be an integer (5 Hz x 600 s = 3000 lines)."""
@@ -301,7 +301,8 @@ class LineDraw:
             whatever ``rows`` is, so asking for rows in several calls costs the factorisation each time.
         max_bytes : int
             Bound on the working memory of the factorisation [bytes]: frequencies are processed in chunks of
-            ``max_bytes // (4 * 8 * n_b^2)`` (``max_bytes // (3 * 8 * n_rows * n_b)`` for a chain).
+            ``max_bytes // (4 * 8 * n_b^2)`` (``max_bytes // (4 * 8 * n_b)`` for a chain, whose rows are formed in
+            the result).
 
         Returns
         -------
@@ -319,13 +320,12 @@ class LineDraw:
         rows = np.arange(n_b)[slice(None) if rows is None else rows]
         columns = None if self.columns is None else self.columns[block]
         if self.field.markov_chain(block) is not None:
-            factor = _chain_factor(lambda f: self.field.chain_factor(f, block, rows))
-            work = _CHAIN_WORK_ARRAYS * 8 * rows.size * n_b
-        else:
-            factor = dense_factor(lambda f: self.field._cospectral_matrix(f, processes), rows)
-            work = _WORK_ARRAYS * 8 * n_b * n_b
-        return _block_factor(factor, n_b, rows.size, self.frequency, self.factor_at, max(1, max_bytes // work),
-                             columns)
+            return _chain_block_factor(lambda f, part, out: self.field.chain_factor(
+                f, block, rows, None if columns is None else columns[part], out), n_b, rows.size, self.frequency,
+                self.factor_at, max(1, max_bytes // (_CHAIN_WORK_ARRAYS * 8 * n_b)))
+        factor = dense_factor(lambda f: self.field._cospectral_matrix(f, processes), rows)
+        return _block_factor(factor, n_b, rows.size, self.frequency, self.factor_at,
+                             max(1, max_bytes // (_WORK_ARRAYS * 8 * n_b * n_b)), columns)
 
     def unit_phasors(self, block):
         """``sqrt(2 df_b) exp(i Phi_k)`` of a block's lines in the interval layout, (N, 1, n_b) complex (zero past
@@ -504,9 +504,21 @@ def dense_factor(cross_spectrum, rows=None):
     return factor
 
 
-def _chain_factor(rows_of):
-    """``factor(f) -> (rows_of(f), no fallback)`` for a closed-form factor, exact at every frequency."""
-    return lambda f: (rows_of(f), np.zeros(f.size, dtype=bool))
+def _chain_block_factor(rows_of, n_b, n_rows, frequency, factor_at, chunk):
+    """:func:`_block_factor` for a closed-form (real) factor: ``rows_of(f, part, out)`` writes the factor rows at
+    the evaluation frequencies ``f`` (intervals ``part``, columns already in the lines' order) into ``out``."""
+    if factor_at == "line":
+        return _block_factor(lambda f: (rows_of(f, None, None), np.zeros(f.size, dtype=bool)), n_b, n_rows,
+                             frequency, factor_at, chunk)
+    K = frequency.size
+    intervals = -(-K // n_b)
+    evaluated = frequency[0] * (np.arange(intervals) * n_b + 0.5 * (n_b + 1))
+    W = np.empty((intervals, n_rows, n_b))
+    for start in range(0, intervals, chunk):
+        part = slice(start, min(start + chunk, intervals))
+        rows_of(evaluated[part], part, W[part])
+    W[-1, :, K - (intervals - 1) * n_b:] = 0.0  # the columns of a partial last interval past line K
+    return W, np.zeros(intervals, dtype=bool), evaluated
 
 
 def _block_factor(factor, n_b, n_rows, frequency, factor_at, chunk, columns=None):

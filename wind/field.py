@@ -263,7 +263,7 @@ class WindField:
         """
         return self._chains[self._block_index(block)]
 
-    def chain_factor(self, f, block, rows=None) -> np.ndarray:
+    def chain_factor(self, f, block, rows=None, columns=None, out=None) -> np.ndarray:
         """The closed-form factor of a chain block's cross-spectral matrix, ``diag(g) F`` with ``F`` of
         :meth:`wind.markov.MarkovChain.factor` (rows in the block's order, columns in chain order), or its
         ``rows``: ``S = (g F)(g F)^T`` exactly, lower triangular when the points are in chain order (then the
@@ -277,6 +277,7 @@ class WindField:
             Index into :meth:`blocks`, a block whose :meth:`markov_chain` is not None.
         rows : slice, sequence of int or None
             Positions within the block (all when None).
+        columns, out : see :meth:`wind.markov.MarkovChain.factor`
 
         Returns
         -------
@@ -292,7 +293,7 @@ class WindField:
         root = np.sqrt(self.point_spectra(f)[:, component, :])
         if rows is not None:
             root = root[:, np.arange(self.n_points)[rows]]
-        factor = chain.factor(f, rows)
+        factor = chain.factor(f, rows, columns, out)
         factor *= root[:, :, np.newaxis]
         return factor
 

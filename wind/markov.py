@@ -15,7 +15,8 @@ factor ``coh = L L^T`` is then (i >= j)::
 
 (each point is its predecessor times rho plus an independent innovation of variance ``1 - rho^2``), so ``L^T V``
 is the backward recurrence ``Y_{n-1} = V_{n-1}``, ``Y_j = V_j + rho_j Y_{j+1}``, ``(L^T V)_j = s_j Y_j``: n - 1
-multiply-adds per column. A block cross-spectrum ``S = diag(g) coh diag(g)`` (g the root spectra) then propagates
+multiply-adds per column, and the rows of L themselves follow one from the other, ``L_{i+1, j} = rho_i L_ij``
+(j <= i) with ``L_{i+1, i+1} = s_{i+1}``: O(n) multiplications per row. A block cross-spectrum ``S = diag(g) coh diag(g)`` (g the root spectra) then propagates
 as ``B^* S B^T = X^H X`` with ``X = L^T diag(g) B^T``: no n x n matrix is formed. ``1 - rho^2`` is evaluated as
 ``-expm1(-2 f dt)``, which keeps its digits when the points are close or the frequency is low (rho near 1).
 
@@ -81,35 +82,63 @@ class MarkovChain:
         exponent = np.multiply.outer(lags, -f)
         return inverse.reshape(-1), np.exp(exponent), np.sqrt(-np.expm1(2.0 * exponent))
 
-    def factor(self, f, rows=None) -> np.ndarray:
+    def factor(self, f, rows=None, columns=None, out=None) -> np.ndarray:
         """The factor ``F (n_f, n, n)`` with ``coh = F F^T`` in the points' own order (``F = P L``, P the chain
         order, so column m belongs to the m-th point of the chain), or its ``rows`` (points, in their own order)
-        only: ``F_im = s_m exp(-f (t_i - t_m))`` where ``t_i >= t_m``, zero elsewhere; O(n) per row and
-        frequency, with no factorisation.
+        only, or its columns in another order per frequency.
+
+        ``F_ic = s_c exp(-f (t_i - t_c))`` where point i is at or after the c-th point of the chain, zero
+        elsewhere, formed row after row from the chain's start: the next row is the previous one times the link
+        factor ``rho``, plus its innovation ``s`` (the module docstring's recurrence); O(n) multiplications per row
+        and frequency, no factorisation, and each row by the same operations whichever rows are asked for.
 
         Parameters
         ----------
         f : (n_f,) array [Hz]
         rows : slice, sequence of int or None
             The points whose rows are wanted (all when None).
+        columns : (n_f, n) int array or None
+            Column m at frequency k is chain column ``columns[k, m]`` (a permutation per frequency); in chain order
+            when None.
+        out : (n_f, n_rows, n) float array or None
+            Where to write the result.
 
         Returns
         -------
         (n_f, n_rows, n) array
         """
         f = _checks.nonnegative("f", f)
-        _, s = self.links(f)
-        t = np.concatenate([[0.0], np.cumsum(self.lag)])
-        position = np.empty(self.n_points, dtype=int)
-        position[self.order] = np.arange(self.n_points)  # chain position of each point
-        if rows is not None:
-            position = position[np.arange(self.n_points)[rows]]
-        distance = t[position, None] - t[None, :]
-        below = distance >= 0.0
-        F = np.multiply.outer(-f, np.where(below, distance, 0.0))
-        np.exp(F, out=F)
-        F *= below
-        F *= s[:, None, :]
+        if f.ndim != 1:
+            raise ValueError(f"f must have shape (n_f,); got shape {f.shape}")
+        n = self.n_points
+        position = np.empty(n, dtype=int)
+        position[self.order] = np.arange(n)  # chain position of each point
+        chain_rows = position[np.arange(n)[slice(None) if rows is None else rows]]
+        every = np.arange(f.size)
+        if columns is None:
+            where = None
+        else:
+            columns = np.asarray(columns)
+            if columns.shape != (f.size, n):
+                raise ValueError(f"columns must have shape ({f.size}, {n}); got {columns.shape}")
+            where = np.empty_like(columns)
+            where[every[:, None], columns] = np.arange(n)  # where[k, c]: the position of chain column c
+        F = np.empty((f.size, chain_rows.size, n)) if out is None else out
+        rho, s = self.links(f)
+        wanted = {}
+        for r, p in enumerate(chain_rows):
+            wanted.setdefault(int(p), []).append(r)
+        # every row by the same operations from the chain's start, whichever rows are asked for
+        state = np.zeros((f.size, n))
+        for p in range(max(wanted) + 1):
+            if p:
+                state *= rho[:, p - 1, None]
+            if where is None:
+                state[:, p] = s[:, p]
+            else:
+                state[every, where[:, p]] = s[:, p]
+            for r in wanted.get(p, ()):
+                F[:, r, :] = state
         return F
 
     def transpose_product(self, f, V, weights=None, *, overwrite=False) -> np.ndarray:

@@ -25,9 +25,12 @@ def coarse_bridge():
 
 
 def _lines(case, grid, state, period, seed):
+    """The natural column order: each interval's estimate is then the same for every seed (with the drawn order
+    it is so only in expectation, the transfer function varying over the interval's lines)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # derivative tables held beyond their V* range: the case's choice
-        amplitudes = line_amplitudes(wind_field(grid, case.turbulence, state), period, 0.4, seed=seed, period=period)
+        amplitudes = line_amplitudes(wind_field(grid, case.turbulence, state), period, 0.4, seed=seed, period=period,
+                                     column_order="natural")
         return line_response(case.model, grid, case.deck, case.turbulence, state, amplitudes, KEYS)
 
 

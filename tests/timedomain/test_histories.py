@@ -159,24 +159,24 @@ def test_a_long_record_is_gaussian():
 
 
 def test_the_same_seed_gives_the_same_field_whatever_the_chunking(tmp_path, monkeypatch):
-    """From everything at once down to one process per chunk with the factor recomputed for each chunk, in
-    memory or streamed to HDF5: the same samples, bit for bit."""
+    """From everything at once down to one pair of processes per chunk with the factor recomputed for each chunk,
+    in memory or streamed to HDF5: the same samples, bit for bit (blocks of 5: two pairs and one alone)."""
     field = WindField(line_of_points(5, 30.0), U, turbulence())
     chunks = []
-    transform = histories_module._interval_transform
+    column_std = histories_module._column_std
 
-    def spy(buffer, *args):
-        chunks.append(buffer.shape[0])
-        return transform(buffer, *args)
+    def spy(histories):
+        chunks.append(histories.shape[1])
+        return column_std(histories)
 
-    monkeypatch.setattr(histories_module, "_interval_transform", spy)
+    monkeypatch.setattr(histories_module, "_column_std", spy)
     reference = generate_wind(field, duration=200.0, dt=0.25, cutoff_Hz=1.0, seed=3)
     assert chunks == [5, 5]
     plan = histories_module._block_plan(5, 1000, time_grid(200.0, 0.25, 1.0, 1000.0))
-    base = histories_module.DEFAULT_MAX_BYTES
-    one_at_a_time = base + plan.factor_bytes_per_row + plan.bytes_per_process  # no room for the record
+    base = histories_module.DEFAULT_MAX_BYTES + plan.fixed_bytes
+    one_pair = base + 2 * (plan.factor_bytes_per_row + plan.bytes_per_process)  # no room for the record
     factor_kept = base + reference.values.nbytes + 5 * plan.factor_bytes_per_row + 2 * plan.bytes_per_process
-    for budget, expected, in_memory in ((one_at_a_time, [1] * 10, False), (factor_kept, [2, 2, 1] * 2, True)):
+    for budget, expected, in_memory in ((one_pair, [2, 2, 1] * 2, False), (factor_kept, [2, 2, 1] * 2, True)):
         chunks.clear()
         streamed = generate_wind(field, duration=200.0, dt=0.25, cutoff_Hz=1.0, seed=3, memory_budget_bytes=budget,
                                  hdf5_path=tmp_path / f"{budget}.h5")
@@ -187,8 +187,8 @@ def test_the_same_seed_gives_the_same_field_whatever_the_chunking(tmp_path, monk
                 np.testing.assert_array_equal(streamed.component(name), reference.component(name))
         np.testing.assert_array_equal(streamed.sample_std, reference.sample_std)
     with pytest.raises(ValueError, match="hdf5_path"):
-        generate_wind(field, duration=200.0, dt=0.25, cutoff_Hz=1.0, seed=3, memory_budget_bytes=one_at_a_time)
-    with pytest.raises(ValueError, match="one process at a time needs"):
+        generate_wind(field, duration=200.0, dt=0.25, cutoff_Hz=1.0, seed=3, memory_budget_bytes=one_pair)
+    with pytest.raises(ValueError, match="the smallest chunk of processes needs"):
         generate_wind(field, duration=200.0, dt=0.25, cutoff_Hz=1.0, seed=3, memory_budget_bytes=base)
 
 
