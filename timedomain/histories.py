@@ -447,6 +447,19 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
             plan = plans[b]
             n_b = processes.size
             room = available - plan.fixed_bytes
+            chain_rows = draw.chain_rows(b) if plan.interval_form else None
+            if chain_rows is not None:
+                transform = _IntervalTransform(n_b, plan.n_intervals, grid.n_period, grid.n_samples, workers)
+                chunk = max(plan.smallest_chunk, room // plan.bytes_per_process)
+                _stream_chain(chain_rows, processes, draw.unit_phasors(b), draw.interval_width[b], transform,
+                              chunk - chunk % plan.smallest_chunk,
+                              lambda columns, histories: _keep(columns, histories, line_std, sample_std, values,
+                                                               write),
+                              line_std)
+                del transform, chain_rows
+                fallbacks.append(np.zeros(plan.n_intervals, dtype=bool))
+                evaluated.append(draw.frequency[0] * (np.arange(plan.n_intervals) * n_b + 0.5 * (n_b + 1)))
+                continue
             keep_factor = plan.factor_bytes_per_row * n_b + plan.smallest_chunk * plan.bytes_per_process <= room
             if keep_factor:
                 factor, fallback, f = draw.block_factor(b)
@@ -477,10 +490,7 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
                     in_line_order = in_line_order.reshape(-1, columns.size)[:K]
                     histories = lines_to_histories(in_line_order, grid.n_period, grid.n_samples, workers=workers)
                     del in_line_order
-                sample_std[columns] = _column_std(histories)
-                if values is not None:
-                    values[:, columns] = histories
-                write(columns, histories)
+                _keep(columns, histories, line_std, sample_std, values, write)
                 del W, histories
             del transform, factor
             fallbacks.append(fallback)
@@ -492,6 +502,51 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
     return WindHistories(grid.time, tuple(field.turbulence.components), np.array(field.points),
                          np.array(field.mean_speed), values, None if hdf5_path is None else str(hdf5_path),
                          field.sigma.reshape(-1), band_target_std, sample_std, int(seed), elapsed)
+
+
+def _keep(columns, histories, line_std, sample_std, values, write):
+    """Statistics of a chunk's histories (n_t, len(columns)), copied into the record and written to the file in
+    runs of consecutive processes."""
+    sample_std[columns] = _column_std(histories)
+    if values is not None:
+        values[:, columns] = histories
+    order = np.argsort(columns, kind="stable")
+    columns, histories = columns[order], histories[:, order]
+    for run in np.split(np.arange(columns.size), np.flatnonzero(np.diff(columns) != 1) + 1):
+        write(columns[run], histories[:, run] if run.size < columns.size else histories)
+
+
+def _stream_chain(rows, processes, phasor, interval_width, transform, chunk, keep, line_std):
+    """Histories of a chain block from its factor rows in chain order (:meth:`wind.amplitudes.LineDraw.chain_rows`),
+    two consecutive rows of the chain at a time, handed to ``keep(columns, histories)`` ``chunk`` processes at a
+    time: the factor is never held whole."""
+    n_t = transform.n_samples
+    histories = np.empty((n_t, min(chunk, processes.size)))
+    columns = np.empty(histories.shape[1], dtype=int)
+    filled = 0
+    pair = np.empty((phasor.shape[0], 2, phasor.shape[2]))
+    waiting = None
+    for position, (j, row) in enumerate(rows):
+        line_std[processes[j]] = np.sqrt(interval_width * np.einsum("lm,lm->", row, row))
+        last = position == processes.size - 1
+        if waiting is None and not last:
+            pair[:, 0, :] = row
+            waiting = j
+            continue
+        if waiting is None:  # the last of an odd number alone
+            histories[:, filled] = transform(row[:, np.newaxis, :], phasor)[:, 0]
+            columns[filled] = processes[j]
+            filled += 1
+        else:
+            pair[:, 1, :] = row
+            histories[:, filled:filled + 2] = transform(pair, phasor)
+            columns[filled:filled + 2] = processes[[waiting, j]]
+            filled += 2
+            waiting = None
+        remaining = processes.size - 1 - position
+        if last or filled + min(2, remaining) > histories.shape[1]:
+            keep(columns[:filled].copy(), histories[:, :filled])
+            filled = 0
 
 
 def _column_std(histories):

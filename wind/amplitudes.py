@@ -327,6 +327,26 @@ class LineDraw:
         return _block_factor(factor, n_b, rows.size, self.frequency, self.factor_at,
                              max(1, max_bytes // (_WORK_ARRAYS * 8 * n_b * n_b)), columns)
 
+    def chain_rows(self, block):
+        """The rows ``W[:, j, :]`` (N, n_b) of :meth:`block_factor` for a chain block with ``factor_at="interval"``,
+        one at a time in chain order: yields ``(j, row)``, j the position in the block, bit for bit the rows of
+        :meth:`block_factor` (the same recurrence), with the memory of one row instead of the whole factor.
+        None when the block is not a chain or the factor is evaluated per line."""
+        _check_block(block, self.blocks)
+        if self.factor_at != "interval" or self.field.markov_chain(block) is None:
+            return None
+        n_b = len(self.blocks[block])
+        K = self.frequency.size
+        intervals = -(-K // n_b)
+        evaluated = self.frequency[0] * (np.arange(intervals) * n_b + 0.5 * (n_b + 1))
+        columns = None if self.columns is None else self.columns[block]
+
+        def rows():
+            for j, row in self.field.chain_rows(evaluated, block, columns):
+                row[-1, K - (intervals - 1) * n_b:] = 0.0  # the columns of a partial last interval past line K
+                yield j, row
+        return rows()
+
     def unit_phasors(self, block):
         """``sqrt(2 df_b) exp(i Phi_k)`` of a block's lines in the interval layout, (N, 1, n_b) complex (zero past
         line K): :meth:`block_factor`'s ``W`` times these are the amplitudes."""

@@ -283,6 +283,23 @@ class WindField:
         -------
         numpy.ndarray, shape (n_f, n_rows, n_b) [m/s/Hz^0.5]
         """
+        chain, root = self._chain_and_root(f, block)
+        if rows is not None:
+            root = root[:, np.arange(self.n_points)[rows]]
+        factor = chain.factor(f, rows, columns, out)
+        factor *= root[:, :, np.newaxis]
+        return factor
+
+    def chain_rows(self, f, block, columns=None):
+        """The rows of :meth:`chain_factor` one at a time in chain order, ``(j, row)`` with j the position in the
+        block and ``row`` (n_f, n_b) a new array, bit for bit the row of :meth:`chain_factor` (memory: one row,
+        not the n_b x n_b factor). Arguments as for :meth:`chain_factor`."""
+        chain, root = self._chain_and_root(f, block)
+        for p, row in chain.rows(self._frequencies(f), columns):
+            j = int(chain.order[p])
+            yield j, row * root[:, j, np.newaxis]
+
+    def _chain_and_root(self, f, block):
         chain = self.markov_chain(block)
         if chain is None:
             raise ValueError(f"block {block} is not a Markov chain (coupled u-w, Krenk's coherence, points off a "
@@ -290,12 +307,7 @@ class WindField:
         f = self._frequencies(f)
         processes = self.blocks()[block]
         component = self.turbulence.components.index(self.turbulence.components[processes[0] // self.n_points])
-        root = np.sqrt(self.point_spectra(f)[:, component, :])
-        if rows is not None:
-            root = root[:, np.arange(self.n_points)[rows]]
-        factor = chain.factor(f, rows, columns, out)
-        factor *= root[:, :, np.newaxis]
-        return factor
+        return chain, np.sqrt(self.point_spectra(f)[:, component, :])
 
     @cached_property
     def _chains(self):

@@ -108,38 +108,55 @@ class MarkovChain:
         (n_f, n_rows, n) array
         """
         f = _checks.nonnegative("f", f)
-        if f.ndim != 1:
-            raise ValueError(f"f must have shape (n_f,); got shape {f.shape}")
         n = self.n_points
         position = np.empty(n, dtype=int)
         position[self.order] = np.arange(n)  # chain position of each point
         chain_rows = position[np.arange(n)[slice(None) if rows is None else rows]]
+        F = np.empty((f.size, chain_rows.size, n)) if out is None else out
+        wanted = {}
+        for r, p in enumerate(chain_rows):
+            wanted.setdefault(int(p), []).append(r)
+        last = max(wanted)
+        for p, row in self.rows(f, columns):
+            for r in wanted.get(p, ()):
+                F[:, r, :] = row
+            if p == last:
+                break
+        return F
+
+    def rows(self, f, columns=None):
+        """The rows of :meth:`factor` one after the other in chain order, from the chain's start: yields
+        ``(p, row)``, ``row`` (n_f, n) the factor's row of the p-th point of the chain (``order[p]``), a view of the
+        recurrence's state, overwritten by the next step (copy it to keep it). Memory: one row.
+
+        Parameters
+        ----------
+        f : (n_f,) array [Hz]
+        columns : (n_f, n) int array or None
+            As for :meth:`factor`.
+        """
+        f = _checks.nonnegative("f", f)
+        if f.ndim != 1:
+            raise ValueError(f"f must have shape (n_f,); got shape {f.shape}")
+        n = self.n_points
         every = np.arange(f.size)
-        if columns is None:
-            where = None
-        else:
+        where = None
+        if columns is not None:
             columns = np.asarray(columns)
             if columns.shape != (f.size, n):
                 raise ValueError(f"columns must have shape ({f.size}, {n}); got {columns.shape}")
             where = np.empty_like(columns)
             where[every[:, None], columns] = np.arange(n)  # where[k, c]: the position of chain column c
-        F = np.empty((f.size, chain_rows.size, n)) if out is None else out
         rho, s = self.links(f)
-        wanted = {}
-        for r, p in enumerate(chain_rows):
-            wanted.setdefault(int(p), []).append(r)
-        # every row by the same operations from the chain's start, whichever rows are asked for
         state = np.zeros((f.size, n))
-        for p in range(max(wanted) + 1):
+        for p in range(n):
             if p:
                 state *= rho[:, p - 1, None]
             if where is None:
                 state[:, p] = s[:, p]
             else:
                 state[every, where[:, p]] = s[:, p]
-            for r in wanted.get(p, ()):
-                F[:, r, :] = state
-        return F
+            yield p, state
 
     def transpose_product(self, f, V, weights=None, *, overwrite=False) -> np.ndarray:
         """``F^T diag(weights) V`` at each frequency, by the backward recurrence of the module docstring.

@@ -158,10 +158,13 @@ def test_a_long_record_is_gaussian():
     assert abs(scipy.stats.kurtosis(x)) < 4 * np.sqrt(24 / n_independent)
 
 
-def test_the_same_seed_gives_the_same_field_whatever_the_chunking(tmp_path, monkeypatch):
-    """From everything at once down to one pair of processes per chunk with the factor recomputed for each chunk,
-    in memory or streamed to HDF5: the same samples, bit for bit (blocks of 5: two pairs and one alone)."""
-    field = WindField(line_of_points(5, 30.0), U, turbulence())
+@pytest.mark.parametrize("speed", [U, np.linspace(0.9 * U, 1.1 * U, 5)], ids=["chain", "dense"])
+def test_the_same_seed_gives_the_same_field_whatever_the_chunking(tmp_path, monkeypatch, speed):
+    """From everything at once down to one pair of processes per chunk (with the factor recomputed for each chunk
+    where it is factorised dense), in memory or streamed to HDF5: the same samples, bit for bit (blocks of 5: two
+    pairs and one alone). A uniform speed makes each block a chain, whose rows are streamed; a varying one not."""
+    field = WindField(line_of_points(5, 30.0), speed, turbulence())
+    assert (field.markov_chain(0) is not None) == (np.ndim(speed) == 0)
     chunks = []
     column_std = histories_module._column_std
 
@@ -176,11 +179,11 @@ def test_the_same_seed_gives_the_same_field_whatever_the_chunking(tmp_path, monk
     base = histories_module.DEFAULT_MAX_BYTES + plan.fixed_bytes
     one_pair = base + 2 * (plan.factor_bytes_per_row + plan.bytes_per_process)  # no room for the record
     factor_kept = base + reference.values.nbytes + 5 * plan.factor_bytes_per_row + 2 * plan.bytes_per_process
-    for budget, expected, in_memory in ((one_pair, [2, 2, 1] * 2, False), (factor_kept, [2, 2, 1] * 2, True)):
+    for budget, in_memory in ((one_pair, False), (factor_kept, True)):
         chunks.clear()
         streamed = generate_wind(field, duration=200.0, dt=0.25, cutoff_Hz=1.0, seed=3, memory_budget_bytes=budget,
                                  hdf5_path=tmp_path / f"{budget}.h5")
-        assert chunks == expected and (streamed.values is not None) == in_memory
+        assert len(chunks) > 2 and sum(chunks) == 10 and (streamed.values is not None) == in_memory
         with h5py.File(tmp_path / f"{budget}.h5", "r") as file:
             for name in ("u", "w"):
                 np.testing.assert_array_equal(file[f"wind/{name}"][...], reference.component(name))
