@@ -20,7 +20,10 @@ period, T0 must be a whole number of steps. The generator works one block at a t
 processes sized to a memory budget, streaming to HDF5 when the record itself does not fit; every process is computed
 from the same phases by the same operations whatever the chunk, so the chunking never changes a sample.
 """
+import concurrent.futures
 import contextlib
+import copy
+import queue
 import time
 import warnings
 from dataclasses import dataclass
@@ -194,80 +197,82 @@ def interval_histories(lines, n_period, n_samples, *, workers=None) -> np.ndarra
     histories = np.empty((n_samples, n))
     for first in range(0, n, 2):
         pair = slice(first, min(first + 2, n))
-        histories[:, pair] = transform(lines[:, pair, :])
+        histories[:, pair] = transform(*(lines[:, j, :].T for j in range(pair.start, pair.stop)))
     return histories
 
 
 class _IntervalTransform:
     """Histories of pairs of processes from their lines in the interval layout (:func:`interval_histories`):
-    the FFT buffer (M, n_b) and the twiddles (n_samples, n_b) made once per block and reused for every pair."""
+    the FFT buffer (n_b, M), transformed along its contiguous axis, and the twiddles (n_b, n_samples) made once
+    per block and reused for every pair.
 
-    def __init__(self, n_b, n_intervals, n_period, n_samples, workers):
+    Lines are given column-major, ``(n_b, N)`` per process: ``line[m, l]`` on line ``k = l n_b + m + 1``. The
+    buffer holds line ``k`` at ``[m, l]`` and its mirror ``P - k`` at ``[n_b - 2 - m, M - 1 - l]`` (``m < n_b - 1``)
+    or ``[n_b - 1, M - 2 - l]`` (``m = n_b - 1``)."""
+
+    def __init__(self, n_b, n_intervals, n_period, n_samples, workers, phasor=None):
         if n_period % n_b:
             raise ValueError(f"n_period = {n_period} is not a multiple of the {n_b} columns of an interval")
         M = n_period // n_b
-        if n_intervals > M:
+        if n_intervals >= M:
             raise ValueError(f"{n_intervals} intervals do not fit the FFT length M = n_period / n_b = {M}")
         if 2 * (n_intervals - 1) * n_b >= n_period:
             raise ValueError(f"{n_intervals} intervals of {n_b} lines reach past the Nyquist line of "
                              f"{n_period} samples per period")
         if not 0 < n_samples:
             raise ValueError(f"n_samples: expected at least 1, got {n_samples}")
-        self.n_period, self.n_samples, self.workers = n_period, n_samples, workers
-        self.M, self.lines = M, n_intervals * n_b
-        self.buffer = np.empty((M, n_b), dtype=complex)
+        self.n_samples, self.workers, self.N = n_samples, workers, n_intervals
+        self.buffer = np.empty((n_b, M), dtype=complex)
         p = np.arange(n_samples)
-        self.rows = slice(None, n_samples) if n_samples <= M else p % M
-        angle = (2.0 * np.pi / n_period) * (np.outer(p, np.arange(1, n_b + 1)) % n_period)
+        self.columns = slice(None, n_samples) if n_samples <= M else p % M
+        angle = (2.0 * np.pi / n_period) * (np.outer(np.arange(1, n_b + 1), p) % n_period)
         self.twiddle = np.exp(1j * angle)
         self.twiddle *= M  # the 1 / M of the inverse FFT
+        # phasor / 2 and its conjugate, (n_b, N): the halves of the two-sided spectrum
+        self.phasor = None if phasor is None else 0.5 * phasor
+        self.conjugate = None if phasor is None else np.conj(self.phasor)
 
-    @property
-    def nbytes(self):
-        return self.buffer.nbytes + self.twiddle.nbytes
+    def copy(self):
+        """The same transform with a buffer of its own (the twiddles and phasors shared, read only)."""
+        twin = copy.copy(self)
+        twin.buffer = np.empty_like(self.buffer)
+        return twin
 
-    def __call__(self, pair, phasor=None):
-        """Histories (n_samples, 1 or 2) of the lines ``pair`` (N, 1 or 2, n_b), or of ``pair * phasor`` for a
-        factor's rows ``pair`` and the unit phasors (N, 1, n_b) of the lines (the product is not formed)."""
-        P, lines = self.n_period, self.lines
-        flat = self.buffer.reshape(-1)  # index k - 1 of line k
-        n_b = pair.shape[2]
-        positive = flat[:lines].reshape(-1, n_b)
-        # line P - k at index P - 1 - k: the positive lines in reverse; they meet the positive ones only on the
-        # Nyquist line (or on zeros past line K of a partial last interval), where the two halves add
-        overlap = P - 1 - lines < lines
-        negative = flat[P - 1 - lines : P - 1][::-1].reshape(-1, n_b)
-        if overlap:
-            flat[lines:P - 1] = 0.0
-            negative = np.empty_like(positive)
+    def __call__(self, first, second=None):
+        """Histories (n_samples, 1 or 2) of the lines ``first`` and ``second`` (each (n_b, N), complex), or with
+        the unit phasors given at construction, of ``first * phasor`` and ``second * phasor`` for real factor
+        rows (the products are not formed)."""
+        N, buffer = self.N, self.buffer
+        n_b, M = buffer.shape
+        combined = np.empty((n_b, N), dtype=complex)  # a_j + i a_j' (or of the factor rows)
+        combined.real = first.real
+        combined.imag = first.imag
+        if second is not None:
+            combined.real -= second.imag
+            combined.imag += second.real
+        if self.phasor is None:
+            conjugate = np.conj(first) if second is None else np.conj(first) + 1j * np.conj(second)
+            positive, negative = 0.5 * combined, 0.5 * conjugate
         else:
-            flat[lines : P - 1 - lines] = 0.0
-        flat[P - 1] = 0.0  # line P: the mean
-        combined = np.empty(positive.shape, dtype=complex)  # (a_j + i a_j') / 2, or of the factor rows
-        combined.real = pair[:, 0, :].real
-        combined.imag = pair[:, 0, :].imag
-        if pair.shape[1] == 2:
-            combined.real -= pair[:, 1, :].imag
-            combined.imag += pair[:, 1, :].real
-        combined *= 0.5
-        if np.iscomplexobj(pair):  # (conj(a_j) + i conj(a_j')) / 2: not the same combination
-            conjugate = np.conj(pair[:, 0, :])
-            if pair.shape[1] == 2:
-                conjugate += 1j * np.conj(pair[:, 1, :])
-            conjugate *= 0.5
+            positive = np.multiply(combined, self.phasor, out=buffer[:, :N])
+            negative = np.multiply(combined, self.conjugate, out=combined)  # real rows: conj(a) = W conj(u)
+        if self.phasor is None:
+            buffer[:, :N] = positive
+        # the mirror lines P - k; they meet the positive ones only on the Nyquist line (or on zeros past line K
+        # of a partial last interval), where the two halves add
+        if M - 1 - N >= N:
+            buffer[:, N : M - 1 - N] = 0.0
+            buffer[: n_b - 1, M - 1 - N] = 0.0
+            buffer[n_b - 1, M - 1] = 0.0  # line P: the mean
+            buffer[: n_b - 1, M - N:][::-1, ::-1] = negative[: n_b - 1]
+            buffer[n_b - 1, M - 1 - N : M - 1][::-1] = negative[n_b - 1]
         else:
-            conjugate = combined
-        if phasor is None:
-            positive[...] = combined
-            negative[...] = conjugate
-        else:
-            np.multiply(combined, phasor[:, 0, :], out=positive)
-            np.multiply(conjugate, np.conj(phasor[:, 0, :]), out=negative)
-        if overlap:
-            flat[P - 1 - lines : P - 1][::-1] += negative.reshape(-1)
-        transformed = scipy.fft.ifft(self.buffer, axis=0, overwrite_x=True, workers=self.workers)
-        z = np.einsum("pm,pm->p", transformed[self.rows], self.twiddle)
-        if pair.shape[1] == 2:
+            buffer[:, N:] = 0.0
+            buffer[: n_b - 1, M - N:][::-1, ::-1] += negative[: n_b - 1]
+            buffer[n_b - 1, M - 1 - N : M - 1][::-1] += negative[n_b - 1]
+        transformed = scipy.fft.ifft(buffer, axis=1, overwrite_x=True, workers=self.workers)
+        z = np.einsum("mp,mp->p", transformed[:, self.columns], self.twiddle)
+        if second is not None:
             return np.column_stack([z.real, z.imag])
         return z.real[:, np.newaxis].copy()
 
@@ -376,7 +381,7 @@ def band_limited_std(field: WindField, cutoff_Hz, n_frequencies=4000) -> np.ndar
 
 def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=None, factor_at=DEFAULT_FACTOR_AT,
                   column_order=DEFAULT_COLUMN_ORDER, hdf5_path=None, memory_budget_bytes=DEFAULT_MEMORY_BUDGET_BYTES,
-                  workers=None) -> WindHistories:
+                  workers=None, threads=None) -> WindHistories:
     """Turbulence histories of every process of ``field`` (Shinozuka-Deodatis, double indexing; Deodatis 1996).
 
     Parameters
@@ -407,13 +412,20 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
         (``8 n_b^2 N`` bytes) is kept while its processes are transformed in chunks when it fits, and recomputed for
         each chunk of processes when it does not.
     workers : int or None
-        Threads of scipy.fft.
+        Threads of scipy.fft where a block's size does not divide the period (one inverse FFT per process).
+    threads : int or None
+        Threads transforming pairs of processes concurrently in the FFT form (one when None); each thread holds
+        an FFT buffer of its own (``16 T0 / dt`` bytes, counted in the memory budget). The samples do not depend
+        on it.
 
     Returns
     -------
     WindHistories
     """
     grid = time_grid(duration, dt, cutoff_Hz, period, field=field)
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, (int, np.integer))
+                                or threads < 1):
+        raise ValueError(f"threads: expected an integer >= 1 or None, got {threads!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
     if isinstance(memory_budget_bytes, bool) or not np.isfinite(memory_budget_bytes) or memory_budget_bytes <= 0:
@@ -422,7 +434,7 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
     draw = draw_lines(field, grid.duration, cutoff_Hz, seed, period=grid.period, factor_at=factor_at,
                       column_order=column_order)
     n, K = field.n_processes, draw.frequency.size
-    plans = [_block_plan(len(b), K, grid) for b in draw.blocks]
+    plans = [_block_plan(len(b), K, grid, 1 if threads is None else threads) for b in draw.blocks]
     record_bytes = 8 * grid.n_samples * n
     least = DEFAULT_MAX_BYTES + max(plan.fixed_bytes + plan.smallest_chunk * (plan.factor_bytes_per_row
                                                                              + plan.bytes_per_process)
@@ -449,13 +461,14 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
             room = available - plan.fixed_bytes
             chain_rows = draw.chain_rows(b) if plan.interval_form else None
             if chain_rows is not None:
-                transform = _IntervalTransform(n_b, plan.n_intervals, grid.n_period, grid.n_samples, workers)
+                transform = _IntervalTransform(n_b, plan.n_intervals, grid.n_period, grid.n_samples, None,
+                                               draw.unit_phasors(b)[:, 0, :].T)
                 chunk = max(plan.smallest_chunk, room // plan.bytes_per_process)
-                _stream_chain(chain_rows, processes, draw.unit_phasors(b), draw.interval_width[b], transform,
+                _stream_chain(chain_rows, processes, draw.interval_width[b], transform,
                               chunk - chunk % plan.smallest_chunk,
                               lambda columns, histories: _keep(columns, histories, line_std, sample_std, values,
                                                                write),
-                              line_std)
+                              line_std, threads)
                 del transform, chain_rows
                 fallbacks.append(np.zeros(plan.n_intervals, dtype=bool))
                 evaluated.append(draw.frequency[0] * (np.arange(plan.n_intervals) * n_b + 0.5 * (n_b + 1)))
@@ -468,9 +481,9 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
                 factor = None
                 chunk = room // (plan.factor_bytes_per_row + plan.bytes_per_process)
             chunk = max(plan.smallest_chunk, chunk - chunk % plan.smallest_chunk)  # whole pairs
-            transform = _IntervalTransform(n_b, plan.n_intervals, grid.n_period, grid.n_samples, workers) \
-                if plan.interval_form else None
             phasor = draw.unit_phasors(b)
+            transform = _IntervalTransform(n_b, plan.n_intervals, grid.n_period, grid.n_samples, None,
+                                           phasor[:, 0, :].T) if plan.interval_form else None
             for first in range(0, n_b, chunk):
                 rows = slice(first, min(n_b, first + chunk))
                 if factor is None:
@@ -482,9 +495,11 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
                 line_std[columns] = np.sqrt(draw.interval_width[b] * _row_energy(W))
                 if plan.interval_form:
                     histories = np.empty((grid.n_samples, columns.size))
-                    for pair in range(0, columns.size, 2):
-                        two = slice(pair, min(pair + 2, columns.size))
-                        histories[:, two] = transform(W[:, two], phasor)
+                    with _PairPool(transform, threads) as pool:
+                        for pair in range(0, columns.size, 2):
+                            two = slice(pair, min(pair + 2, columns.size))
+                            pool.submit(histories[:, two], *(W[:, j, :].T for j in range(two.start, two.stop)))
+                        pool.wait()
                 else:
                     in_line_order = np.ascontiguousarray((W * phasor).transpose(0, 2, 1))
                     in_line_order = in_line_order.reshape(-1, columns.size)[:K]
@@ -516,37 +531,76 @@ def _keep(columns, histories, line_std, sample_std, values, write):
         write(columns[run], histories[:, run] if run.size < columns.size else histories)
 
 
-def _stream_chain(rows, processes, phasor, interval_width, transform, chunk, keep, line_std):
-    """Histories of a chain block from its factor rows in chain order (:meth:`wind.amplitudes.LineDraw.chain_rows`),
-    two consecutive rows of the chain at a time, handed to ``keep(columns, histories)`` ``chunk`` processes at a
-    time: the factor is never held whole."""
-    n_t = transform.n_samples
-    histories = np.empty((n_t, min(chunk, processes.size)))
+def _stream_chain(rows, processes, interval_width, transform, chunk, keep, line_std, threads):
+    """Histories of a chain block from its factor rows in chain order (:meth:`wind.amplitudes.LineDraw.chain_rows`,
+    each (n_b, N)), two consecutive rows of the chain at a time, handed to ``keep(columns, histories)`` ``chunk``
+    processes at a time: the factor is never held whole. Pairs are transformed on ``threads`` threads, each with
+    its own buffer; every pair by the same operations, so the threads change no sample."""
+    histories = np.empty((transform.n_samples, min(chunk, processes.size)))
     columns = np.empty(histories.shape[1], dtype=int)
     filled = 0
-    pair = np.empty((phasor.shape[0], 2, phasor.shape[2]))
     waiting = None
-    for position, (j, row) in enumerate(rows):
-        line_std[processes[j]] = np.sqrt(interval_width * np.einsum("lm,lm->", row, row))
-        last = position == processes.size - 1
-        if waiting is None and not last:
-            pair[:, 0, :] = row
-            waiting = j
-            continue
-        if waiting is None:  # the last of an odd number alone
-            histories[:, filled] = transform(row[:, np.newaxis, :], phasor)[:, 0]
-            columns[filled] = processes[j]
-            filled += 1
-        else:
-            pair[:, 1, :] = row
-            histories[:, filled:filled + 2] = transform(pair, phasor)
-            columns[filled:filled + 2] = processes[[waiting, j]]
-            filled += 2
-            waiting = None
-        remaining = processes.size - 1 - position
-        if last or filled + min(2, remaining) > histories.shape[1]:
-            keep(columns[:filled].copy(), histories[:, :filled])
-            filled = 0
+    with _PairPool(transform, threads) as pool:
+        for position, (j, row) in enumerate(rows):
+            line_std[processes[j]] = np.sqrt(interval_width * np.einsum("ml,ml->", row, row))
+            last = position == processes.size - 1
+            if waiting is None and not last:
+                waiting = (j, row)
+                continue
+            if waiting is None:  # the last of an odd number alone
+                pool.submit(histories[:, filled:filled + 1], row)
+                columns[filled] = processes[j]
+                filled += 1
+            else:
+                pool.submit(histories[:, filled:filled + 2], waiting[1], row)
+                columns[filled:filled + 2] = processes[[waiting[0], j]]
+                filled += 2
+                waiting = None
+            remaining = processes.size - 1 - position
+            if last or filled + min(2, remaining) > histories.shape[1]:
+                pool.wait()
+                keep(columns[:filled].copy(), histories[:, :filled])
+                filled = 0
+
+
+class _PairPool:
+    """Runs ``transform(first[, second])`` into ``out`` on ``threads`` threads (in the caller's thread for one),
+    each thread with its own copy of the transform's buffer; at most two pairs per thread wait."""
+
+    def __init__(self, transform, threads):
+        self.threads = 1 if threads is None else int(threads)
+        self.idle = queue.SimpleQueue()
+        for copy in [transform] + [transform.copy() for _ in range(self.threads - 1)]:
+            self.idle.put(copy)
+        self.pending = []
+        self.executor = None if self.threads == 1 else concurrent.futures.ThreadPoolExecutor(self.threads)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        if self.executor is not None:
+            self.executor.shutdown(wait=True)
+
+    def _run(self, out, *lines):
+        transform = self.idle.get()
+        try:
+            out[...] = transform(*lines)
+        finally:
+            self.idle.put(transform)
+
+    def submit(self, out, *lines):
+        if self.executor is None:
+            self._run(out, *lines)
+            return
+        self.pending.append(self.executor.submit(self._run, out, *lines))
+        if len(self.pending) >= 2 * self.threads:
+            self.pending.pop(0).result()
+
+    def wait(self):
+        for future in self.pending:
+            future.result()
+        self.pending.clear()
 
 
 def _column_std(histories):
@@ -571,7 +625,7 @@ class _BlockPlan:
     bytes_per_process: int
 
 
-def _block_plan(n_b, n_lines, grid) -> _BlockPlan:
+def _block_plan(n_b, n_lines, grid, threads=1) -> _BlockPlan:
     """Memory of one block: fixed (the FFT buffer and twiddles of :class:`_IntervalTransform`, a pair's lines and
     their conjugates), and per process its factor row (``W[:, j]``, N x n_b float64) and its history with its copy
     into the record or the file. Processes go in whole pairs (the FFT form transforms two at a time)."""
@@ -579,7 +633,7 @@ def _block_plan(n_b, n_lines, grid) -> _BlockPlan:
     interval_form = grid.n_period % n_b == 0
     out = 2 * 8 * grid.n_samples
     if interval_form:
-        fixed = 16 * grid.n_period + 16 * grid.n_samples * n_b + 4 * 16 * n_intervals * n_b
+        fixed = threads * (16 * grid.n_period + 4 * 16 * n_intervals * n_b) + 16 * grid.n_samples * n_b
         work = 0
     else:
         fixed = 0

@@ -328,9 +328,10 @@ class LineDraw:
                              max(1, max_bytes // (_WORK_ARRAYS * 8 * n_b * n_b)), columns)
 
     def chain_rows(self, block):
-        """The rows ``W[:, j, :]`` (N, n_b) of :meth:`block_factor` for a chain block with ``factor_at="interval"``,
-        one at a time in chain order: yields ``(j, row)``, j the position in the block, bit for bit the rows of
-        :meth:`block_factor` (the same recurrence), with the memory of one row instead of the whole factor.
+        """The rows ``W[:, j, :].T`` (n_b, N) of :meth:`block_factor` for a chain block with
+        ``factor_at="interval"``, one at a time in chain order: yields ``(j, row)``, j the position in the block, bit
+        for bit the rows of :meth:`block_factor` (the same recurrence), with the memory of one row instead of the
+        whole factor.
         None when the block is not a chain or the factor is evaluated per line."""
         _check_block(block, self.blocks)
         if self.factor_at != "interval" or self.field.markov_chain(block) is None:
@@ -343,7 +344,7 @@ class LineDraw:
 
         def rows():
             for j, row in self.field.chain_rows(evaluated, block, columns):
-                row[-1, K - (intervals - 1) * n_b:] = 0.0  # the columns of a partial last interval past line K
+                row[K - (intervals - 1) * n_b:, -1] = 0.0  # the columns of a partial last interval past line K
                 yield j, row
         return rows()
 

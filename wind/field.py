@@ -292,12 +292,12 @@ class WindField:
 
     def chain_rows(self, f, block, columns=None):
         """The rows of :meth:`chain_factor` one at a time in chain order, ``(j, row)`` with j the position in the
-        block and ``row`` (n_f, n_b) a new array, bit for bit the row of :meth:`chain_factor` (memory: one row,
-        not the n_b x n_b factor). Arguments as for :meth:`chain_factor`."""
+        block and ``row`` (n_b, n_f) a new array with the columns first (``row[m, k] = chain_factor(f)[k, j, m]``),
+        bit for bit (memory: one row, not the n_b x n_b factor). Arguments as for :meth:`chain_factor`."""
         chain, root = self._chain_and_root(f, block)
         for p, row in chain.rows(self._frequencies(f), columns):
             j = int(chain.order[p])
-            yield j, row * root[:, j, np.newaxis]
+            yield j, row * root[:, j]
 
     def _chain_and_root(self, f, block):
         chain = self.markov_chain(block)

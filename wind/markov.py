@@ -119,15 +119,16 @@ class MarkovChain:
         last = max(wanted)
         for p, row in self.rows(f, columns):
             for r in wanted.get(p, ()):
-                F[:, r, :] = row
+                F[:, r, :] = row.T
             if p == last:
                 break
         return F
 
     def rows(self, f, columns=None):
         """The rows of :meth:`factor` one after the other in chain order, from the chain's start: yields
-        ``(p, row)``, ``row`` (n_f, n) the factor's row of the p-th point of the chain (``order[p]``), a view of the
-        recurrence's state, overwritten by the next step (copy it to keep it). Memory: one row.
+        ``(p, row)``, ``row`` (n, n_f) the factor's row of the p-th point of the chain (``order[p]``) with the
+        columns first (``row[m, k] = F[k, order[p], m]``), the recurrence's state, overwritten by the next step
+        (copy it to keep it). Memory: one row.
 
         Parameters
         ----------
@@ -148,14 +149,15 @@ class MarkovChain:
             where = np.empty_like(columns)
             where[every[:, None], columns] = np.arange(n)  # where[k, c]: the position of chain column c
         rho, s = self.links(f)
-        state = np.zeros((f.size, n))
+        rho, s = np.ascontiguousarray(rho.T), np.ascontiguousarray(s.T)
+        state = np.zeros((n, f.size))
         for p in range(n):
             if p:
-                state *= rho[:, p - 1, None]
+                state *= rho[p - 1]
             if where is None:
-                state[:, p] = s[:, p]
+                state[p] = s[p]
             else:
-                state[every, where[:, p]] = s[:, p]
+                state[where[:, p], every] = s[p]
             yield p, state
 
     def transpose_product(self, f, V, weights=None, *, overwrite=False) -> np.ndarray:
