@@ -7,12 +7,13 @@ import sys
 
 import numpy as np
 
-from buffet.analysis import td
+from buffet.analysis import fd, td
 from buffet.analysis.configuration import Configuration
 from buffet.cases.syntax import parse_numbers
 from buffet.cli.common import case_and_settings, check_output_file, require_finite
 from buffet.store.hdf5 import replacing, require_free_space
 from buffet.store.histories import write_histories
+from buffet.timedomain.histories import generation_memory
 
 BYTES_PER_SAMPLE = 8
 
@@ -21,6 +22,25 @@ def _integer(text: str, option: str) -> int:
     if not str(text).strip().isdigit():
         raise ValueError(f"{option} {text!r}: expected a non-negative integer")
     return int(text)
+
+
+def _check_wind_memory(field, settings, budget_MiB, streamed):
+    """Refuse, before any work, a field whose generation does not fit ``--memory-budget``, naming what to change."""
+    least, record = generation_memory(field, settings.td_duration_s, settings.td_dt_s, settings.td_cutoff_Hz,
+                                      period=settings.td_period_s)
+    budget = budget_MiB * 2**20
+    sizes = (f"{field.n_points} points x {len(field.turbulence.components)} components, "
+             f"{round(settings.td_duration_s / settings.td_dt_s)} samples (--duration {settings.td_duration_s:g} s, "
+             f"--dt {settings.td_dt_s:g} s)")
+    if least > budget:
+        raise ValueError(f"--memory-budget {budget_MiB:g} MiB: {sizes} need at least {least / 2**20:.0f} MiB of "
+                         f"working memory (FFT buffers and twiddles of the largest block, up to --cutoff "
+                         f"{settings.td_cutoff_Hz:g} Hz over its period); raise --memory-budget, or lower --cutoff "
+                         "or --period")
+    if not streamed and record + least > budget:
+        raise ValueError(f"--memory-budget {budget_MiB:g} MiB: the record of {sizes} needs {record / 2**20:.0f} MiB "
+                         f"in memory besides {least / 2**20:.0f} MiB of working memory; give -o FILE.h5 to stream "
+                         "it to HDF5 in chunks, raise --memory-budget, or shorten --duration or raise --dt")
 
 
 def wind(args) -> int:
@@ -35,6 +55,7 @@ def wind(args) -> int:
     config = Configuration.of(case, settings)
     speed = settings.speeds_m_s[0]
     n_samples = round(settings.td_duration_s / settings.td_dt_s)
+    _check_wind_memory(fd.td_field(config, speed), settings, budget, streamed=args.output is not None)
     if args.output is not None:
         check_output_file(args.output, case, overwrite=args.overwrite)
         n_processes = case.grid.n_points * len(case.turbulence.components)

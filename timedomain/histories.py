@@ -23,6 +23,7 @@ from the same phases by the same operations whatever the chunk, so the chunking 
 import concurrent.futures
 import contextlib
 import copy
+import os
 import queue
 import time
 import warnings
@@ -32,9 +33,12 @@ import h5py
 import numpy as np
 import scipy.fft
 
-from buffet.wind.amplitudes import (DEFAULT_COLUMN_ORDER, DEFAULT_FACTOR_AT, DEFAULT_MAX_BYTES, default_period,
-                                    draw_lines, warn_semi_definite_blocks)
+from buffet.wind.amplitudes import (DEFAULT_COLUMN_ORDER, DEFAULT_FACTOR_AT, DEFAULT_MAX_BYTES, LINE_ROUNDING,
+                                    default_period, draw_lines, warn_semi_definite_blocks)
 from buffet.wind.field import WindField
+
+DEFAULT_THREADS = os.cpu_count() or 1
+"""Threads of :func:`generate_wind` by default: the machine's cores (the samples do not depend on it)."""
 
 DEFAULT_MEMORY_BUDGET_BYTES = 2 * 1024**3
 """Memory the generator may use for amplitudes and histories before it streams to HDF5 [bytes]."""
@@ -381,7 +385,7 @@ def band_limited_std(field: WindField, cutoff_Hz, n_frequencies=4000) -> np.ndar
 
 def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=None, factor_at=DEFAULT_FACTOR_AT,
                   column_order=DEFAULT_COLUMN_ORDER, hdf5_path=None, memory_budget_bytes=DEFAULT_MEMORY_BUDGET_BYTES,
-                  workers=None, threads=None) -> WindHistories:
+                  workers=None, threads=DEFAULT_THREADS) -> WindHistories:
     """Turbulence histories of every process of ``field`` (Shinozuka-Deodatis, double indexing; Deodatis 1996).
 
     Parameters
@@ -405,27 +409,28 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
     column_order : str
         ``"drawn"`` or ``"natural"``: which factor column each line of an interval carries (:mod:`wind.amplitudes`).
     hdf5_path : str or None
-        Write the record to this HDF5 file (group :data:`HDF5_GROUP`). Required when the record does not fit the
-        memory budget; it is then written chunk by chunk and not kept in memory.
+        Write the record to this HDF5 file (group :data:`HDF5_GROUP`), chunk by chunk, and do not keep it in memory
+        (:attr:`WindHistories.values` is None): the memory is then that of a chunk, whatever the size of the
+        record. Required when the record does not fit the memory budget.
     memory_budget_bytes : int
-        Memory allowed for the factors, the lines, the FFTs and the record [bytes]. Each block's factor
-        (``8 n_b^2 N`` bytes) is kept while its processes are transformed in chunks when it fits, and recomputed for
-        each chunk of processes when it does not.
+        Memory allowed for the factors, the lines, the FFTs and the record [bytes] (:func:`generation_memory`
+        tells what is needed before any work). A chain block's factor is formed one row at a time; any other
+        block's factor (``8 n_b^2 N`` bytes) is kept while its processes are transformed in chunks when it fits,
+        and recomputed for each chunk of processes when it does not.
     workers : int or None
         Threads of scipy.fft where a block's size does not divide the period (one inverse FFT per process).
-    threads : int or None
-        Threads transforming pairs of processes concurrently in the FFT form (one when None); each thread holds
-        an FFT buffer of its own (``16 T0 / dt`` bytes, counted in the memory budget). The samples do not depend
-        on it.
+    threads : int
+        Threads transforming pairs of processes concurrently in the FFT form (:data:`DEFAULT_THREADS`, the
+        machine's cores, by default); each holds an FFT buffer of its own (``16 T0 / dt`` bytes, counted in the
+        memory budget). The samples do not depend on it.
 
     Returns
     -------
     WindHistories
     """
     grid = time_grid(duration, dt, cutoff_Hz, period, field=field)
-    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, (int, np.integer))
-                                or threads < 1):
-        raise ValueError(f"threads: expected an integer >= 1 or None, got {threads!r}")
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+        raise ValueError(f"threads: expected an integer >= 1, got {threads!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
     if isinstance(memory_budget_bytes, bool) or not np.isfinite(memory_budget_bytes) or memory_budget_bytes <= 0:
@@ -434,20 +439,10 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
     draw = draw_lines(field, grid.duration, cutoff_Hz, seed, period=grid.period, factor_at=factor_at,
                       column_order=column_order)
     n, K = field.n_processes, draw.frequency.size
-    plans = [_block_plan(len(b), K, grid, 1 if threads is None else threads) for b in draw.blocks]
-    record_bytes = 8 * grid.n_samples * n
-    least = DEFAULT_MAX_BYTES + max(plan.fixed_bytes + plan.smallest_chunk * (plan.factor_bytes_per_row
-                                                                             + plan.bytes_per_process)
-                                    for plan in plans)
-    if least > memory_budget_bytes:
-        raise ValueError(f"the smallest chunk of processes needs {least / 2**20:.3g} MiB (factor rows, lines and "
-                         f"FFT of two processes), above the memory budget of {memory_budget_bytes / 2**20:.3g} MiB;"
-                         " raise the memory budget, lower the cut-off or shorten the period")
-    in_memory = record_bytes + least <= memory_budget_bytes
-    if not in_memory and hdf5_path is None:
-        raise ValueError(f"the record needs {record_bytes / 2**20:.3g} MiB, above the memory budget of "
-                         f"{memory_budget_bytes / 2**20:.3g} MiB with its working memory; give hdf5_path to "
-                         "stream it in chunks")
+    plans = [_block_plan(len(b), K, grid, threads) for b in draw.blocks]
+    least, record_bytes = _memory(plans, grid, n)
+    _check_memory(least, record_bytes, memory_budget_bytes, hdf5_path is not None)
+    in_memory = hdf5_path is None
     available = memory_budget_bytes - DEFAULT_MAX_BYTES - (record_bytes if in_memory else 0)
     values = np.empty((grid.n_samples, n)) if in_memory else None
     line_std = np.empty(n)
@@ -568,7 +563,7 @@ class _PairPool:
     each thread with its own copy of the transform's buffer; at most two pairs per thread wait."""
 
     def __init__(self, transform, threads):
-        self.threads = 1 if threads is None else int(threads)
+        self.threads = int(threads)
         self.idle = queue.SimpleQueue()
         for copy in [transform] + [transform.copy() for _ in range(self.threads - 1)]:
             self.idle.put(copy)
@@ -601,6 +596,33 @@ class _PairPool:
         for future in self.pending:
             future.result()
         self.pending.clear()
+
+
+def generation_memory(field, duration, dt, cutoff_Hz, *, period=None, threads=DEFAULT_THREADS):
+    """Memory of :func:`generate_wind` before any work [bytes]: ``(least, record)``, the working memory of its
+    smallest chunk of processes (factor rows, FFT buffers and twiddles of the largest block) and the record
+    ``8 n n_t`` kept in memory when it is not streamed. Arguments as for :func:`generate_wind`."""
+    grid = time_grid(duration, dt, cutoff_Hz, period, field=field)
+    period = grid.period
+    K = int(np.floor(float(cutoff_Hz) * period + LINE_ROUNDING))
+    return _memory([_block_plan(len(b), K, grid, threads) for b in field.blocks()], grid, field.n_processes)
+
+
+def _memory(plans, grid, n):
+    least = DEFAULT_MAX_BYTES + max(plan.fixed_bytes + plan.smallest_chunk * (plan.factor_bytes_per_row
+                                                                             + plan.bytes_per_process)
+                                    for plan in plans)
+    return least, 8 * grid.n_samples * n
+
+
+def _check_memory(least, record_bytes, budget, streamed):
+    if least > budget:
+        raise ValueError(f"the smallest chunk of processes needs {least / 2**20:.3g} MiB (factor rows, lines and "
+                         f"FFT of two processes), above the memory budget of {budget / 2**20:.3g} MiB; raise the "
+                         "memory budget, lower the cut-off or shorten the period")
+    if not streamed and record_bytes + least > budget:
+        raise ValueError(f"the record needs {record_bytes / 2**20:.3g} MiB, above the memory budget of "
+                         f"{budget / 2**20:.3g} MiB with its working memory; give hdf5_path to stream it in chunks")
 
 
 def _column_std(histories):

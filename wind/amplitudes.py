@@ -75,7 +75,7 @@ _CHAIN_WORK_ARRAYS = 4
 """Arrays of n_b float64 alive per frequency while a chain's closed-form factor rows are formed into the result
 (the state of the recurrence, its link factors, the innovations and the column positions)."""
 
-_LINE_ROUNDING = 1e-9
+LINE_ROUNDING = 1e-9
 """Absorbs rounding in f_max * T0 when it is meant to be an integer (5 Hz x 600 s = 3000 lines)."""
 
 
@@ -458,7 +458,7 @@ def draw_lines(field, duration, f_max, seed, *, period=None, factor_at=DEFAULT_F
     f_max = float(_checks.positive("f_max", f_max))
     _check_factor_at(factor_at)
     _check_column_order(column_order, factor_at)
-    K = int(np.floor(f_max * period + _LINE_ROUNDING))
+    K = int(np.floor(f_max * period + LINE_ROUNDING))
     largest = max(len(b) for b in field.blocks())
     if K < largest:
         raise ValueError(f"f_max * period = {f_max * period:g} gives K = {K} lines, fewer than the {largest} "

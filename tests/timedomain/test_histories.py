@@ -179,20 +179,28 @@ def test_the_same_seed_gives_the_same_field_whatever_the_chunking(tmp_path, monk
     base = histories_module.DEFAULT_MAX_BYTES + plan.fixed_bytes
     one_pair = base + 2 * (plan.factor_bytes_per_row + plan.bytes_per_process)  # no room for the record
     factor_kept = base + reference.values.nbytes + 5 * plan.factor_bytes_per_row + 2 * plan.bytes_per_process
-    for budget, in_memory in ((one_pair, False), (factor_kept, True)):
+    for budget in (one_pair, factor_kept):
         chunks.clear()
         streamed = generate_wind(field, duration=200.0, dt=0.25, cutoff_Hz=1.0, seed=3, memory_budget_bytes=budget,
-                                 hdf5_path=tmp_path / f"{budget}.h5")
-        assert len(chunks) > 2 and sum(chunks) == 10 and (streamed.values is not None) == in_memory
+                                 hdf5_path=tmp_path / f"{budget}.h5", threads=1)
+        assert sum(chunks) == 10 and streamed.values is None  # streamed: not kept
+        assert budget != one_pair or max(chunks) == 2
         with h5py.File(tmp_path / f"{budget}.h5", "r") as file:
             for name in ("u", "w"):
                 np.testing.assert_array_equal(file[f"wind/{name}"][...], reference.component(name))
                 np.testing.assert_array_equal(streamed.component(name), reference.component(name))
         np.testing.assert_array_equal(streamed.sample_std, reference.sample_std)
+    chunks.clear()
+    kept = generate_wind(field, duration=200.0, dt=0.25, cutoff_Hz=1.0, seed=3, memory_budget_bytes=factor_kept,
+                         threads=1)
+    assert sum(chunks) == 10
+    np.testing.assert_array_equal(kept.values, reference.values)
     with pytest.raises(ValueError, match="hdf5_path"):
-        generate_wind(field, duration=200.0, dt=0.25, cutoff_Hz=1.0, seed=3, memory_budget_bytes=one_pair)
+        generate_wind(field, duration=200.0, dt=0.25, cutoff_Hz=1.0, seed=3, memory_budget_bytes=one_pair, threads=1)
     with pytest.raises(ValueError, match="the smallest chunk of processes needs"):
-        generate_wind(field, duration=200.0, dt=0.25, cutoff_Hz=1.0, seed=3, memory_budget_bytes=base)
+        generate_wind(field, duration=200.0, dt=0.25, cutoff_Hz=1.0, seed=3, memory_budget_bytes=base, threads=1)
+    assert histories_module.generation_memory(field, 200.0, 0.25, 1.0, period=1000.0, threads=1) == (
+        base + 2 * (plan.factor_bytes_per_row + plan.bytes_per_process), reference.values.nbytes)
 
 
 @pytest.mark.parametrize("period", [None, 130.0])
