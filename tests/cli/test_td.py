@@ -96,15 +96,16 @@ def test_an_unknown_nonlinear_model_is_refused(capsys):
 
 
 def test_wind_sizes_past_the_memory_budget_are_refused_before_any_work(capsys, tmp_path):
-    """Step 2a (71 points, u and w): 10^5 s at 0.25 s is a record of 71 x 2 x 400 000 samples (433 MiB), whose
-    lines' FFT buffers and twiddles alone exceed 64 MiB; without -o the record itself must fit."""
+    """Step 2a (71 points, u and w): over 10^5 s at 0.25 s the lines' FFT buffers and twiddles alone exceed 64 MiB;
+    without -o the record itself must fit besides them."""
     path = tmp_path / "wind.h5"
     assert main(["wind", "iabse-2a", "--speed", "30", "--duration", "100000", "--dt", "0.25", "--seed", "1",
                  "--memory-budget", "64", "-o", str(path)]) == 1
     error = capsys.readouterr().err
     assert "--memory-budget 64 MiB" in error and "--duration 100000 s" in error and "--cutoff" in error
     assert not path.exists()
-    assert main(["wind", "iabse-2a", "--speed", "30", "--duration", "20000", "--dt", "0.25", "--seed", "1",
-                 "--memory-budget", "400"]) == 1
+    # 6000 s: about 170 MiB of working memory and a record of 26 MiB
+    assert main(["wind", "iabse-2a", "--speed", "30", "--duration", "6000", "--dt", "0.25", "--seed", "1",
+                 "--memory-budget", "180"]) == 1
     error = capsys.readouterr().err
-    assert "the record of 71 points x 2 components, 80000 samples" in error and "-o FILE.h5" in error
+    assert "the record of 71 points x 2 components, 24000 samples" in error and "-o FILE.h5" in error
