@@ -1,11 +1,14 @@
 """Runs pyconturb 2.7.4 in the benchmark-only venv (not a project dependency); called by benchmarks/windgen.py.
 
 Reads a JSON job (points, speed, sigma, decay coefficients, an .npy of one-sided spectra on pyconturb's frequency
-grid, nt, T, seed) and prints JSON: the best wall time over the frequency chunkings tried and the sample std per
-component. The spectra come precomputed from the project's wind package; the Davenport coherence
-exp(-C f r / U) is the benchmark's input (IABSE step 2a README), written here for pyconturb's callable interface.
+grid, nt, T, seed, the nf_chunk values to try) and prints JSON: the wall time of each chunking, the best, the sample
+std per component and the peak resident memory of this process. The spectra come precomputed from the project's
+wind package; the Davenport coherence exp(-C f r / U) is the benchmark's input (IABSE step 2a README), written here
+for pyconturb's callable interface, with coherence 0 at f = 0 as the anchor runs it (the f = 0 line carries no
+energy; a coherence of 1 there is of rank one and breaks the Cholesky factorisation of any chunk holding it).
 """
 import json
+import resource
 import sys
 import time
 
@@ -41,24 +44,19 @@ def wsp_func(spat_df, **kwargs):
 
 
 def davenport(ic, freq, r, **kwargs):
-    return np.exp(-decay[ic] * freq * r / U)
+    return np.where(freq > 0, np.exp(-decay[ic] * freq * r / U), 0.0)
 
 
-results, failures, turb = {}, {}, None
+results, turb = {}, None
 for chunk in job["chunks"]:
     start = time.perf_counter()
-    try:
-        turb = gen_turb(spat_df, T=job["T"], nt=job["nt"], coh_model=davenport, spec_func=spec_func,
-                        sig_func=sig_func, wsp_func=wsp_func, seed=job["seed"], nf_chunk=chunk)
-    except np.linalg.LinAlgError as error:  # Cholesky of the f = 0 coherence (all ones) in a multi-frequency chunk
-        failures[str(chunk)] = str(error)
-        continue
+    turb = gen_turb(spat_df, T=job["T"], nt=job["nt"], coh_model=davenport, spec_func=spec_func,
+                    sig_func=sig_func, wsp_func=wsp_func, seed=job["seed"], nf_chunk=chunk)
     results[chunk] = time.perf_counter() - start
-if turb is None:
-    raise SystemExit(f"pyconturb failed for every chunking: {failures}")
 best = min(results, key=results.get)
 values = turb.values - turb.values.mean(axis=0)
 std = values.std(axis=0)
-print(json.dumps({"times_s": {str(k): v for k, v in results.items()}, "failures": failures, "best_chunk": best,
+print(json.dumps({"times_s": {str(k): v for k, v in results.items()}, "best_chunk": best,
                   "best_time_s": results[best], "sample_std_u": std[0::2].tolist(),
-                  "sample_std_w": std[1::2].tolist()}))
+                  "sample_std_w": std[1::2].tolist(),
+                  "peak_rss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))

@@ -1,109 +1,221 @@
-"""Wind-field generation: buffet (Shinozuka-Deodatis lines, FFT form of Deodatis) versus pyconturb 2.7.4.
+"""Wind-field generation: buffet (Shinozuka-Deodatis lines, FFT form of Deodatis) against pyconturb 2.7.4.
 
-The IABSE step 2a field (71 deck nodes, u and w, von Karman spectra, Davenport coherence C_u = 10, C_w = 6.5,
-U = 30 m/s) and a 201-point field on the same deck, 600 s at dt = 0.1 s (all 3000 frequencies up to the Nyquist
-frequency, 5 Hz, as pyconturb simulates). buffet's period is its default, n_max x 600 s (each process resolved
-at 1 / 600 Hz, as pyconturb's record resolves it), the record the first 600 s. pyconturb runs in a separate
-benchmark-only venv with the same points, spectra (computed by wind.field.point_spectra on its frequency grid) and
-coherence; its fastest frequency chunking is reported.
+1. The anchor's run: the IABSE step 2a field (71 deck nodes, u and w, von Karman spectra, Davenport coherence
+   C_u = 10, C_w = 6.5) at U = 45 m/s, 600 s at dt = 0.1 s, every frequency up to 5 Hz (Nyquist, as pyconturb
+   simulates). buffet's `timedomain.generate_wind` with its defaults (period n_max x 600 s, factor per outer
+   interval, drawn column order, the chain factor of Davenport's coherence along the deck, threads = cores), best
+   of 3 in this process; pyconturb's `gen_turb` on the same points, spectra and coherence (0 at f = 0), seed 1, at
+   the best of its documented chunkings nf_chunk 16, 64, 256 (the anchor's settings). Ratio printed with the
+   statistics of both: every point's std against the band-limited target, in units of one record's sampling error.
+2. Scaling: deck lines of 71, 201, 500, 1000, 2000 points on the step 2a deck, u and w, 600 s at dt = 0.25 s up to
+   2 Hz (Nyquist), each run in a child process (wall time and peak resident memory); buffet streams to HDF5 (the
+   memory of a chunk), pyconturb at its best chunking of part 1 and only up to --pyconturb-max-points (and a
+   --timeout per run).
+3. A field with no line structure: the 71 deck points and two towers of 20 points each (x = -812 and 812 m, z
+   from 10 to 200 m), decay along x and z (C_z = C_x): buffet factorises it dense (Cholesky per interval).
 
-Same target statistics: the std of u and w at every point against the model's std below 5 Hz, in units of the
-sampling error of one 600 s record of a Gaussian process, sigma_err / sigma = sqrt(int_0^fc G^2 df / T) / (2 sigma^2)
-(the sample variance has variance int G^2 df / T, G one-sided). Usage (see benchmarks/README.md):
+Usage (see benchmarks/README.md):
 
-    /work/venv/bin/python benchmarks/windgen.py [--pyconturb-python /work/bench-venv/bin/python]
+    python benchmarks/windgen.py --pyconturb-python PCT_ENV/bin/python [--points 71,201,500,1000,2000]
 """
 import argparse
 import json
 import os
 import platform
+import resource
 import subprocess
+import sys
 import tempfile
 import time
 
 import numpy as np
 
 from buffet.cases.case import load_case
-from buffet.timedomain import generate_wind
-from buffet.wind.field import WindField
+from buffet.timedomain.histories import DEFAULT_THREADS, generate_wind
+from buffet.wind.field import Turbulence, WindField
 
-U, DURATION, DT = 30.0, 600.0, 0.1
-CUTOFF = 0.5 / DT
+U, DURATION = 45.0, 600.0
+ANCHOR_DT, SCALING_DT = 0.1, 0.25
+ANCHOR_CHUNKS = (16, 64, 256)
+TOWER_X, TOWER_Z = (-812.0, 812.0), np.linspace(10.0, 200.0, 20)
 
 
-def fields():
+def deck_line(n):
     case = load_case("iabse-2a")
-    step_2a = case.wind_field(U)
     nodes = case.model.nodes
-    x = np.linspace(nodes[0, 0], nodes[-1, 0], 201)
+    if n == nodes.shape[0]:
+        return case.wind_field(U)
+    x = np.linspace(nodes[0, 0], nodes[-1, 0], n)
     points = np.column_stack([x, np.zeros_like(x), np.interp(x, nodes[:, 0], nodes[:, 2])])
-    return {"step 2a, 71 points": step_2a, "201 points": WindField(points, U, case.turbulence)}
+    return WindField(points, U, case.turbulence)
 
 
-def sampling_error(field, band_std):
+def deck_and_towers():
+    case = load_case("iabse-2a")
+    towers = [np.column_stack([np.full(TOWER_Z.size, x), np.zeros(TOWER_Z.size), TOWER_Z]) for x in TOWER_X]
+    decay = {c: (d[0], 0.0, d[0]) for c, d in case.turbulence.decay.items()}
+    turbulence = Turbulence(**{**vars(case.turbulence), "decay": decay})
+    return WindField(np.vstack([case.model.nodes] + towers), U, turbulence)
+
+
+def field_of(name):
+    return deck_and_towers() if name == "towers" else deck_line(int(name))
+
+
+def sampling_error(field, band_std, cutoff):
     """Relative standard error of the std of one record of DURATION per process, (n,)."""
-    f = np.linspace(0.0, CUTOFF, 50001)
+    f = np.linspace(0.0, cutoff, 50001)
     spectra = field.point_spectra(f).reshape(f.size, -1)
     return 0.5 * np.sqrt(np.trapezoid(spectra**2, f, axis=0) / DURATION) / band_std**2
 
 
-def run_buffet(field):
-    start = time.perf_counter()
-    wind = generate_wind(field, DURATION, DT, CUTOFF, seed=1)
-    elapsed = time.perf_counter() - start
-    return elapsed, wind
+def pyconturb_job(field, dt, chunks):
+    return dict(points=np.asarray(field.points).tolist(), speed=U,
+                sigma={c: float(field.sigma[field.turbulence.components.index(c)].mean()) for c in ("u", "w")},
+                decay={c: field.turbulence.decay[c][0] for c in ("u", "w")}, nt=int(round(DURATION / dt)),
+                T=DURATION, seed=1, chunks=list(chunks))
 
 
-def run_pyconturb(python, field, chunks):
-    nt = int(round(DURATION / DT))
-    f = np.fft.rfftfreq(nt, DT)
+def run_pyconturb(python, field, dt, chunks, timeout=None):
+    job = pyconturb_job(field, dt, chunks)
     with tempfile.TemporaryDirectory() as folder:
         path = os.path.join(folder, "spectra.npy")
-        spectra = field.point_spectra(f)  # (n_f, n_c, n_p), components u, w
+        spectra = field.point_spectra(np.fft.rfftfreq(job["nt"], dt))  # (n_f, n_c, n_p), components u, w
         spectra[0] = 0.0
         np.save(path, spectra)
-        decay = {c: field.turbulence.decay[c][0] for c in ("u", "w")}
-        sigma = {c: float(field.sigma[field.turbulence.components.index(c)].mean()) for c in ("u", "w")}
-        job = dict(points=np.asarray(field.points).tolist(), speed=U, sigma=sigma, decay=decay, spectra=path, nt=nt,
-                   T=DURATION, seed=1, chunks=chunks)
-        output = subprocess.run([python, os.path.join(os.path.dirname(__file__), "_pyconturb_driver.py")],
-                                input=json.dumps(job), capture_output=True, text=True)
-        if output.returncode:
-            raise RuntimeError(f"pyconturb driver failed:\n{output.stderr}")
+        job["spectra"] = path
+        try:
+            output = subprocess.run([python, "-W", "ignore", os.path.join(os.path.dirname(__file__),
+                                                                          "_pyconturb_driver.py")],
+                                    input=json.dumps(job), capture_output=True, text=True, timeout=timeout)
+        except subprocess.TimeoutExpired:
+            return None
+    if output.returncode:
+        raise RuntimeError(f"pyconturb driver failed:\n{output.stderr}")
     return json.loads(output.stdout)
+
+
+def child(name, dt, threads):
+    """One buffet run in this (child) process, streamed to HDF5: prints JSON time, peak memory and stds."""
+    field = field_of(name)
+    with tempfile.TemporaryDirectory() as folder:
+        start = time.perf_counter()
+        wind = generate_wind(field, DURATION, dt, 0.5 / dt, seed=1, hdf5_path=os.path.join(folder, "wind.h5"),
+                             threads=threads)
+        elapsed = time.perf_counter() - start
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    print(json.dumps({"time_s": elapsed, "cpu_s": usage.ru_utime + usage.ru_stime,
+                      "peak_rss_MiB": usage.ru_maxrss / 1024, "points": field.n_points,
+                      "chain": [field.markov_chain(b) is not None for b in range(len(field.blocks()))]}))
+
+
+def run_child(name, dt, threads, timeout=None):
+    try:
+        output = subprocess.run([sys.executable, __file__, "--child", str(name), "--dt", str(dt), "--threads",
+                                 str(threads)], capture_output=True, text=True, timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return None
+    if output.returncode:
+        raise RuntimeError(f"buffet child failed:\n{output.stderr}")
+    return json.loads(output.stdout.splitlines()[-1])
+
+
+def header():
+    load = os.getloadavg()
+    return (f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, Python "
+            f"{platform.python_version()}, numpy {np.__version__}; date {time.strftime('%Y-%m-%d %H:%M %Z')}; "
+            f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
+
+
+def anchor_run(python):
+    field, cutoff = deck_line(71), 0.5 / ANCHOR_DT
+    times = {}
+    for threads in (DEFAULT_THREADS, 1):
+        best = None
+        for _ in range(3):
+            wind = generate_wind(field, DURATION, ANCHOR_DT, cutoff, seed=1, threads=threads)
+            best = wind.generation_time_s if best is None else min(best, wind.generation_time_s)
+        times[threads] = best
+    theirs = run_pyconturb(python, field, ANCHOR_DT, ANCHOR_CHUNKS)
+    print(f"1. step 2a, 71 points x (u, w), U = {U} m/s, {DURATION} s at dt = {ANCHOR_DT} s, to {cutoff} Hz")
+    print(f"   buffet best of 3: {times[DEFAULT_THREADS]:.3f} s ({DEFAULT_THREADS} threads), {times[1]:.3f} s "
+          f"(1 thread)")
+    print(f"   pyconturb 2.7.4: best {theirs['best_time_s']:.2f} s at nf_chunk {theirs['best_chunk']} "
+          f"(all: {', '.join(f'{k}: {v:.2f} s' for k, v in theirs['times_s'].items())})")
+    print(f"   ratio pyconturb best / buffet: {theirs['best_time_s'] / times[DEFAULT_THREADS]:.1f} "
+          f"({DEFAULT_THREADS} threads), {theirs['best_time_s'] / times[1]:.1f} (1 thread)")
+    error = sampling_error(field, wind.band_target_std, cutoff)
+    n_p = field.n_points
+    for c, component in enumerate(wind.components):
+        columns = slice(c * n_p, (c + 1) * n_p)
+        target, sigma_err = wind.band_target_std[columns], error[columns]
+        print(f"   {component}: target std below {cutoff:g} Hz {target.mean():.3f} m/s (model "
+              f"{field.sigma[c].mean():.3f}); sampling error of one record {100 * sigma_err.mean():.1f} %")
+        for label, std in (("buffet", wind.sample_std[columns]),
+                           ("pyconturb", np.asarray(theirs[f"sample_std_{component}"]))):
+            z = (std / target - 1.0) / sigma_err
+            print(f"      {label:9s} mean {std.mean():.3f} m/s ({100 * (std.mean() / target.mean() - 1):+.1f} %), "
+                  f"per point {std.min():.3f} to {std.max():.3f}; deviation / sampling error: mean {z.mean():+.2f}, "
+                  f"largest |.| {np.abs(z).max():.2f}")
+    return theirs["best_chunk"]
+
+
+def scaling(python, sizes, chunk, max_points, timeout):
+    print(f"2. deck lines, u and w, {DURATION} s at dt = {SCALING_DT} s to {0.5 / SCALING_DT} Hz; buffet streamed "
+          f"to HDF5 ({DEFAULT_THREADS} threads), pyconturb at nf_chunk {chunk} up to {max_points} points, "
+          f"timeout {timeout} s")
+    print("   | points | buffet time | buffet CPU | buffet peak | pyconturb time | pyconturb peak | ratio | load |")
+    for n in sizes:
+        ours = run_child(n, SCALING_DT, DEFAULT_THREADS)
+        theirs = run_pyconturb(python, deck_line(n), SCALING_DT, [chunk], timeout) if n <= max_points else None
+        load = os.getloadavg()[0]
+        if theirs is None:
+            their_cells = (f"not run (> {max_points} points)" if n > max_points else f"> {timeout} s (stopped)", "",
+                           "")
+        else:
+            their_cells = (f"{theirs['best_time_s']:.2f} s", f"{theirs['peak_rss_MiB']:.0f} MiB",
+                           f"{theirs['best_time_s'] / ours['time_s']:.1f}")
+        print(f"   | {n} | {ours['time_s']:.2f} s | {ours['cpu_s']:.2f} s | {ours['peak_rss_MiB']:.0f} MiB | "
+              f"{' | '.join(their_cells)} | {load:.2f} |", flush=True)
+
+
+def towers(python, chunk):
+    field = deck_and_towers()
+    ours = run_child("towers", SCALING_DT, DEFAULT_THREADS)
+    theirs = run_pyconturb(python, field, SCALING_DT, [chunk])
+    print(f"3. deck and two towers, {field.n_points} points x (u, w), no line structure (chains: {ours['chain']}), "
+          f"{DURATION} s at dt = {SCALING_DT} s: buffet {ours['time_s']:.2f} s (CPU {ours['cpu_s']:.2f} s, peak "
+          f"{ours['peak_rss_MiB']:.0f} MiB), pyconturb {theirs['best_time_s']:.2f} s (peak "
+          f"{theirs['peak_rss_MiB']:.0f} MiB), ratio {theirs['best_time_s'] / ours['time_s']:.1f}; load "
+          f"{os.getloadavg()[0]:.2f}")
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--pyconturb-python", default="/work/bench-venv/bin/python",
-                        help="python of the venv with pyconturb 2.7.4")
-    parser.add_argument("--chunks", default="1,10,100", help="pyconturb nf_chunk values to try")
+    parser.add_argument("--pyconturb-python", help="python of the venv with pyconturb 2.7.4")
+    parser.add_argument("--points", default="71,201,500,1000,2000", help="deck-line sizes of the scaling table")
+    parser.add_argument("--pyconturb-max-points", type=int, default=500,
+                        help="largest field pyconturb is run on in the scaling table")
+    parser.add_argument("--timeout", type=float, default=600.0, help="seconds allowed to each pyconturb run")
+    parser.add_argument("--parts", default="1,2,3", help="parts to run (1 anchor, 2 scaling, 3 towers)")
+    parser.add_argument("--child", help=argparse.SUPPRESS)
+    parser.add_argument("--dt", type=float, help=argparse.SUPPRESS)
+    parser.add_argument("--threads", type=int, help=argparse.SUPPRESS)
     args = parser.parse_args()
-    chunks = [int(c) for c in args.chunks.split(",")]
-    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
-          f"date {time.strftime('%Y-%m-%d %H:%M')}; U = {U} m/s, {DURATION} s at dt = {DT} s")
-    for name, field in fields().items():
-        ours, wind = run_buffet(field)
-        theirs = run_pyconturb(args.pyconturb_python, field, chunks)
-        period = wind.time.size  # samples of the record; the period is in the generator's line grid
-        print(f"{name}: buffet {ours:.2f} s, pyconturb {theirs['best_time_s']:.2f} s (nf_chunk "
-              f"{theirs['best_chunk']}; all {theirs['times_s']}; failed {list(theirs['failures'])}), ratio "
-              f"{theirs['best_time_s'] / ours:.1f} ({period} samples)")
-        error = sampling_error(field, wind.band_target_std)
-        n_p = field.n_points
-        for c, component in enumerate(wind.components):
-            columns = slice(c * n_p, (c + 1) * n_p)
-            target, sigma_err = wind.band_target_std[columns], error[columns]
-            model = field.sigma[c]
-            ours_std = wind.sample_std[columns]
-            theirs_std = np.asarray(theirs[f"sample_std_{component}"])
-            print(f"   {component}: target std below 5 Hz {target.mean():.3f} m/s (model {model.mean():.3f}); "
-                  f"sampling error of one record {100 * sigma_err.mean():.1f} %")
-            for label, std, reference in (("buffet", ours_std, target), ("pyconturb", theirs_std, target)):
-                z = (std / reference - 1.0) / sigma_err
-                print(f"      {label:9s} mean {std.mean():.3f} m/s ({100 * (std.mean() / reference.mean() - 1):+.1f} %)"
-                      f", per point {std.min():.3f} to {std.max():.3f}; deviation / sampling error: mean "
-                      f"{z.mean():+.2f}, largest |.| {np.abs(z).max():.2f}")
+    if args.child is not None:
+        child(args.child, args.dt, args.threads)
+        return
+    if args.pyconturb_python is None:
+        parser.error("--pyconturb-python PATH is required (the python of the venv with pyconturb 2.7.4)")
+    parts = {int(p) for p in args.parts.split(",")}
+    print(header())
+    chunk = anchor_run(args.pyconturb_python) if 1 in parts else ANCHOR_CHUNKS[0]
+    if 2 in parts:
+        scaling(args.pyconturb_python, [int(n) for n in args.points.split(",")], chunk, args.pyconturb_max_points,
+                args.timeout)
+    if 3 in parts:
+        towers(args.pyconturb_python, chunk)
+    print(header())
 
 
 if __name__ == "__main__":
