@@ -8,7 +8,7 @@ for pyconturb's callable interface, with coherence 0 at f = 0 as the anchor runs
 energy; a coherence of 1 there is of rank one and breaks the Cholesky factorisation of any chunk holding it).
 """
 import json
-import resource
+import re
 import sys
 import time
 
@@ -47,6 +47,13 @@ def davenport(ic, freq, r, **kwargs):
     return np.where(freq > 0, np.exp(-decay[ic] * freq * r / U), 0.0)
 
 
+def peak_rss_MiB():
+    """This process's peak resident memory (VmHWM: its own address space, not the parent's, which ru_maxrss
+    carries across exec)."""
+    with open("/proc/self/status") as status:
+        return int(re.search(r"VmHWM:\s+(\d+) kB", status.read()).group(1)) / 1024
+
+
 results, turb = {}, None
 for chunk in job["chunks"]:
     start = time.perf_counter()
@@ -59,4 +66,4 @@ std = values.std(axis=0)
 print(json.dumps({"times_s": {str(k): v for k, v in results.items()}, "best_chunk": best,
                   "best_time_s": results[best], "sample_std_u": std[0::2].tolist(),
                   "sample_std_w": std[1::2].tolist(),
-                  "peak_rss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+                  "peak_rss_MiB": peak_rss_MiB()}))

@@ -22,6 +22,7 @@ import argparse
 import json
 import os
 import platform
+import re
 import resource
 import subprocess
 import sys
@@ -104,8 +105,10 @@ def child(name, dt, threads):
                              threads=threads)
         elapsed = time.perf_counter() - start
     usage = resource.getrusage(resource.RUSAGE_SELF)
+    with open("/proc/self/status") as status:  # VmHWM: this process's own peak (ru_maxrss carries the parent's)
+        peak = int(re.search(r"VmHWM:\s+(\d+) kB", status.read()).group(1)) / 1024
     print(json.dumps({"time_s": elapsed, "cpu_s": usage.ru_utime + usage.ru_stime,
-                      "peak_rss_MiB": usage.ru_maxrss / 1024, "points": field.n_points,
+                      "peak_rss_MiB": peak, "points": field.n_points,
                       "chain": [field.markov_chain(b) is not None for b in range(len(field.blocks()))]}))
 
 
@@ -198,6 +201,8 @@ def main():
                         help="largest field pyconturb is run on in the scaling table")
     parser.add_argument("--timeout", type=float, default=600.0, help="seconds allowed to each pyconturb run")
     parser.add_argument("--parts", default="1,2,3", help="parts to run (1 anchor, 2 scaling, 3 towers)")
+    parser.add_argument("--pyconturb-chunk", type=int,
+                        help="nf_chunk of parts 2 and 3 when part 1 (which finds pyconturb's best) is not run")
     parser.add_argument("--child", help=argparse.SUPPRESS)
     parser.add_argument("--dt", type=float, help=argparse.SUPPRESS)
     parser.add_argument("--threads", type=int, help=argparse.SUPPRESS)
@@ -209,7 +214,9 @@ def main():
         parser.error("--pyconturb-python PATH is required (the python of the venv with pyconturb 2.7.4)")
     parts = {int(p) for p in args.parts.split(",")}
     print(header())
-    chunk = anchor_run(args.pyconturb_python) if 1 in parts else ANCHOR_CHUNKS[0]
+    if 1 not in parts and args.pyconturb_chunk is None:
+        parser.error("--pyconturb-chunk is required without part 1 (give pyconturb's best nf_chunk of part 1)")
+    chunk = anchor_run(args.pyconturb_python) if 1 in parts else args.pyconturb_chunk
     if 2 in parts:
         scaling(args.pyconturb_python, [int(n) for n in args.points.split(",")], chunk, args.pyconturb_max_points,
                 args.timeout)

@@ -7,13 +7,12 @@ import sys
 
 import numpy as np
 
-from buffet.analysis import fd, td
+from buffet.analysis import td
 from buffet.analysis.configuration import Configuration
 from buffet.cases.syntax import parse_numbers
 from buffet.cli.common import case_and_settings, check_output_file, require_finite
 from buffet.store.hdf5 import replacing, require_free_space
 from buffet.store.histories import write_histories
-from buffet.timedomain.histories import generation_memory
 
 BYTES_PER_SAMPLE = 8
 
@@ -24,23 +23,21 @@ def _integer(text: str, option: str) -> int:
     return int(text)
 
 
-def _check_wind_memory(field, settings, budget_MiB, streamed):
-    """Refuse, before any work, a field whose generation does not fit ``--memory-budget``, naming what to change."""
-    least, record = generation_memory(field, settings.td_duration_s, settings.td_dt_s, settings.td_cutoff_Hz,
-                                      period=settings.td_period_s)
-    budget = budget_MiB * 2**20
-    sizes = (f"{field.n_points} points x {len(field.turbulence.components)} components, "
+def _wind_memory_error(error, case, settings, budget_MiB):
+    """The generator's refusal of a size past the memory budget (before any work), in the command's options."""
+    sizes = (f"{case.grid.n_points} points x {len(case.turbulence.components)} components, "
              f"{round(settings.td_duration_s / settings.td_dt_s)} samples (--duration {settings.td_duration_s:g} s, "
              f"--dt {settings.td_dt_s:g} s)")
-    if least > budget:
-        raise ValueError(f"--memory-budget {budget_MiB:g} MiB: {sizes} need at least {least / 2**20:.0f} MiB of "
-                         f"working memory (FFT buffers and twiddles of the largest block, up to --cutoff "
-                         f"{settings.td_cutoff_Hz:g} Hz over its period); raise --memory-budget, or lower --cutoff "
-                         "or --period")
-    if not streamed and record + least > budget:
-        raise ValueError(f"--memory-budget {budget_MiB:g} MiB: the record of {sizes} needs {record / 2**20:.0f} MiB "
-                         f"in memory besides {least / 2**20:.0f} MiB of working memory; give -o FILE.h5 to stream "
-                         "it to HDF5 in chunks, raise --memory-budget, or shorten --duration or raise --dt")
+    least = error.least_bytes / 2**20
+    if error.least_bytes > error.budget_bytes:
+        return ValueError(f"--memory-budget {budget_MiB:g} MiB: {sizes} need at least {least:.0f} MiB of working "
+                          f"memory (FFT buffers and twiddles of the largest block, up to --cutoff "
+                          f"{settings.td_cutoff_Hz:g} Hz over its period); raise --memory-budget, or lower --cutoff "
+                          "or --period")
+    return ValueError(f"--memory-budget {budget_MiB:g} MiB: the record of {sizes} needs "
+                      f"{error.record_bytes / 2**20:.0f} MiB in memory besides {least:.0f} MiB of working memory; "
+                      "give -o FILE.h5 to stream it to HDF5 in chunks, raise --memory-budget, or shorten --duration "
+                      "or raise --dt")
 
 
 def wind(args) -> int:
@@ -55,16 +52,21 @@ def wind(args) -> int:
     config = Configuration.of(case, settings)
     speed = settings.speeds_m_s[0]
     n_samples = round(settings.td_duration_s / settings.td_dt_s)
-    _check_wind_memory(fd.td_field(config, speed), settings, budget, streamed=args.output is not None)
-    if args.output is not None:
-        check_output_file(args.output, case, overwrite=args.overwrite)
-        n_processes = case.grid.n_points * len(case.turbulence.components)
-        require_free_space(args.output, n_samples * n_processes * BYTES_PER_SAMPLE, "-o")
-        with replacing(args.output) as temporary:
-            histories = td.wind(config, speed, seed, hdf5_path=temporary, memory_budget_bytes=int(budget * 2**20))
-            require_finite({"the histories": histories.sample_std}, f"{case.name} at U = {speed:g} m/s")
-    else:
-        histories = td.wind(config, speed, seed, memory_budget_bytes=int(budget * 2**20))
+    try:
+        if args.output is not None:
+            check_output_file(args.output, case, overwrite=args.overwrite)
+            n_processes = case.grid.n_points * len(case.turbulence.components)
+            require_free_space(args.output, n_samples * n_processes * BYTES_PER_SAMPLE, "-o")
+            with replacing(args.output) as temporary:
+                histories = td.wind(config, speed, seed, hdf5_path=temporary,
+                                    memory_budget_bytes=int(budget * 2**20))
+                require_finite({"the histories": histories.sample_std}, f"{case.name} at U = {speed:g} m/s")
+        else:
+            histories = td.wind(config, speed, seed, memory_budget_bytes=int(budget * 2**20))
+    except ValueError as error:
+        if not hasattr(error, "least_bytes"):  # timedomain.histories.MemoryBudgetError, raised before any work
+            raise
+        raise _wind_memory_error(error, case, settings, budget) from error
     n_p = histories.n_points
     components = {}
     for c, name in enumerate(histories.components):

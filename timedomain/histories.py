@@ -436,12 +436,12 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
     if isinstance(memory_budget_bytes, bool) or not np.isfinite(memory_budget_bytes) or memory_budget_bytes <= 0:
         raise ValueError(f"memory_budget_bytes: expected a size > 0 [bytes], got {memory_budget_bytes!r}")
     start = time.perf_counter()
+    n, K = field.n_processes, _line_count(cutoff_Hz, grid.period)
+    plans = [_block_plan(len(b), K, grid, threads) for b in field.blocks()]
+    least, record_bytes = _memory(plans, grid, n)
+    _check_memory(least, record_bytes, memory_budget_bytes, hdf5_path is not None)  # before any allocation
     draw = draw_lines(field, grid.duration, cutoff_Hz, seed, period=grid.period, factor_at=factor_at,
                       column_order=column_order)
-    n, K = field.n_processes, draw.frequency.size
-    plans = [_block_plan(len(b), K, grid, threads) for b in draw.blocks]
-    least, record_bytes = _memory(plans, grid, n)
-    _check_memory(least, record_bytes, memory_budget_bytes, hdf5_path is not None)
     in_memory = hdf5_path is None
     available = memory_budget_bytes - DEFAULT_MAX_BYTES - (record_bytes if in_memory else 0)
     values = np.empty((grid.n_samples, n)) if in_memory else None
@@ -603,9 +603,24 @@ def generation_memory(field, duration, dt, cutoff_Hz, *, period=None, threads=DE
     smallest chunk of processes (factor rows, FFT buffers and twiddles of the largest block) and the record
     ``8 n n_t`` kept in memory when it is not streamed. Arguments as for :func:`generate_wind`."""
     grid = time_grid(duration, dt, cutoff_Hz, period, field=field)
-    period = grid.period
-    K = int(np.floor(float(cutoff_Hz) * period + LINE_ROUNDING))
-    return _memory([_block_plan(len(b), K, grid, threads) for b in field.blocks()], grid, field.n_processes)
+    return _memory([_block_plan(len(b), _line_count(cutoff_Hz, grid.period), grid, threads) for b in field.blocks()],
+                   grid, field.n_processes)
+
+
+def _line_count(cutoff_Hz, period):
+    """K = floor(f_max T0), as :func:`wind.amplitudes.draw_lines` counts the lines."""
+    return int(np.floor(float(cutoff_Hz) * period + LINE_ROUNDING))
+
+
+class MemoryBudgetError(ValueError):
+    """A generation past the memory budget, refused before any work: ``least_bytes`` (the working memory of the
+    smallest chunk), ``record_bytes`` (the record, kept in memory unless streamed), ``budget_bytes`` and
+    ``streamed``, so that a caller can name its own options."""
+
+    def __init__(self, message, least_bytes, record_bytes, budget_bytes, streamed):
+        super().__init__(message)
+        self.least_bytes, self.record_bytes = least_bytes, record_bytes
+        self.budget_bytes, self.streamed = budget_bytes, streamed
 
 
 def _memory(plans, grid, n):
@@ -616,13 +631,15 @@ def _memory(plans, grid, n):
 
 
 def _check_memory(least, record_bytes, budget, streamed):
+    sizes = (least, record_bytes, budget, streamed)
     if least > budget:
-        raise ValueError(f"the smallest chunk of processes needs {least / 2**20:.3g} MiB (factor rows, lines and "
-                         f"FFT of two processes), above the memory budget of {budget / 2**20:.3g} MiB; raise the "
-                         "memory budget, lower the cut-off or shorten the period")
+        raise MemoryBudgetError(f"the smallest chunk of processes needs {least / 2**20:.3g} MiB (factor rows, lines "
+                                f"and FFT of two processes), above the memory budget of {budget / 2**20:.3g} MiB; "
+                                "raise the memory budget, lower the cut-off or shorten the period", *sizes)
     if not streamed and record_bytes + least > budget:
-        raise ValueError(f"the record needs {record_bytes / 2**20:.3g} MiB, above the memory budget of "
-                         f"{budget / 2**20:.3g} MiB with its working memory; give hdf5_path to stream it in chunks")
+        raise MemoryBudgetError(f"the record needs {record_bytes / 2**20:.3g} MiB, above the memory budget of "
+                                f"{budget / 2**20:.3g} MiB with its working memory; give hdf5_path to stream it in "
+                                "chunks", *sizes)
 
 
 def _column_std(histories):
