@@ -94,18 +94,21 @@ def _time_domain(subparsers) -> None:
     wind = _command(
         subparsers, "wind", "td:wind", "generate the case's turbulence field (Shinozuka-Deodatis) and check it",
         "Generate the turbulence of the case's wind grid at mean speed U [m/s] by the double-indexed "
-        "Shinozuka-Deodatis method (the same lines as the FD solver's, one inverse FFT per process). Prints the "
+        "Shinozuka-Deodatis method (the same lines as the FD solver's, each interval's factor columns on its lines "
+        "in an order drawn from the seed; the FFT form of Deodatis, two processes per transform, on all cores). "
+        "Prints the "
         "generation time [s] and, per component, the model's standard deviation I U [m/s], the part of it below the "
         "cut-off frequency, and the sample standard deviation [m/s] (averaged over the points).")
     add_case(wind)
     add_speeds(wind, one=True)
     add_time_domain(wind, seeds=False)
     wind.add_argument("--seed", required=True, metavar="S", help="seed (integer >= 0)")
-    add_output(wind, metavar="FILE.h5", help="write the histories [m/s] to this HDF5 file, streamed in chunks "
-               "(needed when the record exceeds the memory budget); written under a temporary name and renamed "
-               "when complete", replaceable=True)
+    add_output(wind, metavar="FILE.h5", help="write the histories [m/s] to this HDF5 file, streamed in chunks and "
+               "not kept in memory (needed when the record exceeds the memory budget); written under a temporary "
+               "name and renamed when complete", replaceable=True)
     wind.add_argument("--memory-budget", default="2048", metavar="MIB",
-                      help="memory the generator may use [MiB] (default 2048)")
+                      help="memory the generator may use [MiB] (default 2048); a size past it is refused before "
+                      "any work")
     add_json(wind)
 
     td = _command(
