@@ -40,8 +40,21 @@ columns taken at their own frequencies there no longer add up to S_jj. Cheaper a
 default. A partial last interval (``K`` not a multiple of ``n_b``) keeps the factor of its complete interval for
 the lines it has.
 
-Different blocks draw independent phases. The phases are drawn first, ``(n_blocks, K)`` at once, so a realisation
-does not depend on how it is evaluated (chunks of frequencies, of processes, one block at a time).
+Which column each line carries (``column_order``). ``"natural"``: line m of an interval carries column m (above).
+Then process j's energy on that line is ``df_b |L_jm|^2``, not ``df_b S_jj / n_b``, and a response that sees only a
+few lines of an interval (a resonance narrower than ``df_b``) gets systematically more or less than the target for
+every seed. ``"drawn"`` (default, :data:`DEFAULT_COLUMN_ORDER`): the columns are assigned to the interval's lines by
+a permutation drawn per interval from the seed, so that every line carries ``S(f_l) / T0`` in expectation
+(``E |L_j,pi(m)|^2 = S_jj / n_b``) while each interval's one-realisation estimate stays ``S(f_l)`` exactly.
+``factor_at="line"`` needs ``"natural"``.
+
+Which factor. Where the block is a Markov chain (:meth:`wind.field.WindField.markov_chain`: Davenport's coherence
+along a line at one speed) its factor is the closed form :meth:`wind.field.WindField.chain_factor`, O(n) per row and
+interval; elsewhere the Cholesky factorisation of the block's matrix (:func:`wind.decomposition.factorise`).
+
+Different blocks draw independent phases. The phases are drawn first, ``(n_blocks, K)`` at once, then the column
+permutations of every interval of every block, so a realisation does not depend on how it is evaluated (chunks of
+frequencies, of processes, one block at a time).
 """
 
 from dataclasses import dataclass
