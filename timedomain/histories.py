@@ -249,11 +249,15 @@ class _IntervalTransform:
         N, buffer = self.N, self.buffer
         n_b, M = buffer.shape
         combined = np.empty((n_b, N), dtype=complex)  # a_j + i a_j' (or of the factor rows)
-        combined.real = first.real
-        combined.imag = first.imag
-        if second is not None:
-            combined.real -= second.imag
-            combined.imag += second.real
+        if np.iscomplexobj(first) or np.iscomplexobj(second):
+            combined.real = first.real
+            combined.imag = first.imag
+            if second is not None:
+                combined.real -= second.imag
+                combined.imag += second.real
+        else:
+            combined.real = first
+            combined.imag = 0.0 if second is None else second
         if self.phasor is None:
             conjugate = np.conj(first) if second is None else np.conj(first) + 1j * np.conj(second)
             positive, negative = 0.5 * combined, 0.5 * conjugate
@@ -264,16 +268,20 @@ class _IntervalTransform:
             buffer[:, :N] = positive
         # the mirror lines P - k; they meet the positive ones only on the Nyquist line (or on zeros past line K
         # of a partial last interval), where the two halves add
-        if M - 1 - N >= N:
-            buffer[:, N : M - 1 - N] = 0.0
-            buffer[: n_b - 1, M - 1 - N] = 0.0
-            buffer[n_b - 1, M - 1] = 0.0  # line P: the mean
-            buffer[: n_b - 1, M - N:][::-1, ::-1] = negative[: n_b - 1]
-            buffer[n_b - 1, M - 1 - N : M - 1][::-1] = negative[n_b - 1]
+        rows, last = buffer[: n_b - 1], buffer[n_b - 1]
+        if M - N >= N:
+            rows[:, N : M - N] = 0.0
+            rows[:, M - N:][::-1, ::-1] = negative[: n_b - 1]
         else:
-            buffer[:, N:] = 0.0
-            buffer[: n_b - 1, M - N:][::-1, ::-1] += negative[: n_b - 1]
-            buffer[n_b - 1, M - 1 - N : M - 1][::-1] += negative[n_b - 1]
+            rows[:, N:] = 0.0
+            rows[:, M - N:][::-1, ::-1] += negative[: n_b - 1]
+        if M - 1 - N >= N:
+            last[N : M - 1 - N] = 0.0
+            last[M - 1] = 0.0  # line P: the mean
+            last[M - 1 - N : M - 1][::-1] = negative[n_b - 1]
+        else:
+            last[N:] = 0.0
+            last[M - 1 - N : M - 1][::-1] += negative[n_b - 1]
         transformed = scipy.fft.ifft(buffer, axis=1, overwrite_x=True, workers=self.workers)
         z = np.einsum("mp,mp->p", transformed[:, self.columns], self.twiddle)
         if second is not None:
