@@ -132,6 +132,14 @@ def propagate(system: DiscreteSystem, forces, initial_state=None, *, jit=True) -
     return kernel(system.transition, system.gain_now, system.gain_next, forces, state)
 
 
+EIGENVECTOR_CONDITION_LIMIT = 1e4
+"""Largest condition number of the eigenvectors of ``Phi`` for which :class:`PeriodicSolver` sums the lines in the
+eigenbasis (rounding about ``cond(V) eps`` of the state); above it, the Schur form's back-substitution."""
+
+PERIODIC_LINE_CHUNK = 4096
+"""Lines summed at a time by :meth:`PeriodicSolver.initial_state` (bounds its (n_s, chunk) complex arrays)."""
+
+
 @dataclass(frozen=True)
 class PeriodicSolver:
     """Start of the periodic solution of a discretised system under periodic line input, without integrating a
@@ -143,27 +151,52 @@ class PeriodicSolver:
         X_k = (z_k I - Phi)^-1 (G_now + z_k G_next) U_k,
 
     exactly (no truncation: the same state as integrating from rest over a period and closing it with
-    ``(I - Phi^N)^-1``). ``Phi = Q T Q^H`` (complex Schur) turns each solve into one back-substitution, done for all
-    lines at once.
+    ``(I - Phi^N)^-1``). Only ``x[0] = Re sum_k X_k`` is needed. With the eigenvectors ``Phi = V diag(d) V^-1``
+    (well conditioned: ``cond(V) <=`` :data:`EIGENVECTOR_CONDITION_LIMIT`), the sum over the lines is a Cauchy
+    sum per eigenvalue,
+
+        x[0] = Re V [ sum_m (V^-1 G_now)_jm R0_jm + (V^-1 G_next)_jm R1_jm ],
+        R0_jm = sum_k U_km / (z_k - d_j),   R1_jm = sum_k z_k U_km / (z_k - d_j),
+
+    two products of (n_s, K) by (K, n_in), no solve per line. Otherwise ``Phi = Q T Q^H`` (complex Schur) turns
+    each solve into one back-substitution, done for all lines at once.
 
     Parameters
     ----------
     system : DiscreteSystem
     unitary, triangular : (n_s, n_s) complex arrays
         ``Q`` and ``T`` of the Schur form of ``system.transition``.
+    eigenvalues : (n_s,) complex array or None
+        ``d``; None when the eigenvectors are ill-conditioned (the Schur form is used).
+    eigenvectors : (n_s, n_s) complex array or None
+        ``V``.
+    modal_gains : (2, n_s, n_in) complex array or None
+        ``V^-1 G_now`` and ``V^-1 G_next``.
     """
 
     system: DiscreteSystem
     unitary: np.ndarray
     triangular: np.ndarray
+    eigenvalues: np.ndarray | None = None
+    eigenvectors: np.ndarray | None = None
+    modal_gains: np.ndarray | None = None
 
     @classmethod
-    def of(cls, system: DiscreteSystem) -> "PeriodicSolver":
+    def of(cls, system: DiscreteSystem, *, eigenbasis=True) -> "PeriodicSolver":
+        """The solver of ``system``; ``eigenbasis=False`` keeps to the Schur form (for tests)."""
         triangular, unitary = scipy.linalg.schur(system.transition, output="complex")
         if np.any(np.abs(np.diag(triangular)) >= 1.0):
             raise ValueError("the discretised system is not stable (an eigenvalue of exp(A dt) on or outside the unit "
                              "circle): it has no periodic steady state")
-        return cls(system, unitary, triangular)
+        if not eigenbasis:
+            return cls(system, unitary, triangular)
+        eigenvalues, eigenvectors = scipy.linalg.eig(system.transition)
+        if not np.isfinite(eigenvectors).all() or np.linalg.cond(eigenvectors) > EIGENVECTOR_CONDITION_LIMIT:
+            return cls(system, unitary, triangular)
+        gains = np.linalg.solve(eigenvectors, np.concatenate([system.gain_now, system.gain_next], axis=1))
+        n_in = system.gain_now.shape[1]
+        return cls(system, unitary, triangular, eigenvalues, eigenvectors,
+                   np.stack([gains[:, :n_in], gains[:, n_in:]]))
 
     def initial_state(self, frequency, lines) -> np.ndarray:
         """``x[0] = Re sum_k X_k`` (n_s,) for line frequencies ``frequency`` (K,) [Hz] and input lines (K, n_in)."""
@@ -172,13 +205,29 @@ class PeriodicSolver:
         if lines.shape != (frequency.size, self.system.gain_now.shape[1]):
             raise ValueError(f"lines: expected shape ({frequency.size}, {self.system.gain_now.shape[1]}), "
                              f"got {lines.shape}")
-        z = np.exp(2j * np.pi * frequency * self.system.dt)
-        forcing = lines @ self.system.gain_now.T + z[:, None] * (lines @ self.system.gain_next.T)  # (K, n_s)
-        rotated = forcing @ self.unitary.conj()  # rows Q^H b_k
+        n_s = self.triangular.shape[0]
+        total = np.zeros(n_s, dtype=complex)
+        for start in range(0, frequency.size, PERIODIC_LINE_CHUNK):
+            part = slice(start, start + PERIODIC_LINE_CHUNK)
+            z = np.exp(2j * np.pi * frequency[part] * self.system.dt)
+            if self.eigenvalues is None:
+                total += self._schur_sum(z, lines[part])
+            else:
+                cauchy = 1.0 / (z[None, :] - self.eigenvalues[:, None])  # (n_s, chunk)
+                sums = cauchy @ np.concatenate([lines[part], z[:, None] * lines[part]], axis=1)  # (R0, R1)
+                total += np.sum(self.modal_gains.transpose(1, 0, 2).reshape(n_s, -1) * sums, axis=1)
+        if self.eigenvalues is None:
+            return np.real(self.unitary @ total)
+        return np.real(self.eigenvectors @ total)
+
+    def _schur_sum(self, z, lines):
+        """``sum_k (z_k I - T)^-1 Q^H (G_now + z_k G_next) U_k`` (n_s,) by back-substitution, lines along rows."""
+        forcing = (self.system.gain_now @ lines.T) + (self.system.gain_next @ lines.T) * z[None, :]  # (n_s, K)
+        rotated = self.unitary.conj().T @ forcing
         T = self.triangular
         n_s = T.shape[0]
         solution = np.zeros_like(rotated)
         for i in range(n_s - 1, -1, -1):
-            coupled = solution[:, i + 1:] @ T[i, i + 1:] if i + 1 < n_s else 0.0
-            solution[:, i] = (rotated[:, i] + coupled) / (z - T[i, i])
-        return np.real(self.unitary @ solution.sum(axis=0))
+            coupled = T[i, i + 1:] @ solution[i + 1:] if i + 1 < n_s else 0.0
+            solution[i] = (rotated[i] + coupled) / (z - T[i, i])
+        return solution.sum(axis=1)

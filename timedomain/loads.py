@@ -10,6 +10,8 @@ and the modal force histories are one inverse FFT per mode (:func:`timedomain.hi
 frequency-domain solver forms the same ``Q(f_k)``, so the two differ only by the time integration and the
 rheological fit (METHODS.md, "Buffeting forces with admittance in the time domain").
 """
+from dataclasses import dataclass
+
 import numpy as np
 
 from buffet.aero.deck import section_matrices
@@ -58,3 +60,78 @@ def modal_buffeting_lines(grid, buffeting, turbulence) -> np.ndarray:
     """
     forces = np.einsum("kirc,kic->kir", buffeting, turbulence)  # per unit length, (K, n_w, 3)
     return np.einsum("i,irm,kir->km", grid.weights, grid.shapes, forces)
+
+
+@dataclass(frozen=True)
+class LoadGroup:
+    """Wind nodes of one mean speed and mean angle, hence one ``A_m(f)``, and what their loads share between seeds.
+
+    Parameters
+    ----------
+    nodes : slice or (n_g,) int array
+        The group's wind nodes (a slice when they are consecutive).
+    mean_speed : float [m/s]
+    alpha : float [rad]
+    projection : (n_g, 3 n_m) array [m]
+        ``w_i Phi_i`` of each node, (DOF, mode) flattened: ``Q_b(f_k) = sum_rc A_m[k, r, c] (b_c(f_k) @ projection)
+        [r, m]`` with ``b_c`` the group's component c lines.
+    buffeting : (K, 3, 2) complex array or None
+        ``A_m`` of the group at the simulation's lines ``k / T0``, k = 1..K (None when past the memory bound:
+        evaluated with each chunk of lines instead).
+    """
+
+    nodes: object
+    mean_speed: float
+    alpha: float
+    projection: np.ndarray
+    buffeting: np.ndarray | None
+
+
+def load_groups(deck, grid, node_speed, node_alpha, frequency, max_bytes) -> tuple:
+    """The wind nodes grouped by (mean speed, mean angle) (:class:`LoadGroup`) with their projections, and their
+    ``A_m`` at ``frequency`` [Hz] (K,) when every group's together take at most ``max_bytes``."""
+    node_speed = np.asarray(node_speed, dtype=float)
+    node_alpha = np.asarray(node_alpha, dtype=float)
+    pairs = np.stack([node_speed, node_alpha], axis=1)
+    distinct = np.unique(pairs, axis=0)
+    keep = distinct.shape[0] * np.size(frequency) * len(DOFS) * len(BUFFETING_COMPONENTS) * 16 <= max_bytes
+    weighted = grid.weights[:, None, None] * grid.shapes  # (n_w, 3, n_m)
+    groups = []
+    for speed, angle in distinct:
+        nodes = np.flatnonzero((node_speed == speed) & (node_alpha == angle))
+        if nodes[-1] - nodes[0] + 1 == nodes.size:
+            nodes = slice(int(nodes[0]), int(nodes[-1]) + 1)
+        projection = np.ascontiguousarray(weighted[nodes].reshape(-1, weighted[0].size))
+        matrices = buffeting_matrices(deck, [speed], frequency, float(angle))[:, 0] if keep else None
+        groups.append(LoadGroup(nodes, float(speed), float(angle), projection, matrices))
+    return tuple(groups)
+
+
+def grouped_buffeting_lines(deck, field, groups, rows, frequency, amplitude, n_modes) -> np.ndarray:
+    """:func:`modal_buffeting_lines` summed per group of :func:`load_groups`: ``Q_b = sum_g sum_rc A_m,g[:, r, c]
+    (b_c,g @ projection_g)[:, r, :]``, the node sum of each DOF one real matrix product, (K_chunk, n_m) complex.
+
+    Parameters
+    ----------
+    deck, field : the simulation's deck and wind field.
+    groups : tuple of LoadGroup
+    rows : slice
+        The rows of the groups' stored ``A_m`` the lines are (the lines are those the groups were built on).
+    frequency : (K_chunk,) array [Hz]
+        The lines' frequencies (``A_m`` is evaluated there for a group that does not store it).
+    amplitude : (K_chunk, n_processes) complex array
+        The lines of the field's processes.
+    n_modes : int
+    """
+    amplitude = np.asarray(amplitude)
+    out = np.zeros((amplitude.shape[0], n_modes), dtype=complex)
+    components = [(c, name) for c, name in enumerate(BUFFETING_COMPONENTS) if name in field.turbulence.components]
+    for group in groups:
+        matrices = group.buffeting[rows] if group.buffeting is not None else \
+            buffeting_matrices(deck, [group.mean_speed], frequency, group.alpha)[:, 0]
+        for c, name in components:
+            first = field.process_index(name, 0)
+            columns = amplitude[:, first:first + field.n_points][:, group.nodes]
+            along = (columns.real @ group.projection) + 1j * (columns.imag @ group.projection)
+            out += np.einsum("kr,krm->km", matrices[:, :, c], along.reshape(amplitude.shape[0], len(DOFS), n_modes))
+    return out

@@ -24,7 +24,7 @@ from types import MappingProxyType
 from typing import Mapping
 
 import numpy as np
-import scipy.signal
+import scipy.fft
 
 from buffet.aero.admittance import UnitAdmittance
 from buffet.aero.interpolation import ExtrapolationWarning
@@ -40,13 +40,17 @@ from buffet.timedomain.histories import (
     time_grid,
 )
 from buffet.timedomain.integration import DiscreteSystem, PeriodicSolver, discretise_first_order_hold, propagate
-from buffet.timedomain.loads import buffeting_matrices, modal_buffeting_lines, turbulence_lines
+from buffet.timedomain.loads import grouped_buffeting_lines, load_groups
 from buffet.aero.rheological import DEFAULT_N_LAGS, OutsideMeasuredRangeWarning, RheologicalFit, fit_rheological
 from buffet.wind.amplitudes import LineAmplitudes, line_amplitudes
 from buffet.wind.field import WindField
 
 LINE_CHUNK = 2048
-"""Turbulence lines turned into modal buffeting forces at a time (bounds the per-node A_m array)."""
+"""Turbulence lines turned into modal buffeting forces at a time (bounds the per-chunk products)."""
+
+LOAD_MATRIX_BYTES = 64 * 2**20
+"""Bound on the buffeting matrices ``A_m`` a prepared simulation keeps at its lines, one (K, 3, 2) complex array per
+(mean speed, mean angle) of its nodes (step 2a: one of 4 MB); past it they are evaluated with each seed's lines."""
 
 DEFAULT_REDUCED_VELOCITY_RANGE = (1.0, 30.0)
 """V* range of the rheological fit of analytic derivatives unless the modes need more (:func:`prepare_simulation`);
@@ -55,7 +59,10 @@ tabulated derivatives are fitted over their measured range."""
 
 @dataclass(frozen=True)
 class Simulation:
-    """Everything of a simulation that does not depend on the seed (built by :func:`prepare_simulation`)."""
+    """Everything of a simulation that does not depend on the seed (built by :func:`prepare_simulation`): besides
+    the inputs, the rheological fit and the discrete system, the lines ``line_frequency`` (K,) [Hz] the seeds draw,
+    the load groups of :func:`timedomain.loads.load_groups` (projections and ``A_m`` at those lines) and the
+    band-limited target std of each process (:func:`timedomain.histories.band_limited_std`)."""
 
     model: object
     grid: object
@@ -73,6 +80,9 @@ class Simulation:
     periodic_closure: PeriodicSolver | None
     rotation_arm: np.ndarray
     notes: tuple
+    line_frequency: np.ndarray
+    loads: tuple
+    band_target_std: np.ndarray
 
     @property
     def fit(self) -> RheologicalFit | None:
@@ -414,8 +424,12 @@ def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff
                              "a non-negative real part): beyond the flutter speed there is no stationary response")
         discrete = discretise_first_order_hold(system.state_matrix, system.input_matrix, sampling.dt)
         closure = PeriodicSolver.of(discrete)
+    line_frequency = np.arange(1, int(np.floor(sampling.cutoff_Hz * sampling.period * (1 + 1e-12))) + 1) \
+        / sampling.period
+    loads = () if nonlinear else load_groups(deck, grid, speed, node_alpha, line_frequency, LOAD_MATRIX_BYTES)
     return Simulation(model, grid, deck, field_, U, sampling, keys, output_matrix, bool(self_excited and not nonlinear),
-                      bool(nonlinear), node_alpha, system, discrete, closure, arm, tuple(notes))
+                      bool(nonlinear), node_alpha, system, discrete, closure, arm, tuple(notes), line_frequency,
+                      loads, band_limited_std(field_, sampling.cutoff_Hz))
 
 
 def run_simulation(simulation: Simulation, seed, *, keep_wind=False, jit=True) -> TimeDomainResult:
@@ -438,10 +452,8 @@ def run_simulation(simulation: Simulation, seed, *, keep_wind=False, jit=True) -
     start = _time.perf_counter()
     lines = line_amplitudes(simulation.field, grid_t.duration, grid_t.cutoff_Hz, int(seed), period=grid_t.period)
     wind_lines_s = _time.perf_counter() - start
-    band_target_std = band_limited_std(simulation.field, grid_t.cutoff_Hz)
-    check_line_variance(lines.amplitude, band_target_std)
-    return _run_on_lines(simulation, lines, int(seed), keep_wind, jit, {"wind_lines_s": wind_lines_s},
-                         band_target_std)
+    check_line_variance(lines.amplitude, simulation.band_target_std)
+    return _run_on_lines(simulation, lines, int(seed), keep_wind, jit, {"wind_lines_s": wind_lines_s})
 
 
 def run_lines(simulation: Simulation, amplitudes: LineAmplitudes, *, keep_wind=False, jit=True) -> TimeDomainResult:
@@ -482,11 +494,10 @@ def run_lines(simulation: Simulation, amplitudes: LineAmplitudes, *, keep_wind=F
     if highest > grid_t.cutoff_Hz * (1 + 1e-12):
         raise ValueError(f"amplitudes: lines up to {highest!r} Hz, above the simulation's cut-off "
                          f"{grid_t.cutoff_Hz!r} Hz")
-    return _run_on_lines(simulation, amplitudes, None, keep_wind, jit, {},
-                         band_limited_std(simulation.field, grid_t.cutoff_Hz) if keep_wind else None)
+    return _run_on_lines(simulation, amplitudes, None, keep_wind, jit, {})
 
 
-def _run_on_lines(simulation, lines, seed, keep_wind, jit, timings, band_target_std) -> TimeDomainResult:
+def _run_on_lines(simulation, lines, seed, keep_wind, jit, timings) -> TimeDomainResult:
     grid_t = simulation.time_grid
     frequency = np.asarray(lines.frequency)
     amplitude = np.asarray(lines.amplitude)
@@ -499,7 +510,7 @@ def _run_on_lines(simulation, lines, seed, keep_wind, jit, timings, band_target_
         wind = WindHistories(grid_t.time, tuple(simulation.field.turbulence.components),
                              np.array(simulation.field.points), np.array(simulation.field.mean_speed),
                              values[:grid_t.n_samples], None, simulation.field.sigma.reshape(-1),
-                             band_target_std, values[:grid_t.n_samples].std(axis=0), seed,
+                             simulation.band_target_std, values[:grid_t.n_samples].std(axis=0), seed,
                              timings.get("wind_lines_s", 0.0) + timings["wind_histories_s"])
     if simulation.nonlinear:
         modal = _run_nonlinear(simulation, values, timings, jit)
@@ -514,16 +525,21 @@ def _run_on_lines(simulation, lines, seed, keep_wind, jit, timings, band_target_
 def modal_force_lines(simulation: Simulation, frequency, amplitude) -> np.ndarray:
     """The generalised buffeting forces the linear path integrates, for turbulence lines at ``frequency`` [Hz] (K,)
     with ``amplitude`` (K, n_processes) of the simulation's field: (K, n_m) complex [N per unit modal coordinate]
-    (:mod:`timedomain.loads`, at each wind node's mean speed and angle)."""
-    # In chunks of lines: A_m per node and line is (K, n_w, 3, 2) complex, 10 GB for a 0.5 B grid of step 2a with
-    # coupled u-w lines (K = 142 x 600 s x 1 Hz) if formed at once.
+    (:mod:`timedomain.loads`, at each wind node's mean speed and angle), ``LINE_CHUNK`` lines at a time, with the
+    simulation's ``A_m`` when the lines are its own (``k / T0`` from k = 1), else ``A_m`` evaluated at
+    ``frequency``."""
     frequency = np.asarray(frequency, dtype=float)
-    return np.concatenate([
-        modal_buffeting_lines(simulation.grid,
-                              _node_buffeting_matrices(simulation.deck, simulation.field.mean_speed,
-                                                       frequency[part], simulation.alpha),
-                              turbulence_lines(simulation.field, amplitude[part]))
-        for part in (slice(start, start + LINE_CHUNK) for start in range(0, frequency.size, LINE_CHUNK))])
+    amplitude = np.asarray(amplitude)
+    stored = simulation.line_frequency
+    groups = simulation.loads
+    own = frequency.size <= stored.size and np.allclose(frequency, stored[:frequency.size], rtol=1e-12, atol=0)
+    if not own:
+        groups = tuple(dataclasses.replace(group, buffeting=None) for group in groups)
+    n_m = simulation.model.n_modes
+    parts = (slice(start, min(start + LINE_CHUNK, frequency.size)) for start in range(0, frequency.size, LINE_CHUNK))
+    return np.concatenate([grouped_buffeting_lines(simulation.deck, simulation.field, groups, part, frequency[part],
+                                                   amplitude[part], n_m) for part in parts]
+                          or [np.zeros((0, n_m), dtype=complex)])
 
 
 def _run_linear(simulation, frequency, amplitude, timings, jit):
@@ -541,18 +557,6 @@ def _run_linear(simulation, frequency, amplitude, timings, jit):
     states = propagate(simulation.discrete, forces, initial, jit=jit)
     timings["integration_s"] = _time.perf_counter() - start
     return states[:grid_t.n_samples, :simulation.system.n_modes]
-
-
-def _node_buffeting_matrices(deck, node_speed, frequency, node_alpha):
-    """:func:`timedomain.loads.buffeting_matrices` per distinct mean angle, (K, n_w, 3, 2)."""
-    out = None
-    for angle in np.unique(node_alpha):
-        nodes = node_alpha == angle
-        matrices = buffeting_matrices(deck, node_speed[nodes], frequency, float(angle))
-        if out is None:
-            out = np.empty((matrices.shape[0], node_alpha.size) + matrices.shape[2:], dtype=matrices.dtype)
-        out[:, nodes] = matrices
-    return out
 
 
 def _coefficient_table(static):
@@ -639,7 +643,7 @@ def simulate(model, grid, deck, turbulence, U, *, seed, keep_wind=False, **setti
 
 
 def response_statistics(results, welch_segments=8) -> SeedStatistics:
-    """RMS, extremes and seed-averaged Welch PSD (scipy.signal.welch, Hann, 50 % overlap) of several records."""
+    """RMS, extremes and seed-averaged Welch PSD (:func:`welch_psd`, Hann, 50 % overlap) of several records."""
     results = list(results)
     if not results:
         raise ValueError("results: expected at least one record")
@@ -653,12 +657,50 @@ def response_statistics(results, welch_segments=8) -> SeedStatistics:
     for result in results:
         if result.keys != first.keys or result.time.size != n_t:
             raise ValueError("results: expected records of the same outputs and length")
-        frequency, p = scipy.signal.welch(result.responses, fs=1.0 / dt, nperseg=segment, axis=0)
+        frequency, p = welch_psd(result.responses, dt, segment)
         psd.append(p)
     stack = np.stack([r.responses for r in results])
     return SeedStatistics(first.keys, tuple(r.seed for r in results), first.mean_speed, stack.std(axis=1),
                           stack.max(axis=1), stack.min(axis=1), stack.mean(axis=1), frequency,
                           np.mean(psd, axis=0), int(welch_segments))
+
+
+def welch_psd(records, dt, segment) -> tuple[np.ndarray, np.ndarray]:
+    """One-sided Welch PSD of each column [unit^2/Hz] (Welch 1967): periodic Hann segments of ``segment`` samples
+    overlapping by half, each less its mean, ``|FFT|^2 / (fs sum w^2)`` doubled off the 0 and Nyquist bins, averaged.
+
+    The estimate of ``scipy.signal.welch(records, fs=1/dt, nperseg=segment, axis=0)`` (its defaults), written out
+    so that a time-domain run does not import scipy.signal (and scipy.stats with it: 0.6 s of start-up).
+
+    Parameters
+    ----------
+    records : (n_t, n) array
+    dt : float [s]
+    segment : int
+        Samples per segment, 1..n_t.
+
+    Returns
+    -------
+    frequency : (segment // 2 + 1,) array [Hz]
+    psd : (segment // 2 + 1, n) array
+    """
+    records = np.asarray(records, dtype=float)
+    n_t = records.shape[0]
+    if isinstance(segment, bool) or not isinstance(segment, (int, np.integer)) or not 1 <= segment <= n_t:
+        raise ValueError(f"segment: expected an integer in 1..{n_t} (the record's samples), got {segment!r}")
+    step = segment - segment // 2
+    starts = np.arange(0, n_t - segment + 1, step)
+    window = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(segment) / segment)
+    scale = dt / np.sum(window**2)
+    total = np.zeros((segment // 2 + 1,) + records.shape[1:])
+    for start in starts:
+        piece = records[start:start + segment]
+        spectrum = scipy.fft.rfft((piece - piece.mean(axis=0)) * window.reshape((-1,) + (1,) * (piece.ndim - 1)),
+                                  axis=0)
+        total += np.abs(spectrum) ** 2
+    psd = total * (scale / starts.size)
+    psd[1:segment // 2 + (segment % 2)] *= 2.0
+    return np.fft.rfftfreq(segment, dt), psd
 
 
 def simulate_seeds(model, grid, deck, turbulence, U, *, seeds, welch_segments=8, **settings) -> SeedStatistics:
