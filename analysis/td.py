@@ -10,18 +10,22 @@ prepared once per configuration and speed in each process.
 from __future__ import annotations
 
 import functools
+import os
 
 import numpy as np
 
 from buffet.aero.quasi_steady import b1_from_derivatives
 from buffet.analysis import fd
 from buffet.analysis.configuration import Configuration
+from buffet.aero.rheological import DEFAULT_N_LAGS
+from buffet.cases.settings import SettingsError
 from buffet.timedomain import (
     SeedStatistics, Simulation, TimeDomainResult, WindHistories, generate_wind, lines_to_histories,
     prepare_simulation, response_statistics, run_lines, run_simulation,
 )
+from buffet.timedomain.simulation import DivergedRecordError, GrowingResponseError, seed_bytes
 from buffet.timedomain.simulation import modal_force_lines as _modal_force_lines
-from buffet.wind.amplitudes import LineAmplitudes
+from buffet.wind.amplitudes import LineAmplitudes, default_period
 
 #: The TD record over the Welch segment length (Hann segments overlapping by half: 15 averaged). Measured on step 1.1a at 15 m/s, the integral of the Welch PSD
 #: departs from the record's variance by +10, +6, +3 and 0 % for 2, 4, 8 and 16 segments (narrow-band response, few
@@ -51,6 +55,51 @@ def quasi_steady_lengths(config: Configuration, U: float) -> tuple[float, float,
     return b1_from_derivatives(deck.derivatives, v_star, B=deck.B)
 
 
+MEMORY_FRACTION = 0.8
+"""Share of the memory available when a run starts that one seed may take (:func:`require_memory`)."""
+
+
+def available_memory_bytes() -> int:
+    """Memory available to a new allocation now [bytes]: ``MemAvailable`` of /proc/meminfo where there is one,
+    else the physical memory."""
+    try:
+        with open("/proc/meminfo") as meminfo:
+            for line in meminfo:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+
+
+def require_memory(config: Configuration, U: float, nonlinear: str | None = None, spin_up: int | None = None,
+                   available: int | None = None) -> dict:
+    """Refuse, before any work, a record whose one seed would take more than :data:`MEMORY_FRACTION` of the
+    memory available (``timedomain.simulation.seed_bytes`` from the settings' sizes; the seeds run one after another,
+    so their number does not multiply it): a SettingsError naming the record length, time step and cut-off. On the
+    nonlinear path the spin-up, known once prepared, is checked by :func:`simulation` again. Returns the parts."""
+    settings = config.settings
+    field = fd.td_field(config, U)
+    duration, dt = settings.td_duration_s, settings.td_dt_s
+    period = default_period(field, duration) if settings.td_period_s is None else settings.td_period_s
+    n_modes = config.model.n_modes
+    parts = seed_bytes(field.n_processes, int(np.floor(settings.td_cutoff_Hz * period * (1 + 1e-12))),
+                       int(round(period / dt)), int(round(duration / dt)), n_modes, n_modes * (2 + DEFAULT_N_LAGS),
+                       len(config.outputs), spin_up=spin_up if nonlinear else None)
+    limit = MEMORY_FRACTION * (available_memory_bytes() if available is None else available)
+    total = sum(parts.values())
+    if total > limit:
+        largest = ", ".join(f"{name} {size / 2**30:.3g} GiB" for name, size in
+                            sorted(parts.items(), key=lambda item: -item[1])[:2])
+        raise SettingsError(
+            f"{{td_duration_s}} = {duration:g} s at {{td_dt_s}} = {dt:g} s: one seed of the {field.n_processes} "
+            f"processes needs about {total / 2**30:.3g} GiB ({largest}"
+            + (f"; a spin-up of {spin_up * dt:g} s" if nonlinear and spin_up else "")
+            + f"), above {MEMORY_FRACTION:.0%} of the {limit / MEMORY_FRACTION / 2**30:.3g} GiB available; shorten "
+            "{td_duration_s}, raise {td_dt_s} or lower {td_cutoff_Hz}", ("td_duration_s", "td_dt_s", "td_cutoff_Hz"))
+    return parts
+
+
 @functools.lru_cache(maxsize=4)
 def simulation(config: Configuration, U: float, nonlinear: str | None = None) -> Simulation:
     """The seed-independent part of a TD run at U [m/s] (rheological fit, exact discretisation) with the settings'
@@ -59,14 +108,18 @@ def simulation(config: Configuration, U: float, nonlinear: str | None = None) ->
     if nonlinear not in (None,) + QUASI_STEADY:
         raise ValueError(f"nonlinear: expected None or one of {', '.join(QUASI_STEADY)}, got {nonlinear!r}")
     settings = config.settings
+    require_memory(config, U, nonlinear, 0)
     fit = fd.run_fit(config).fit if settings.self_excited and not nonlinear else None
     arm = quasi_steady_lengths(config, U) if nonlinear == "qstc" else (0.0, 0.0, 0.0)
-    return prepare_simulation(config.model, config.grid, config.deck, config.turbulence, float(U),
+    prepared = prepare_simulation(config.model, config.grid, config.deck, config.turbulence, float(U),
                               duration=settings.td_duration_s, dt=settings.td_dt_s, cutoff_Hz=settings.td_cutoff_Hz,
                               period=settings.td_period_s, self_excited=settings.self_excited,
                               nonlinear=nonlinear is not None, rotation_arm=arm,
                               alpha=mean_angle(config, U, nonlinear), speed_factor=config.speed_factor, fit=fit,
                               keys=config.outputs)
+    if nonlinear:
+        require_memory(config, U, nonlinear, prepared.quasi_steady.n_spin_up)
+    return prepared
 
 
 def record(prepared: Simulation, seed: int, *, keep_wind: bool = False) -> TimeDomainResult:

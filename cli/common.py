@@ -50,10 +50,18 @@ def settings(case: Case, args) -> AnalysisSettings:
     try:
         return case.analysis.replace(**changes)
     except SettingsError as error:
-        options = {**SETTING_OPTIONS, "speeds_m_s": "--speed" if speed is not None else "--speeds"}
-        names = {field: options[field] if changes.get(field) is not None
-                 else f"{case.path}: {SETTING_KEYS[field]}" for field in error.fields}
-        raise ValueError(error.named(names)) from None
+        raise ValueError(named_setting_error(error, case, args)) from None
+
+
+def named_setting_error(error: SettingsError, case: Case, args) -> str:
+    """The message of a SettingsError with each setting called by its command-line option when the command line
+    gave it, else by the case file's key."""
+    given = lambda field: getattr(args, SETTING_OPTIONS.get(field, "")[2:], None) is not None  # noqa: E731
+    options = {**SETTING_OPTIONS, "speeds_m_s": "--speed" if getattr(args, "speed", None) is not None else "--speeds"}
+    names = {field: options[field] if field in options and (given(field) or field == "speeds_m_s"
+                                                             and getattr(args, "speed", None) is not None)
+             else f"{case.path}: {SETTING_KEYS[field]}" for field in error.fields}
+    return error.named(names)
 
 
 def case_and_settings(args) -> tuple[Case, AnalysisSettings]:

@@ -10,7 +10,8 @@ import numpy as np
 from buffet.analysis import td
 from buffet.analysis.configuration import Configuration
 from buffet.cases.syntax import parse_numbers
-from buffet.cli.common import case_and_settings, check_output_file, require_finite
+from buffet.cases.settings import SettingsError
+from buffet.cli.common import case_and_settings, check_output_file, named_setting_error, require_finite
 from buffet.store.hdf5 import replacing, require_free_space
 from buffet.store.histories import write_histories
 
@@ -78,14 +79,23 @@ def response(args) -> int:
         n_samples = round(settings.td_duration_s / settings.td_dt_s)
         require_free_space(args.output, len(settings.td_seeds) * n_samples * (len(case.outputs) + 1)
                            * BYTES_PER_SAMPLE, "-o")
-    simulation = td.simulation(config, speed, nonlinear=args.nonlinear)
-    records = (td.record(simulation, seed) for seed in settings.td_seeds)
-    where = f"{case.name} at U = {speed:g} m/s"
-    if args.output is not None:
-        with replacing(args.output) as temporary:
-            statistics = td.statistics(_finite(write_histories(temporary, case.name, records), where))
-    else:
-        statistics = td.statistics(_finite(records, where))
+    # A response that grows is the run's settings' doing: name them.
+    named = f"--nonlinear {args.nonlinear} at --speed {speed:g}" if args.nonlinear else f"--speed {speed:g}"
+    try:
+        simulation = td.simulation(config, speed, nonlinear=args.nonlinear)
+        records = (td.record(simulation, seed) for seed in settings.td_seeds)
+        where = f"{case.name} at U = {speed:g} m/s"
+        if args.output is not None:
+            with replacing(args.output) as temporary:
+                statistics = td.statistics(_finite(write_histories(temporary, case.name, records), where))
+        else:
+            statistics = td.statistics(_finite(records, where))
+    except td.GrowingResponseError as error:
+        raise ValueError(f"{named}: {error}") from None
+    except SettingsError as error:
+        raise ValueError(named_setting_error(error, case, args)) from None
+    except td.DivergedRecordError as error:
+        raise RuntimeError(f"{named}: {error}") from None
     psd = statistics.psd_at(psd_at) if psd_at else np.zeros((0, len(statistics.keys)))
     outputs = {key: {"rms_mean": float(statistics.rms_mean[i]), "rms_std": float(statistics.rms_std[i]),
                      "maximum_mean": float(statistics.maximum[:, i].mean()),

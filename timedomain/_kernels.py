@@ -26,6 +26,37 @@ def propagate_first_order_hold(transition, gain_now, gain_next, forces, initial_
 
 
 @njit(cache=True)
+def _bracket(x, grid):
+    """``(j, t)`` with ``grid[j] <= x <= grid[j + 1]`` and ``t = (x - grid[j]) / (grid[j + 1] - grid[j])``, by
+    bisection on the increasing ``grid``; ``t`` is 0 below the grid and 1 above it (end values held, as
+    ``np.interp``). Written out because numba's ``np.interp`` of a scalar allocates and checks its arrays at every
+    call (about 1 us; 9 calls per node and force evaluation made it most of the nonlinear path's cost)."""
+    n = grid.shape[0]
+    if x <= grid[0]:
+        return 0, 0.0
+    if x >= grid[n - 1]:
+        return n - 2, 1.0
+    low = 0
+    high = n - 1
+    while high - low > 1:
+        middle = (low + high) // 2
+        if grid[middle] <= x:
+            low = middle
+        else:
+            high = middle
+    return low, (x - grid[low]) / (grid[low + 1] - grid[low])
+
+
+@njit(cache=True)
+def _between(table, low, column, weight):
+    """``table[low, column]`` linearly towards ``table[low + 1, column]`` by ``weight`` (the end values exactly at
+    0 and 1)."""
+    if weight == 1.0:
+        return table[low + 1, column]
+    return table[low, column] + weight * (table[low + 1, column] - table[low, column])
+
+
+@njit(cache=True)
 def quasi_steady_section_forces(displacement, velocity, wind_u, wind_w, mean_speed, half_rho_B, B,
                                 rotation_arm, alpha_grid, coefficients, forces):
     """Nonlinear quasi-steady forces per unit length at every wind node (thesis eqs. 1.4, 1.10, 1.12-1.14).
@@ -41,9 +72,10 @@ def quasi_steady_section_forces(displacement, velocity, wind_u, wind_w, mean_spe
             vertical = wind_w[node] - velocity[node, 1] - rotation_arm[row] * velocity[node, 2]
             psi = np.arctan2(vertical, horizontal)
             alpha = displacement[node, 2] + psi
-            c_drag = np.interp(alpha, alpha_grid, coefficients[:, 0])
-            c_lift = np.interp(alpha, alpha_grid, coefficients[:, 1])
-            c_moment = np.interp(alpha, alpha_grid, coefficients[:, 2])
+            low, weight = _bracket(alpha, alpha_grid)
+            c_drag = _between(coefficients, low, 0, weight)
+            c_lift = _between(coefficients, low, 1, weight)
+            c_moment = _between(coefficients, low, 2, weight)
             pressure = half_rho_B * (horizontal * horizontal + vertical * vertical)
             if row == 0:
                 forces[node, 0] = pressure * (c_drag * np.cos(psi) - c_lift * np.sin(psi))

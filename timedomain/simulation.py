@@ -62,7 +62,8 @@ class Simulation:
     """Everything of a simulation that does not depend on the seed (built by :func:`prepare_simulation`): besides
     the inputs, the rheological fit and the discrete system, the lines ``line_frequency`` (K,) [Hz] the seeds draw,
     the load groups of :func:`timedomain.loads.load_groups` (projections and ``A_m`` at those lines) and the
-    band-limited target std of each process (:func:`timedomain.histories.band_limited_std`)."""
+    band-limited target std of each process (:func:`timedomain.histories.band_limited_std`); on the nonlinear path
+    the :class:`QuasiSteadyPlan` (static equilibrium, spin-up)."""
 
     model: object
     grid: object
@@ -83,6 +84,7 @@ class Simulation:
     line_frequency: np.ndarray
     loads: tuple
     band_target_std: np.ndarray
+    quasi_steady: "QuasiSteadyPlan | None" = None
 
     @property
     def fit(self) -> RheologicalFit | None:
@@ -190,6 +192,48 @@ class SeedStatistics:
                              "Hz of these records")
         return np.stack([np.interp(frequency, self.psd_frequency, self.psd[:, i]) for i in range(len(self.keys))],
                         axis=1)
+
+
+class GrowingResponseError(ValueError):
+    """The response at this speed grows without bound (an unstable linear system, or nonlinear quasi-steady forces
+    whose linearisation about the static equilibrium is unstable): no stationary record exists."""
+
+
+class DivergedRecordError(RuntimeError):
+    """A record stopped being finite during the integration."""
+
+
+SPIN_UP_DECAY = 1e-4
+"""The nonlinear path starts from the static equilibrium at rest ahead of the record, long enough for that start's
+transient to decay to this fraction at the slowest decay rate of the quasi-steady forces linearised about the
+equilibrium (structural and aerodynamic damping; at most a period of the wind)."""
+
+NEWMARK_ITERATIONS = 50
+"""Fixed-point iterations per Newmark step of the nonlinear path before a warning."""
+
+
+@dataclass(frozen=True)
+class QuasiSteadyPlan:
+    """What the seeds of a nonlinear quasi-steady simulation share.
+
+    Parameters
+    ----------
+    alpha_grid : (n_a,) array [rad]
+    coefficients : (n_a, 3) array [-]
+        Drag, lift and moment coefficients on ``alpha_grid`` (:func:`_coefficient_table`).
+    static_state : (n_m,) array
+        Modal displacement of the static equilibrium under the mean wind (:func:`static_equilibrium`).
+    n_spin_up : int
+        Steps integrated ahead of the record from the static equilibrium (:data:`SPIN_UP_DECAY`, at most a period).
+    eigenvalues : (2 n_m,) complex array [1/s]
+        Of the quasi-steady forces linearised about the static equilibrium (all with negative real parts).
+    """
+
+    alpha_grid: np.ndarray
+    coefficients: np.ndarray
+    static_state: np.ndarray
+    n_spin_up: int
+    eigenvalues: np.ndarray
 
 
 def _analytic_fit_range(model, node_speed, B):
@@ -400,7 +444,9 @@ def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff
                        f"{type(deck.admittance).__name__} is not applied")
             warnings.warn(message, RuntimeWarning, stacklevel=2)
             notes.append(message)
+        plan = _quasi_steady_plan(model, grid, deck, field_, sampling, arm)
     else:
+        plan = None
         node_fit = None
         if self_excited:
             if fit is None:
@@ -420,7 +466,7 @@ def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff
         unstable = system.eigenvalues.real >= 0
         if unstable.any():
             worst = system.eigenvalues[np.argmax(system.eigenvalues.real)]
-            raise ValueError(f"the aeroelastic system at U = {U} m/s is unstable (eigenvalue {worst:.4g} 1/s with "
+            raise GrowingResponseError(f"the aeroelastic system at U = {U} m/s is unstable (eigenvalue {worst:.4g} 1/s with "
                              "a non-negative real part): beyond the flutter speed there is no stationary response")
         discrete = discretise_first_order_hold(system.state_matrix, system.input_matrix, sampling.dt)
         closure = PeriodicSolver.of(discrete)
@@ -429,7 +475,25 @@ def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff
     loads = () if nonlinear else load_groups(deck, grid, speed, node_alpha, line_frequency, LOAD_MATRIX_BYTES)
     return Simulation(model, grid, deck, field_, U, sampling, keys, output_matrix, bool(self_excited and not nonlinear),
                       bool(nonlinear), node_alpha, system, discrete, closure, arm, tuple(notes), line_frequency,
-                      loads, band_limited_std(field_, sampling.cutoff_Hz))
+                      loads, band_limited_std(field_, sampling.cutoff_Hz), plan)
+
+
+def seed_bytes(n_processes, n_lines, n_period, n_samples, n_modes, n_states, n_outputs, *, spin_up=None) -> dict:
+    """The largest arrays one seed holds at once [bytes] by what they are, from the sizes alone (nothing is
+    allocated): the line amplitudes (16 K n, counted twice for the generator's working copy), then on the linear
+    path (``spin_up`` None) the modal force lines and their whole-period inverse FFT and the states over the record,
+    on the nonlinear path the wind over the spin-up and the record (values and the u, w copies of the kernel) and
+    the modal history; the record's outputs and modal coordinates on both."""
+    parts = {"line amplitudes": 2 * 16 * n_lines * n_processes}
+    if spin_up is None:
+        parts["modal force histories"] = 16 * n_lines * n_modes + 16 * n_period * n_modes
+        parts["states"] = 8 * (n_samples + 1) * n_states
+    else:
+        parts["wind over spin-up and record"] = 2 * 8 * (spin_up + n_samples + 1) * n_processes \
+            + min(LOAD_MATRIX_BYTES, 24 * n_period * n_processes)
+        parts["modal history"] = 8 * (spin_up + n_samples + 1) * n_modes
+    parts["record"] = 8 * n_samples * (n_outputs + n_modes + 1)
+    return parts
 
 
 def run_simulation(simulation: Simulation, seed, *, keep_wind=False, jit=True) -> TimeDomainResult:
@@ -503,14 +567,17 @@ def _run_on_lines(simulation, lines, seed, keep_wind, jit, timings) -> TimeDomai
     amplitude = np.asarray(lines.amplitude)
     wind = None
     if keep_wind or simulation.nonlinear:
+        # The record, and on the nonlinear path the spin-up ahead of it (the end of the previous period).
+        spin_up = simulation.quasi_steady.n_spin_up if simulation.nonlinear else 0
         start = _time.perf_counter()
-        values = lines_to_histories(amplitude, grid_t.n_period)
+        values = wind_window(amplitude, grid_t.n_period, -spin_up, spin_up + grid_t.n_samples + 1)
         timings["wind_histories_s"] = _time.perf_counter() - start
     if keep_wind:
+        record = values[spin_up:spin_up + grid_t.n_samples]
         wind = WindHistories(grid_t.time, tuple(simulation.field.turbulence.components),
                              np.array(simulation.field.points), np.array(simulation.field.mean_speed),
-                             values[:grid_t.n_samples], None, simulation.field.sigma.reshape(-1),
-                             simulation.band_target_std, values[:grid_t.n_samples].std(axis=0), seed,
+                             record, None, simulation.field.sigma.reshape(-1),
+                             simulation.band_target_std, record.std(axis=0), seed,
                              timings.get("wind_lines_s", 0.0) + timings["wind_histories_s"])
     if simulation.nonlinear:
         modal = _run_nonlinear(simulation, values, timings, jit)
@@ -570,37 +637,123 @@ def _coefficient_table(static):
     return np.ascontiguousarray(alpha), np.ascontiguousarray(np.stack([values.CD, values.CL, values.CM], axis=1))
 
 
+def wind_window(amplitude, n_period, first, n_samples, max_bytes=LOAD_MATRIX_BYTES) -> np.ndarray:
+    """The histories of lines (K, n) at the samples ``first .. first + n_samples - 1`` of their period (``first``
+    may be negative: the processes are periodic), (n_samples, n): the lines delayed by ``-first`` samples, then
+    :func:`timedomain.histories.lines_to_histories` for a few processes at a time, so that its whole-period
+    transform takes about ``max_bytes`` whatever the number of processes."""
+    amplitude = np.asarray(amplitude)
+    if first % n_period:
+        k = np.arange(1, amplitude.shape[0] + 1)
+        amplitude = amplitude * np.exp(2j * np.pi * k * (first % n_period) / n_period)[:, None]
+    chunk = max(1, int(max_bytes // (24 * n_period)))
+    out = np.empty((n_samples, amplitude.shape[1]))
+    for column in range(0, amplitude.shape[1], chunk):
+        part = slice(column, column + chunk)
+        whole, rest = divmod(n_samples, n_period)
+        if whole:
+            # A window longer than the period repeats it.
+            period = lines_to_histories(amplitude[:, part], n_period)
+            out[:, part] = np.concatenate([period] * whole + [period[:rest]])
+        else:
+            out[:, part] = lines_to_histories(amplitude[:, part], n_period, n_samples)
+    return out
+
+
+def _quasi_steady_arguments(model, grid, deck, field_, arm, plan_tables):
+    alpha_grid, coefficients = plan_tables
+    return dict(shapes=np.ascontiguousarray(grid.shapes), weights=np.ascontiguousarray(grid.weights),
+                mean_speed=np.ascontiguousarray(field_.mean_speed), half_rho_B=0.5 * deck.air_density * deck.B,
+                B=deck.B, rotation_arm=np.ascontiguousarray(arm), alpha_grid=alpha_grid, coefficients=coefficients)
+
+
+def _quasi_steady_plan(model, grid, deck, field_, sampling, arm) -> QuasiSteadyPlan:
+    """The static equilibrium, the stability of the linearised quasi-steady forces about it (refused when a mode
+    grows) and the spin-up of a nonlinear simulation."""
+    alpha_grid, coefficients = _coefficient_table(deck.static)
+    args = _quasi_steady_arguments(model, grid, deck, field_, arm, (alpha_grid, coefficients))
+    U = float(np.max(field_.mean_speed))
+    try:
+        static = static_equilibrium(model, args)
+    except ValueError as error:
+        raise GrowingResponseError(f"nonlinear quasi-steady forces at U = {U:g} m/s: {error}") from None
+    eigenvalues = linearised_quasi_steady_eigenvalues(model, args, static)
+    worst = eigenvalues[np.argmax(eigenvalues.real)]
+    if worst.real >= 0:
+        raise GrowingResponseError(
+            f"nonlinear quasi-steady forces at U = {U:g} m/s: linearised about the static equilibrium they make a mode "
+            f"grow (eigenvalue {worst:.4g} 1/s, {abs(worst.imag) / (2 * np.pi):.3g} Hz, growing by e in "
+            f"{1 / max(worst.real, 1e-300):.3g} s), so the response has no stationary record; use a lower speed "
+            "(or rotation arms that damp it, QSTC)")
+    slowest = 1.0 / -eigenvalues.real.max()  # [s], the time constant of the slowest decay
+    n_spin_up = int(min(sampling.n_period, np.ceil(np.log(1.0 / SPIN_UP_DECAY) * slowest / sampling.dt)))
+    return QuasiSteadyPlan(alpha_grid, coefficients, static, n_spin_up, eigenvalues)
+
+
+def linearised_quasi_steady_eigenvalues(model, args, static, jit=True) -> np.ndarray:
+    """Eigenvalues (2 n_m,) [1/s] of the modal equations with the nonlinear quasi-steady forces linearised about
+    ``static`` (the mean wind alone, at rest): ``M eta'' + C eta' + K eta = Q(eta, eta')`` with the Jacobians of Q
+    by central differences of a step of 1e-6 m (or rad) of the largest shape component per mode."""
+    kernel = _kernels.quasi_steady_modal_forces if jit else _kernels.quasi_steady_modal_forces.py_func
+    n_m = model.n_modes
+    still = np.zeros(args["weights"].size)
+    force = np.zeros(n_m)
+
+    def modal_force(eta, velocity):
+        kernel(eta, velocity, args["shapes"], args["weights"], still, still, args["mean_speed"], args["half_rho_B"],
+               args["B"], args["rotation_arm"], args["alpha_grid"], args["coefficients"], force)
+        return force.copy()
+
+    step = 1e-6 / np.maximum(np.abs(args["shapes"]).max(axis=(0, 1)), 1e-300)
+    omega = np.sqrt(np.asarray(model.modal_stiffness) / np.asarray(model.modal_mass))
+    stiffness, damping = np.zeros((n_m, n_m)), np.zeros((n_m, n_m))
+    for m in range(n_m):
+        shift = np.zeros(n_m)
+        shift[m] = step[m]
+        stiffness[:, m] = (modal_force(static + shift, np.zeros(n_m)) - modal_force(static - shift, np.zeros(n_m))) \
+            / (2 * step[m])
+        shift[m] = step[m] * omega[m]
+        damping[:, m] = (modal_force(static, shift) - modal_force(static, -shift)) / (2 * step[m] * omega[m])
+    inverse_mass = 1.0 / np.asarray(model.modal_mass)[:, None]
+    state = np.block([[np.zeros((n_m, n_m)), np.eye(n_m)],
+                      [inverse_mass * (stiffness - np.diag(model.modal_stiffness)),
+                       inverse_mass * (damping - np.diag(model.modal_damping))]])
+    return np.linalg.eigvals(state)
+
+
 def _run_nonlinear(simulation, values, timings, jit):
-    grid_t = simulation.time_grid
+    """Newmark from the static equilibrium over the spin-up and the record; ``values`` the wind from the spin-up's
+    start to one sample past the record, (n_spin_up + n_samples + 1, n)."""
     model, wind_grid, deck, field_ = simulation.model, simulation.grid, simulation.deck, simulation.field
+    plan = simulation.quasi_steady
     n_w = wind_grid.n_points
     components = field_.turbulence.components
-    zeros = np.zeros((grid_t.n_period, n_w))
-    wind_u = values[:, field_.process_index("u", 0):field_.process_index("u", 0) + n_w] if "u" in components \
-        else zeros
-    wind_w = values[:, field_.process_index("w", 0):field_.process_index("w", 0) + n_w] if "w" in components \
-        else zeros
-    # Two periods of the periodic wind: the first lets the start from static equilibrium die out.
-    wind_u = np.ascontiguousarray(np.vstack([wind_u, wind_u]))
-    wind_w = np.ascontiguousarray(np.vstack([wind_w, wind_w]))
-    alpha_grid, coefficients = _coefficient_table(deck.static)
-    args = dict(shapes=np.ascontiguousarray(wind_grid.shapes), weights=np.ascontiguousarray(wind_grid.weights),
-                mean_speed=np.ascontiguousarray(field_.mean_speed), half_rho_B=0.5 * deck.air_density * deck.B,
-                B=deck.B, rotation_arm=np.ascontiguousarray(simulation.rotation_arm), alpha_grid=alpha_grid,
-                coefficients=coefficients)
-    static = static_equilibrium(model, args, jit)
+    zeros = np.zeros((values.shape[0], n_w))
+    wind_u = np.ascontiguousarray(values[:, field_.process_index("u", 0):field_.process_index("u", 0) + n_w]) \
+        if "u" in components else zeros
+    wind_w = np.ascontiguousarray(values[:, field_.process_index("w", 0):field_.process_index("w", 0) + n_w]) \
+        if "w" in components else zeros
+    args = _quasi_steady_arguments(model, wind_grid, deck, field_, simulation.rotation_arm,
+                                   (plan.alpha_grid, plan.coefficients))
     start = _time.perf_counter()
     kernel = _kernels.newmark_quasi_steady if jit else _kernels.newmark_quasi_steady.py_func
     eta, iterations = kernel(np.ascontiguousarray(model.modal_mass), np.ascontiguousarray(model.modal_damping),
                              np.ascontiguousarray(model.modal_stiffness), args["shapes"], args["weights"], wind_u,
                              wind_w, args["mean_speed"], args["half_rho_B"], args["B"], args["rotation_arm"],
-                             alpha_grid, coefficients, grid_t.dt, static, 50, 1e-10)
+                             plan.alpha_grid, plan.coefficients, simulation.time_grid.dt, plan.static_state,
+                             NEWMARK_ITERATIONS, 1e-10)
     timings["integration_s"] = _time.perf_counter() - start
-    if iterations.max() >= 50:
-        warnings.warn("nonlinear quasi-steady: the implicit step did not converge in 50 iterations at some steps; "
-                      "use a smaller dt", RuntimeWarning, stacklevel=3)
-    _check_angles(simulation, eta, wind_u, wind_w, alpha_grid)
-    return eta[grid_t.n_period:]
+    if not np.isfinite(eta).all():
+        step = int(np.argmin(np.isfinite(eta).all(axis=1)))
+        raise DivergedRecordError(
+            f"nonlinear quasi-steady forces at U = {simulation.mean_speed:g} m/s: the response stopped being finite "
+            f"at t = {(step - plan.n_spin_up) * simulation.time_grid.dt:.6g} s of the record (the spin-up starts at "
+            f"{-plan.n_spin_up * simulation.time_grid.dt:.6g} s): it diverged")
+    if iterations.max() >= NEWMARK_ITERATIONS:
+        warnings.warn(f"nonlinear quasi-steady: the implicit step did not converge in {NEWMARK_ITERATIONS} iterations "
+                      "at some steps; use a smaller dt", RuntimeWarning, stacklevel=3)
+    _check_angles(simulation, eta, wind_u, wind_w, plan.alpha_grid)
+    return eta[plan.n_spin_up:]
 
 
 def static_equilibrium(model, args, jit=True, iterations=200, tolerance=1e-12) -> np.ndarray:
@@ -643,26 +796,32 @@ def simulate(model, grid, deck, turbulence, U, *, seed, keep_wind=False, **setti
 
 
 def response_statistics(results, welch_segments=8) -> SeedStatistics:
-    """RMS, extremes and seed-averaged Welch PSD (:func:`welch_psd`, Hann, 50 % overlap) of several records."""
-    results = list(results)
-    if not results:
-        raise ValueError("results: expected at least one record")
-    first = results[0]
+    """RMS, extremes and seed-averaged Welch PSD (:func:`welch_psd`, Hann, 50 % overlap) of several records,
+    consumed one at a time (memory of one record, whatever the number of seeds)."""
     if isinstance(welch_segments, bool) or not isinstance(welch_segments, (int, np.integer)) or welch_segments < 1:
         raise ValueError(f"welch_segments: expected an integer >= 1, got {welch_segments!r}")
-    n_t = first.time.size
-    dt = first.time[1] - first.time[0]
-    segment = n_t // welch_segments
-    psd = []
+    first = None
+    seeds, rms, maximum, minimum, mean = [], [], [], [], []
+    psd_sum = None
     for result in results:
-        if result.keys != first.keys or result.time.size != n_t:
+        if first is None:
+            first = result
+            n_t = first.time.size
+            dt = first.time[1] - first.time[0]
+            segment = n_t // welch_segments
+        elif result.keys != first.keys or result.time.size != n_t:
             raise ValueError("results: expected records of the same outputs and length")
         frequency, p = welch_psd(result.responses, dt, segment)
-        psd.append(p)
-    stack = np.stack([r.responses for r in results])
-    return SeedStatistics(first.keys, tuple(r.seed for r in results), first.mean_speed, stack.std(axis=1),
-                          stack.max(axis=1), stack.min(axis=1), stack.mean(axis=1), frequency,
-                          np.mean(psd, axis=0), int(welch_segments))
+        psd_sum = p if psd_sum is None else psd_sum + p
+        seeds.append(result.seed)
+        rms.append(result.responses.std(axis=0))
+        maximum.append(result.responses.max(axis=0))
+        minimum.append(result.responses.min(axis=0))
+        mean.append(result.responses.mean(axis=0))
+    if first is None:
+        raise ValueError("results: expected at least one record")
+    return SeedStatistics(first.keys, tuple(seeds), first.mean_speed, np.array(rms), np.array(maximum),
+                          np.array(minimum), np.array(mean), frequency, psd_sum / len(seeds), int(welch_segments))
 
 
 def welch_psd(records, dt, segment) -> tuple[np.ndarray, np.ndarray]:

@@ -79,10 +79,11 @@ def test_nonlinear_offers_qst_and_qstc_and_they_differ(capsys):
     row = dict(zip(POLIMI_NAMES, case.deck.derivatives.values([30.0 / (0.1 * case.deck.B)])[0]))
     assert B1y == 0.0 and (B1z, B1theta) == pytest.approx(
         (case.deck.B * row["h2"] / row["h1"], case.deck.B * row["a2"] / row["a1"]), rel=1e-12)
-    assert not td.simulation(config, 30.0, "qst").rotation_arm.any()
+    assert not td.simulation(config, 15.0, "qst").rotation_arm.any()
     rms = {}
+    # At 15 m/s: QST (no torsional aerodynamic damping) grows above about 22 m/s on the plate and is refused there.
     for argv in (["--nonlinear"], ["--nonlinear", "qst"], ["--nonlinear", "qstc"]):
-        assert main(["td", "iabse-1.1a", "--speed", "30", "--seeds", "1", "--duration", "100", "--json"] + argv) == 0
+        assert main(["td", "iabse-1.1a", "--speed", "15", "--seeds", "1", "--duration", "100", "--json"] + argv) == 0
         report = json.loads(capsys.readouterr().out)
         rms[tuple(argv)] = report["outputs"]["section.theta"]["rms_mean"], report["nonlinear"]
     assert rms[("--nonlinear",)] == rms[("--nonlinear", "qst")] and rms[("--nonlinear", "qst")][1] == "qst"
@@ -93,3 +94,47 @@ def test_an_unknown_nonlinear_model_is_refused(capsys):
     with pytest.raises(SystemExit):
         main(["td", "iabse-1.1a", "--speed", "30", "--nonlinear", "qs"])
     assert "--nonlinear" in capsys.readouterr().err
+
+
+@pytest.mark.filterwarnings("ignore:the nonlinear quasi-steady forces carry no frequency-dependent admittance")
+def test_a_growing_quasi_steady_response_is_refused_naming_the_model_and_speed(capsys, monkeypatch):
+    """QST on the flat plate at 30 m/s grows (its linearisation about the static equilibrium is unstable): refused
+    before any seed, naming --nonlinear qst and the speed; and a record that stops being finite during the
+    integration (the stability check bypassed, the kernel made to diverge) ends with status 1, never RMS nan."""
+    import numpy as np
+
+    from buffet.analysis import td
+    from buffet.timedomain import _kernels
+
+    argv = ["td", "iabse-1.1a", "--speed", "30", "--seeds", "1", "--duration", "100", "--nonlinear", "qst"]
+    assert main(argv) == 1
+    error = capsys.readouterr().err
+    assert "--nonlinear qst at --speed 30" in error and "grow" in error
+    td.simulation.cache_clear()
+    monkeypatch.setattr("buffet.timedomain.simulation.linearised_quasi_steady_eigenvalues",
+                        lambda *args, **kwargs: np.array([-0.1 + 1j, -0.1 - 1j]))
+    kernel = _kernels.newmark_quasi_steady
+
+    def diverging(*args):
+        eta, iterations = kernel(*args)
+        eta[eta.shape[0] // 2:] = np.nan
+        return eta, iterations
+
+    monkeypatch.setattr(_kernels, "newmark_quasi_steady", diverging)
+    assert main(argv[:3] + ["15"] + argv[4:] + ["--json"]) == 1
+    captured = capsys.readouterr()
+    assert captured.out == "" and "--nonlinear qst at --speed 15" in captured.err and "diverged" in captured.err
+    td.simulation.cache_clear()
+
+
+def test_a_record_past_memory_is_refused_naming_the_options(capsys, monkeypatch):
+    from buffet.analysis import td
+
+    assert main(["td", "iabse-2a", "--speed", "45", "--duration", "60000", "--dt", "0.01", "--seeds", "1"]) == 1
+    error = capsys.readouterr().err
+    assert "--duration = 60000 s at --dt = 0.01 s" in error and "GiB" in error and "cutoff_Hz" in error
+    # Settings from the case file are named by their keys.
+    monkeypatch.setattr(td, "available_memory_bytes", lambda: 2**20)
+    assert main(["td", "iabse-1.1a", "--speed", "15"]) == 1
+    error = capsys.readouterr().err
+    assert "analysis.time_domain.duration_s" in error and "analysis.time_domain.dt_s" in error

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from buffet import freqdomain, timedomain
-import buffet.timedomain.simulation  # noqa: F401  (timedomain.simulation below)
+import buffet.timedomain.loads  # noqa: F401  (timedomain.loads below)
 from buffet.analysis.configuration import Configuration
 from buffet.analysis.same_seed import same_seed_run as run_configuration, time_step_study
 from buffet.cases import load_case
@@ -225,14 +225,18 @@ def test_factor_in_one_band_is_located(buffeting_only):
 
 def test_sign_error_in_the_td_moment_is_caught(step_11a, monkeypatch):
     """A solver-level fault: the TD buffeting moment with the wrong sign. Only torsion fails, with TD/FD = -1."""
-    original = timedomain.simulation.buffeting_matrices
+    from buffet.analysis import td
+
+    original = timedomain.loads.buffeting_matrices
 
     def flipped_moment(*args, **kwargs):
         matrices = original(*args, **kwargs).copy()
         matrices[:, :, 2, :] *= -1.0
         return matrices
 
-    monkeypatch.setattr(timedomain.simulation, "buffeting_matrices", flipped_moment)
+    # A_m is evaluated once per speed when the simulation is prepared: prepare it again with the fault.
+    monkeypatch.setattr(timedomain.loads, "buffeting_matrices", flipped_moment)
+    td.simulation.cache_clear()
     checked = agreement(same_seed_run(step_11a, SPEED, SEED, duration_s=PERIOD_SECTION, self_excited=False))
     assert [band.output for band in checked.failures] == ["section.theta"]
     assert abs(checked.failures[0].ratio + 1.0) < 0.01
