@@ -1,55 +1,105 @@
-"""Time-domain simulation of the IABSE step 2a bridge (71 wind nodes, 12 modes, u and w, self-excited forces by
-the rheological model): 600 s at dt = 0.1 s, turbulence up to 1 Hz (the case's settings), wind generation included.
+"""Time-domain throughput on IABSE step 2a (71 wind nodes, 12 modes, u and w, rheological self-excited forces):
+``buffet td iabse-2a --speed 45 --duration 600 --dt 0.1`` run as a user runs it, one seed and eight, beyond the
+start-up of ``buffet --help``, side by side with a baseline interpreter (the code before a change) when given,
+then where the time of one process goes, stage by stage.
 
-The kernels are compiled (or loaded from numba's cache) by a short warm-up first; the timed part is everything a
-new speed needs: the rheological fit (twice: at the dry, then at the in-wind modal V*), the state space and its
-exact discretisation, the line amplitudes of the wind, the modal force lines and their inverse FFTs, the exact
-periodic start and the integration over the record. The fit's per-derivative errors are printed. Usage:
+Targets (issue 14): one seed at most 1.5 s beyond start-up, each further seed at most 1 s. Each command is timed
+best of ``--repeat`` (wall clock of the whole process, so imports, the rheological fit, numba's cache load and the
+wind are in), with OPENBLAS_NUM_THREADS=1 as the CLI sets it. Usage:
 
-    /work/venv/bin/python benchmarks/td_full_bridge.py [--speed 30] [--seed 1]
+    python benchmarks/td_full_bridge.py [--baseline-python PATH] [--repeat 3]
+
+``--baseline-python``: an interpreter whose ``buffet`` is the baseline (e.g. a venv with the previous commit
+installed). The exit status is 0 when the targets hold for this tree.
 """
 import argparse
 import os
 import platform
+import subprocess
+import sys
 import time
 import warnings
 
+from buffet.analysis import fd, td
+from buffet.analysis.configuration import Configuration
 from buffet.cases.case import load_case
-from buffet.timedomain import prepare_simulation, run_simulation
 
-BUDGET_S = 15.0
+TARGET_FIRST_S = 1.5
+TARGET_FURTHER_S = 1.0
+CLI = "import sys; from buffet.cli import main; sys.exit(main(sys.argv[1:]))"
+TD = ["td", "iabse-2a", "--speed", "45", "--duration", "600", "--dt", "0.1"]
+
+
+def wall(python, argv, repeat, script=True) -> float:
+    """Best wall time [s] of ``python -c CLI argv`` (or of ``python argv``) over ``repeat`` runs."""
+    environment = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+    best = float("inf")
+    for _ in range(repeat):
+        start = time.perf_counter()
+        subprocess.run([python, *(["-c", CLI] if script else []), *argv], check=True, capture_output=True,
+                       env=environment)
+        best = min(best, time.perf_counter() - start)
+    return best
+
+
+def command_times(python, repeat) -> dict:
+    start_up = wall(python, ["--help"], repeat)
+    one = wall(python, TD + ["--seeds", "1"], repeat)
+    eight = wall(python, TD + ["--seeds", "1-8"], repeat)
+    return {"start-up": start_up, "1 seed beyond start-up": one - start_up, "each further seed": (eight - one) / 7}
+
+
+def stages() -> list:
+    """Where the time of one process goes: imports, case, fit, preparation, then each of three seeds by stage."""
+    bare = wall(sys.executable, ["-c", "pass"], 3, script=False)
+    rows = [("imports of a td run (numpy, scipy, numba, buffet), fresh interpreter",
+             wall(sys.executable, ["-c", "import buffet.analysis.td"], 3, script=False) - bare)]
+    warnings.simplefilter("ignore")  # the derivative tables held beyond their V* range, reported by aero
+    start = time.perf_counter()
+    case = load_case("iabse-2a")
+    config = Configuration.of(case, case.analysis.replace(speeds_m_s=(45.0,), td_duration_s=600.0, td_dt_s=0.1))
+    rows.append(("case", time.perf_counter() - start))
+    start = time.perf_counter()
+    fd.run_fit(config)
+    rows.append(("rheological fit (once per process)", time.perf_counter() - start))
+    start = time.perf_counter()
+    simulation = td.simulation(config, 45.0)
+    rows.append(("mean state, state space, discretisation, A_m at the lines", time.perf_counter() - start))
+    for seed in (1, 2, 3):
+        start = time.perf_counter()
+        record = td.record(simulation, seed)
+        total = time.perf_counter() - start
+        split = ", ".join(f"{name} {value:.2f}" for name, value in record.timings.items())
+        rows.append((f"seed {seed}: {split}", total))
+    return rows
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--speed", type=float, default=30.0, help="mean wind speed [m/s]")
-    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--baseline-python", help="interpreter whose buffet is the baseline")
+    parser.add_argument("--repeat", type=int, default=3, help="runs per command (best kept)")
     args = parser.parse_args()
-    case = load_case("iabse-2a")
-    analysis = case.analysis
-    settings = dict(duration=analysis.td_duration_s, dt=analysis.td_dt_s, cutoff_Hz=analysis.td_cutoff_Hz,
-                    speed_factor=case.speed_factor, keys=case.outputs)
-    warnings.simplefilter("ignore")  # derivative tables held beyond their V* range, reported by aero
-    warm = prepare_simulation(case.model, case.grid, case.deck, case.turbulence, args.speed, **{**settings,
-                              "duration": 100.0})
-    run_simulation(warm, args.seed)
-    start = time.perf_counter()
-    simulation = prepare_simulation(case.model, case.grid, case.deck, case.turbulence, args.speed, **settings)
-    prepared = time.perf_counter() - start
-    result = run_simulation(simulation, args.seed)
-    total = time.perf_counter() - start
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores; date {time.strftime('%Y-%m-%d')}")
-    fit = simulation.fit
-    print(f"step 2a at U = {args.speed} m/s, {settings['duration']} s at dt = {settings['dt']} s, "
-          f"{case.model.n_modes} modes, {case.grid.n_points} wind nodes, {fit.n_lags} lags, period "
-          f"{simulation.time_grid.period:.0f} s; fit error max {100 * fit.max_error:.1f} % over the measured "
-          f"ranges, {100 * fit.max_modal_error:.1f} % at the in-wind modal V*")
-    print(fit.error_table())
-    print(f"total {total:.2f} s (budget {BUDGET_S} s): fit + state space {prepared:.2f} s, " +
-          ", ".join(f"{k} {v:.2f} s" for k, v in result.timings.items()))
-    for i, key in enumerate(result.keys):
-        print(f"   {key}: RMS {result.responses[:, i].std():.4g}")
-    return 0 if total <= BUDGET_S else 1
+    print(f"machine: {platform.machine()} {platform.processor() or ''}, {os.cpu_count()} cores; date "
+          f"{time.strftime('%Y-%m-%d %H:%M')}; load average at start {os.getloadavg()[0]:.2f}")
+    columns = {"this tree": command_times(sys.executable, args.repeat)}
+    if args.baseline_python:
+        columns = {"baseline": command_times(args.baseline_python, args.repeat), **columns}
+    print(f"buffet {' '.join(TD)}, best of {args.repeat}, wall [s]:")
+    print(f"{'':>24}" + "".join(f"{name:>12}" for name in columns) + ("   ratio" if len(columns) == 2 else ""))
+    ours = columns["this tree"]
+    for row in ours:
+        line = f"{row:>24}" + "".join(f"{values[row]:12.2f}" for values in columns.values())
+        if len(columns) == 2:
+            line += f"   {columns['baseline'][row] / ours[row]:5.2f}"
+        print(line)
+    print(f"load average at end {os.getloadavg()[0]:.2f}")
+    print("one process, in-process stages [s]:")
+    for name, seconds in stages():
+        print(f"  {seconds:6.2f}  {name}")
+    held = ours["1 seed beyond start-up"] <= TARGET_FIRST_S and ours["each further seed"] <= TARGET_FURTHER_S
+    print(f"targets: 1 seed <= {TARGET_FIRST_S} s beyond start-up, each further seed <= {TARGET_FURTHER_S} s: "
+          f"{'held' if held else 'NOT held'}")
+    return 0 if held else 1
 
 
 if __name__ == "__main__":

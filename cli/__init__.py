@@ -5,10 +5,17 @@ Warnings are reported once per kind with a count when the command ends (a sweep 
 the same warning hundreds of times).
 """
 import importlib
+import os
 import sys
 import warnings
 
-from buffet.cli.commands import build_parser
+# One BLAS / OpenMP thread per process unless the user chose otherwise, set before numpy is first imported (here, and
+# so in the worker processes the pool forks from this one): the solvers' matrices are small (tens to hundreds of
+# rows), where a second thread only contends with the other worker for the cores.
+for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_variable, "1")
+
+from buffet.cli.commands import build_parser  # noqa: E402  (after the thread settings)
 
 # Failures that are the input's or the machine's (a bad value, a missing or damaged file, a full disk, a read-only
 # folder, a refused state such as flutter): one line, exit status 1. Anything else is a defect and keeps its

@@ -10,8 +10,12 @@ realisation, up to the hold and the fit.
 
 Nonlinear quasi-steady path (``nonlinear=True``; thesis eqs. 1.4, 1.10, 1.12-1.14): forces from the static
 coefficients at the instantaneous angle of attack with the relative velocity of u, w and the deck motion, Newmark
-average acceleration with fixed-point iterations, started from the static equilibrium and run over two periods of
-the wind, the second kept. Quasi-steady forces carry no frequency-dependent admittance and no flutter derivatives.
+average acceleration with fixed-point iterations, started from the static equilibrium over a spin-up ahead of the
+record (:data:`SPIN_UP_DECAY` of the slowest decay of the forces linearised about that equilibrium; a growing
+linearisation is refused). Quasi-steady forces carry no frequency-dependent admittance and no flutter derivatives.
+
+What seeds share is prepared once (:func:`prepare_simulation`, a :class:`Simulation`); a seed draws its lines and
+runs the path on them.
 """
 import dataclasses
 import hashlib
@@ -51,6 +55,9 @@ LINE_CHUNK = 2048
 LOAD_MATRIX_BYTES = 64 * 2**20
 """Bound on the buffeting matrices ``A_m`` a prepared simulation keeps at its lines, one (K, 3, 2) complex array per
 (mean speed, mean angle) of its nodes (step 2a: one of 4 MB); past it they are evaluated with each seed's lines."""
+
+WIND_WINDOW_BYTES = 64 * 2**20
+"""Memory of the whole-period inverse FFTs of :func:`wind_window` for one chunk of processes."""
 
 DEFAULT_REDUCED_VELOCITY_RANGE = (1.0, 30.0)
 """V* range of the rheological fit of analytic derivatives unless the modes need more (:func:`prepare_simulation`);
@@ -490,7 +497,7 @@ def seed_bytes(n_processes, n_lines, n_period, n_samples, n_modes, n_states, n_o
         parts["states"] = 8 * (n_samples + 1) * n_states
     else:
         parts["wind over spin-up and record"] = 2 * 8 * (spin_up + n_samples + 1) * n_processes \
-            + min(LOAD_MATRIX_BYTES, 24 * n_period * n_processes)
+            + min(WIND_WINDOW_BYTES, 24 * n_period * n_processes)
         parts["modal history"] = 8 * (spin_up + n_samples + 1) * n_modes
     parts["record"] = 8 * n_samples * (n_outputs + n_modes + 1)
     return parts
@@ -637,11 +644,12 @@ def _coefficient_table(static):
     return np.ascontiguousarray(alpha), np.ascontiguousarray(np.stack([values.CD, values.CL, values.CM], axis=1))
 
 
-def wind_window(amplitude, n_period, first, n_samples, max_bytes=LOAD_MATRIX_BYTES) -> np.ndarray:
+def wind_window(amplitude, n_period, first, n_samples, max_bytes=None) -> np.ndarray:
     """The histories of lines (K, n) at the samples ``first .. first + n_samples - 1`` of their period (``first``
     may be negative: the processes are periodic), (n_samples, n): the lines delayed by ``-first`` samples, then
     :func:`timedomain.histories.lines_to_histories` for a few processes at a time, so that its whole-period
-    transform takes about ``max_bytes`` whatever the number of processes."""
+    transform takes about ``max_bytes`` (:data:`WIND_WINDOW_BYTES` by default) whatever the number of processes."""
+    max_bytes = WIND_WINDOW_BYTES if max_bytes is None else max_bytes
     amplitude = np.asarray(amplitude)
     if first % n_period:
         k = np.arange(1, amplitude.shape[0] + 1)
@@ -660,7 +668,7 @@ def wind_window(amplitude, n_period, first, n_samples, max_bytes=LOAD_MATRIX_BYT
     return out
 
 
-def _quasi_steady_arguments(model, grid, deck, field_, arm, plan_tables):
+def _quasi_steady_arguments(grid, deck, field_, arm, plan_tables):
     alpha_grid, coefficients = plan_tables
     return dict(shapes=np.ascontiguousarray(grid.shapes), weights=np.ascontiguousarray(grid.weights),
                 mean_speed=np.ascontiguousarray(field_.mean_speed), half_rho_B=0.5 * deck.air_density * deck.B,
@@ -671,7 +679,7 @@ def _quasi_steady_plan(model, grid, deck, field_, sampling, arm) -> QuasiSteadyP
     """The static equilibrium, the stability of the linearised quasi-steady forces about it (refused when a mode
     grows) and the spin-up of a nonlinear simulation."""
     alpha_grid, coefficients = _coefficient_table(deck.static)
-    args = _quasi_steady_arguments(model, grid, deck, field_, arm, (alpha_grid, coefficients))
+    args = _quasi_steady_arguments(grid, deck, field_, arm, (alpha_grid, coefficients))
     U = float(np.max(field_.mean_speed))
     try:
         static = static_equilibrium(model, args)
@@ -733,7 +741,7 @@ def _run_nonlinear(simulation, values, timings, jit):
         if "u" in components else zeros
     wind_w = np.ascontiguousarray(values[:, field_.process_index("w", 0):field_.process_index("w", 0) + n_w]) \
         if "w" in components else zeros
-    args = _quasi_steady_arguments(model, wind_grid, deck, field_, simulation.rotation_arm,
+    args = _quasi_steady_arguments(wind_grid, deck, field_, simulation.rotation_arm,
                                    (plan.alpha_grid, plan.coefficients))
     start = _time.perf_counter()
     kernel = _kernels.newmark_quasi_steady if jit else _kernels.newmark_quasi_steady.py_func

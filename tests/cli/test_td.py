@@ -138,3 +138,17 @@ def test_a_record_past_memory_is_refused_naming_the_options(capsys, monkeypatch)
     assert main(["td", "iabse-1.1a", "--speed", "15"]) == 1
     error = capsys.readouterr().err
     assert "analysis.time_domain.duration_s" in error and "analysis.time_domain.dt_s" in error
+
+
+def test_td_loads_neither_scipy_signal_nor_scipy_stats():
+    """Their import took 0.6 s of every td run's start (the Welch PSD is written out: timedomain.simulation)."""
+    import subprocess
+    import sys
+
+    code = ("import sys\nfrom buffet.cli import main\nmain(sys.argv[1:])\n"
+            "print(' '.join(sorted(name for name in sys.modules if name.startswith('scipy.'))), file=sys.stderr)")
+    run = subprocess.run([sys.executable, "-c", code, "td", "iabse-1.1a", "--speed", "15", "--duration", "100",
+                          "--seeds", "1"], capture_output=True, text=True)
+    loaded = run.stderr.split()
+    assert run.returncode == 0 and "scipy.fft" in loaded
+    assert not [name for name in loaded if name.startswith(("scipy.signal", "scipy.stats"))]

@@ -191,7 +191,7 @@ def test_nonlinear_spin_up_gives_the_record_of_two_whole_periods():
     record = td.run_simulation(simulation, 6)
     lines = line_amplitudes(simulation.field, grid_t.duration, grid_t.cutoff_Hz, 6, period=grid_t.period)
     wind_w = np.ascontiguousarray(np.vstack([lines_to_histories(lines.amplitude, grid_t.n_period)] * 2))
-    args = td._quasi_steady_arguments(model, grid, deck, simulation.field, simulation.rotation_arm,
+    args = td._quasi_steady_arguments(grid, deck, simulation.field, simulation.rotation_arm,
                                       (plan.alpha_grid, plan.coefficients))
     eta, _ = _kernels.newmark_quasi_steady(model.modal_mass, model.modal_damping, model.modal_stiffness,
                                            args["shapes"], args["weights"], np.zeros_like(wind_w), wind_w,
@@ -219,4 +219,17 @@ def test_seed_bytes_grow_with_the_sizes():
     assert small == pytest.approx(2 * 16 * 42600 * 142 + 16 * 42600 * 12 + 16 * 426000 * 12 + 8 * 6001 * 96
                                   + 8 * 6000 * 19)
     nonlinear = td.seed_bytes(142, 42600, 426000, 6000, 12, 96, 6, spin_up=1000)
-    assert nonlinear["wind over spin-up and record"] == 2 * 8 * 7001 * 142 + td.LOAD_MATRIX_BYTES
+    assert nonlinear["wind over spin-up and record"] == 2 * 8 * 7001 * 142 + td.WIND_WINDOW_BYTES
+
+
+def test_the_wind_window_is_the_periodic_histories_at_its_samples():
+    """Samples from before the period's start, over more than a period, a few processes per transform: the
+    whole-period histories at ``(first + i) mod P``."""
+    rng = np.random.default_rng(5)
+    K, n, P = 40, 7, 100
+    lines = rng.standard_normal((K, n)) + 1j * rng.standard_normal((K, n))
+    whole = lines_to_histories(lines, P)
+    for first, length in ((0, 30), (-13, 50), (-13, 2 * P + 9), (-P - 4, 20)):
+        expected = whole[(first + np.arange(length)) % P]
+        window = td.wind_window(lines, P, first, length, max_bytes=24 * P * 3)  # three processes per transform
+        np.testing.assert_allclose(window, expected, rtol=0, atol=1e-12 * np.abs(whole).max())
