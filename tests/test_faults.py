@@ -187,8 +187,11 @@ def test_a_published_file_is_validated_when_the_case_loads(tmp_path, text, expec
 # --- a result that is not a number never exits 0 --------------------------------------------------------------------
 
 def test_a_diverging_nonlinear_run_is_an_error(capsys):
-    _clean_failure(capsys, ["td", "iabse-1.1a", "--speed", "120", "--nonlinear", "--seeds", "1", "--duration", "60"],
-                   "non-finite")
+    # Refused before any seed: the quasi-steady forces linearised about the static equilibrium make a mode grow (a
+    # record that stops being finite during the integration is tested in tests/cli/test_td.py).
+    err = _clean_failure(capsys, ["td", "iabse-1.1a", "--speed", "120", "--nonlinear", "--seeds", "1", "--duration",
+                                  "60"], "make a mode grow")
+    assert "--nonlinear qst at --speed 120" in err
 
 
 def test_modes_without_a_consistent_frequency_exit_non_zero(capsys):
