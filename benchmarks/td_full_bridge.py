@@ -20,9 +20,13 @@ import sys
 import time
 import warnings
 
-from buffet.analysis import fd, td
-from buffet.analysis.configuration import Configuration
-from buffet.cases.case import load_case
+# The in-process stages run as the CLI runs them: one BLAS thread (set before numpy is imported).
+for _variable in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_variable, "1")
+
+from buffet.analysis import fd, td  # noqa: E402  (after the thread settings)
+from buffet.analysis.configuration import Configuration  # noqa: E402
+from buffet.cases.case import load_case  # noqa: E402
 
 TARGET_FIRST_S = 1.5
 TARGET_FURTHER_S = 1.0
