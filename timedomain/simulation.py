@@ -10,8 +10,12 @@ realisation, up to the hold and the fit.
 
 Nonlinear quasi-steady path (``nonlinear=True``; thesis eqs. 1.4, 1.10, 1.12-1.14): forces from the static
 coefficients at the instantaneous angle of attack with the relative velocity of u, w and the deck motion, Newmark
-average acceleration with fixed-point iterations, started from the static equilibrium and run over two periods of
-the wind, the second kept. Quasi-steady forces carry no frequency-dependent admittance and no flutter derivatives.
+average acceleration with fixed-point iterations, started from the static equilibrium over a spin-up ahead of the
+record (:data:`SPIN_UP_DECAY` of the slowest decay of the forces linearised about that equilibrium; a growing
+linearisation is refused). Quasi-steady forces carry no frequency-dependent admittance and no flutter derivatives.
+
+What seeds share is prepared once (:func:`prepare_simulation`, a :class:`Simulation`); a seed draws its lines and
+runs the path on them.
 """
 import dataclasses
 import hashlib
@@ -24,7 +28,7 @@ from types import MappingProxyType
 from typing import Mapping
 
 import numpy as np
-import scipy.signal
+import scipy.fft
 
 from buffet.aero.admittance import UnitAdmittance
 from buffet.aero.interpolation import ExtrapolationWarning
@@ -40,13 +44,20 @@ from buffet.timedomain.histories import (
     time_grid,
 )
 from buffet.timedomain.integration import DiscreteSystem, PeriodicSolver, discretise_first_order_hold, propagate
-from buffet.timedomain.loads import buffeting_matrices, modal_buffeting_lines, turbulence_lines
+from buffet.timedomain.loads import grouped_buffeting_lines, load_groups
 from buffet.aero.rheological import DEFAULT_N_LAGS, OutsideMeasuredRangeWarning, RheologicalFit, fit_rheological
 from buffet.wind.amplitudes import LineAmplitudes, line_amplitudes
 from buffet.wind.field import WindField
 
 LINE_CHUNK = 2048
-"""Turbulence lines turned into modal buffeting forces at a time (bounds the per-node A_m array)."""
+"""Turbulence lines turned into modal buffeting forces at a time (bounds the per-chunk products)."""
+
+LOAD_MATRIX_BYTES = 64 * 2**20
+"""Bound on the buffeting matrices ``A_m`` a prepared simulation keeps at its lines, one (K, 3, 2) complex array per
+(mean speed, mean angle) of its nodes (step 2a: one of 4 MB); past it they are evaluated with each seed's lines."""
+
+WIND_WINDOW_BYTES = 64 * 2**20
+"""Memory of the whole-period inverse FFTs of :func:`wind_window` for one chunk of processes."""
 
 DEFAULT_REDUCED_VELOCITY_RANGE = (1.0, 30.0)
 """V* range of the rheological fit of analytic derivatives unless the modes need more (:func:`prepare_simulation`);
@@ -55,7 +66,11 @@ tabulated derivatives are fitted over their measured range."""
 
 @dataclass(frozen=True)
 class Simulation:
-    """Everything of a simulation that does not depend on the seed (built by :func:`prepare_simulation`)."""
+    """Everything of a simulation that does not depend on the seed (built by :func:`prepare_simulation`): besides
+    the inputs, the rheological fit and the discrete system, the lines ``line_frequency`` (K,) [Hz] the seeds draw,
+    the load groups of :func:`timedomain.loads.load_groups` (projections and ``A_m`` at those lines) and the
+    band-limited target std of each process (:func:`timedomain.histories.band_limited_std`); on the nonlinear path
+    the :class:`QuasiSteadyPlan` (static equilibrium, spin-up)."""
 
     model: object
     grid: object
@@ -73,6 +88,10 @@ class Simulation:
     periodic_closure: PeriodicSolver | None
     rotation_arm: np.ndarray
     notes: tuple
+    line_frequency: np.ndarray
+    loads: tuple
+    band_target_std: np.ndarray
+    quasi_steady: "QuasiSteadyPlan | None" = None
 
     @property
     def fit(self) -> RheologicalFit | None:
@@ -180,6 +199,48 @@ class SeedStatistics:
                              "Hz of these records")
         return np.stack([np.interp(frequency, self.psd_frequency, self.psd[:, i]) for i in range(len(self.keys))],
                         axis=1)
+
+
+class GrowingResponseError(ValueError):
+    """The response at this speed grows without bound (an unstable linear system, or nonlinear quasi-steady forces
+    whose linearisation about the static equilibrium is unstable): no stationary record exists."""
+
+
+class DivergedRecordError(RuntimeError):
+    """A record stopped being finite during the integration."""
+
+
+SPIN_UP_DECAY = 1e-4
+"""The nonlinear path starts from the static equilibrium at rest ahead of the record, long enough for that start's
+transient to decay to this fraction at the slowest decay rate of the quasi-steady forces linearised about the
+equilibrium (structural and aerodynamic damping; at most a period of the wind)."""
+
+NEWMARK_ITERATIONS = 50
+"""Fixed-point iterations per Newmark step of the nonlinear path before a warning."""
+
+
+@dataclass(frozen=True)
+class QuasiSteadyPlan:
+    """What the seeds of a nonlinear quasi-steady simulation share.
+
+    Parameters
+    ----------
+    alpha_grid : (n_a,) array [rad]
+    coefficients : (n_a, 3) array [-]
+        Drag, lift and moment coefficients on ``alpha_grid`` (:func:`_coefficient_table`).
+    static_state : (n_m,) array
+        Modal displacement of the static equilibrium under the mean wind (:func:`static_equilibrium`).
+    n_spin_up : int
+        Steps integrated ahead of the record from the static equilibrium (:data:`SPIN_UP_DECAY`, at most a period).
+    eigenvalues : (2 n_m,) complex array [1/s]
+        Of the quasi-steady forces linearised about the static equilibrium (all with negative real parts).
+    """
+
+    alpha_grid: np.ndarray
+    coefficients: np.ndarray
+    static_state: np.ndarray
+    n_spin_up: int
+    eigenvalues: np.ndarray
 
 
 def _analytic_fit_range(model, node_speed, B):
@@ -390,7 +451,9 @@ def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff
                        f"{type(deck.admittance).__name__} is not applied")
             warnings.warn(message, RuntimeWarning, stacklevel=2)
             notes.append(message)
+        plan = _quasi_steady_plan(model, grid, deck, field_, sampling, arm)
     else:
+        plan = None
         node_fit = None
         if self_excited:
             if fit is None:
@@ -410,12 +473,34 @@ def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff
         unstable = system.eigenvalues.real >= 0
         if unstable.any():
             worst = system.eigenvalues[np.argmax(system.eigenvalues.real)]
-            raise ValueError(f"the aeroelastic system at U = {U} m/s is unstable (eigenvalue {worst:.4g} 1/s with "
+            raise GrowingResponseError(f"the aeroelastic system at U = {U} m/s is unstable (eigenvalue {worst:.4g} 1/s with "
                              "a non-negative real part): beyond the flutter speed there is no stationary response")
         discrete = discretise_first_order_hold(system.state_matrix, system.input_matrix, sampling.dt)
         closure = PeriodicSolver.of(discrete)
+    line_frequency = np.arange(1, int(np.floor(sampling.cutoff_Hz * sampling.period * (1 + 1e-12))) + 1) \
+        / sampling.period
+    loads = () if nonlinear else load_groups(deck, grid, speed, node_alpha, line_frequency, LOAD_MATRIX_BYTES)
     return Simulation(model, grid, deck, field_, U, sampling, keys, output_matrix, bool(self_excited and not nonlinear),
-                      bool(nonlinear), node_alpha, system, discrete, closure, arm, tuple(notes))
+                      bool(nonlinear), node_alpha, system, discrete, closure, arm, tuple(notes), line_frequency,
+                      loads, band_limited_std(field_, sampling.cutoff_Hz), plan)
+
+
+def seed_bytes(n_processes, n_lines, n_period, n_samples, n_modes, n_states, n_outputs, *, spin_up=None) -> dict:
+    """The largest arrays one seed holds at once [bytes] by what they are, from the sizes alone (nothing is
+    allocated): the line amplitudes (16 K n, counted twice for the generator's working copy), then on the linear
+    path (``spin_up`` None) the modal force lines and their whole-period inverse FFT and the states over the record,
+    on the nonlinear path the wind over the spin-up and the record (values and the u, w copies of the kernel) and
+    the modal history; the record's outputs and modal coordinates on both."""
+    parts = {"line amplitudes": 2 * 16 * n_lines * n_processes}
+    if spin_up is None:
+        parts["modal force histories"] = 16 * n_lines * n_modes + 16 * n_period * n_modes
+        parts["states"] = 8 * (n_samples + 1) * n_states
+    else:
+        parts["wind over spin-up and record"] = 2 * 8 * (spin_up + n_samples + 1) * n_processes \
+            + min(WIND_WINDOW_BYTES, 24 * n_period * n_processes)
+        parts["modal history"] = 8 * (spin_up + n_samples + 1) * n_modes
+    parts["record"] = 8 * n_samples * (n_outputs + n_modes + 1)
+    return parts
 
 
 def run_simulation(simulation: Simulation, seed, *, keep_wind=False, jit=True) -> TimeDomainResult:
@@ -438,10 +523,8 @@ def run_simulation(simulation: Simulation, seed, *, keep_wind=False, jit=True) -
     start = _time.perf_counter()
     lines = line_amplitudes(simulation.field, grid_t.duration, grid_t.cutoff_Hz, int(seed), period=grid_t.period)
     wind_lines_s = _time.perf_counter() - start
-    band_target_std = band_limited_std(simulation.field, grid_t.cutoff_Hz)
-    check_line_variance(lines.amplitude, band_target_std)
-    return _run_on_lines(simulation, lines, int(seed), keep_wind, jit, {"wind_lines_s": wind_lines_s},
-                         band_target_std)
+    check_line_variance(lines.amplitude, simulation.band_target_std)
+    return _run_on_lines(simulation, lines, int(seed), keep_wind, jit, {"wind_lines_s": wind_lines_s})
 
 
 def run_lines(simulation: Simulation, amplitudes: LineAmplitudes, *, keep_wind=False, jit=True) -> TimeDomainResult:
@@ -482,24 +565,26 @@ def run_lines(simulation: Simulation, amplitudes: LineAmplitudes, *, keep_wind=F
     if highest > grid_t.cutoff_Hz * (1 + 1e-12):
         raise ValueError(f"amplitudes: lines up to {highest!r} Hz, above the simulation's cut-off "
                          f"{grid_t.cutoff_Hz!r} Hz")
-    return _run_on_lines(simulation, amplitudes, None, keep_wind, jit, {},
-                         band_limited_std(simulation.field, grid_t.cutoff_Hz) if keep_wind else None)
+    return _run_on_lines(simulation, amplitudes, None, keep_wind, jit, {})
 
 
-def _run_on_lines(simulation, lines, seed, keep_wind, jit, timings, band_target_std) -> TimeDomainResult:
+def _run_on_lines(simulation, lines, seed, keep_wind, jit, timings) -> TimeDomainResult:
     grid_t = simulation.time_grid
     frequency = np.asarray(lines.frequency)
     amplitude = np.asarray(lines.amplitude)
     wind = None
     if keep_wind or simulation.nonlinear:
+        # The record, and on the nonlinear path the spin-up ahead of it (the end of the previous period).
+        spin_up = simulation.quasi_steady.n_spin_up if simulation.nonlinear else 0
         start = _time.perf_counter()
-        values = lines_to_histories(amplitude, grid_t.n_period)
+        values = wind_window(amplitude, grid_t.n_period, -spin_up, spin_up + grid_t.n_samples + 1)
         timings["wind_histories_s"] = _time.perf_counter() - start
     if keep_wind:
+        record = values[spin_up:spin_up + grid_t.n_samples]
         wind = WindHistories(grid_t.time, tuple(simulation.field.turbulence.components),
                              np.array(simulation.field.points), np.array(simulation.field.mean_speed),
-                             values[:grid_t.n_samples], None, simulation.field.sigma.reshape(-1),
-                             band_target_std, values[:grid_t.n_samples].std(axis=0), seed,
+                             record, None, simulation.field.sigma.reshape(-1),
+                             simulation.band_target_std, record.std(axis=0), seed,
                              timings.get("wind_lines_s", 0.0) + timings["wind_histories_s"])
     if simulation.nonlinear:
         modal = _run_nonlinear(simulation, values, timings, jit)
@@ -514,16 +599,21 @@ def _run_on_lines(simulation, lines, seed, keep_wind, jit, timings, band_target_
 def modal_force_lines(simulation: Simulation, frequency, amplitude) -> np.ndarray:
     """The generalised buffeting forces the linear path integrates, for turbulence lines at ``frequency`` [Hz] (K,)
     with ``amplitude`` (K, n_processes) of the simulation's field: (K, n_m) complex [N per unit modal coordinate]
-    (:mod:`timedomain.loads`, at each wind node's mean speed and angle)."""
-    # In chunks of lines: A_m per node and line is (K, n_w, 3, 2) complex, 10 GB for a 0.5 B grid of step 2a with
-    # coupled u-w lines (K = 142 x 600 s x 1 Hz) if formed at once.
+    (:mod:`timedomain.loads`, at each wind node's mean speed and angle), ``LINE_CHUNK`` lines at a time, with the
+    simulation's ``A_m`` when the lines are its own (``k / T0`` from k = 1), else ``A_m`` evaluated at
+    ``frequency``."""
     frequency = np.asarray(frequency, dtype=float)
-    return np.concatenate([
-        modal_buffeting_lines(simulation.grid,
-                              _node_buffeting_matrices(simulation.deck, simulation.field.mean_speed,
-                                                       frequency[part], simulation.alpha),
-                              turbulence_lines(simulation.field, amplitude[part]))
-        for part in (slice(start, start + LINE_CHUNK) for start in range(0, frequency.size, LINE_CHUNK))])
+    amplitude = np.asarray(amplitude)
+    stored = simulation.line_frequency
+    groups = simulation.loads
+    own = frequency.size <= stored.size and np.allclose(frequency, stored[:frequency.size], rtol=1e-12, atol=0)
+    if not own:
+        groups = tuple(dataclasses.replace(group, buffeting=None) for group in groups)
+    n_m = simulation.model.n_modes
+    parts = (slice(start, min(start + LINE_CHUNK, frequency.size)) for start in range(0, frequency.size, LINE_CHUNK))
+    return np.concatenate([grouped_buffeting_lines(simulation.deck, simulation.field, groups, part, frequency[part],
+                                                   amplitude[part], n_m) for part in parts]
+                          or [np.zeros((0, n_m), dtype=complex)])
 
 
 def _run_linear(simulation, frequency, amplitude, timings, jit):
@@ -543,18 +633,6 @@ def _run_linear(simulation, frequency, amplitude, timings, jit):
     return states[:grid_t.n_samples, :simulation.system.n_modes]
 
 
-def _node_buffeting_matrices(deck, node_speed, frequency, node_alpha):
-    """:func:`timedomain.loads.buffeting_matrices` per distinct mean angle, (K, n_w, 3, 2)."""
-    out = None
-    for angle in np.unique(node_alpha):
-        nodes = node_alpha == angle
-        matrices = buffeting_matrices(deck, node_speed[nodes], frequency, float(angle))
-        if out is None:
-            out = np.empty((matrices.shape[0], node_alpha.size) + matrices.shape[2:], dtype=matrices.dtype)
-        out[:, nodes] = matrices
-    return out
-
-
 def _coefficient_table(static):
     """Drag, lift and moment coefficients referred to B on an alpha grid for the kernel's linear interpolation."""
     if static.alpha is None:
@@ -566,37 +644,124 @@ def _coefficient_table(static):
     return np.ascontiguousarray(alpha), np.ascontiguousarray(np.stack([values.CD, values.CL, values.CM], axis=1))
 
 
+def wind_window(amplitude, n_period, first, n_samples, max_bytes=None) -> np.ndarray:
+    """The histories of lines (K, n) at the samples ``first .. first + n_samples - 1`` of their period (``first``
+    may be negative: the processes are periodic), (n_samples, n): the lines delayed by ``-first`` samples, then
+    :func:`timedomain.histories.lines_to_histories` for a few processes at a time, so that its whole-period
+    transform takes about ``max_bytes`` (:data:`WIND_WINDOW_BYTES` by default) whatever the number of processes."""
+    max_bytes = WIND_WINDOW_BYTES if max_bytes is None else max_bytes
+    amplitude = np.asarray(amplitude)
+    if first % n_period:
+        k = np.arange(1, amplitude.shape[0] + 1)
+        amplitude = amplitude * np.exp(2j * np.pi * k * (first % n_period) / n_period)[:, None]
+    chunk = max(1, int(max_bytes // (24 * n_period)))
+    out = np.empty((n_samples, amplitude.shape[1]))
+    for column in range(0, amplitude.shape[1], chunk):
+        part = slice(column, column + chunk)
+        whole, rest = divmod(n_samples, n_period)
+        if whole:
+            # A window longer than the period repeats it.
+            period = lines_to_histories(amplitude[:, part], n_period)
+            out[:, part] = np.concatenate([period] * whole + [period[:rest]])
+        else:
+            out[:, part] = lines_to_histories(amplitude[:, part], n_period, n_samples)
+    return out
+
+
+def _quasi_steady_arguments(grid, deck, field_, arm, plan_tables):
+    alpha_grid, coefficients = plan_tables
+    return dict(shapes=np.ascontiguousarray(grid.shapes), weights=np.ascontiguousarray(grid.weights),
+                mean_speed=np.ascontiguousarray(field_.mean_speed), half_rho_B=0.5 * deck.air_density * deck.B,
+                B=deck.B, rotation_arm=np.ascontiguousarray(arm), alpha_grid=alpha_grid, coefficients=coefficients)
+
+
+def _quasi_steady_plan(model, grid, deck, field_, sampling, arm) -> QuasiSteadyPlan:
+    """The static equilibrium, the stability of the linearised quasi-steady forces about it (refused when a mode
+    grows) and the spin-up of a nonlinear simulation."""
+    alpha_grid, coefficients = _coefficient_table(deck.static)
+    args = _quasi_steady_arguments(grid, deck, field_, arm, (alpha_grid, coefficients))
+    U = float(np.max(field_.mean_speed))
+    try:
+        static = static_equilibrium(model, args)
+    except ValueError as error:
+        raise GrowingResponseError(f"nonlinear quasi-steady forces at U = {U:g} m/s: {error}") from None
+    eigenvalues = linearised_quasi_steady_eigenvalues(model, args, static)
+    worst = eigenvalues[np.argmax(eigenvalues.real)]
+    if worst.real >= 0:
+        raise GrowingResponseError(
+            f"nonlinear quasi-steady forces at U = {U:g} m/s: linearised about the static equilibrium they make a mode "
+            f"grow (eigenvalue {worst:.4g} 1/s, {abs(worst.imag) / (2 * np.pi):.3g} Hz, growing by e in "
+            f"{1 / max(worst.real, 1e-300):.3g} s), so the response has no stationary record; use a lower speed "
+            "(or rotation arms that damp it, QSTC)")
+    slowest = 1.0 / -eigenvalues.real.max()  # [s], the time constant of the slowest decay
+    n_spin_up = int(min(sampling.n_period, np.ceil(np.log(1.0 / SPIN_UP_DECAY) * slowest / sampling.dt)))
+    return QuasiSteadyPlan(alpha_grid, coefficients, static, n_spin_up, eigenvalues)
+
+
+def linearised_quasi_steady_eigenvalues(model, args, static, jit=True) -> np.ndarray:
+    """Eigenvalues (2 n_m,) [1/s] of the modal equations with the nonlinear quasi-steady forces linearised about
+    ``static`` (the mean wind alone, at rest): ``M eta'' + C eta' + K eta = Q(eta, eta')`` with the Jacobians of Q
+    by central differences of a step of 1e-6 m (or rad) of the largest shape component per mode."""
+    kernel = _kernels.quasi_steady_modal_forces if jit else _kernels.quasi_steady_modal_forces.py_func
+    n_m = model.n_modes
+    still = np.zeros(args["weights"].size)
+    force = np.zeros(n_m)
+
+    def modal_force(eta, velocity):
+        kernel(eta, velocity, args["shapes"], args["weights"], still, still, args["mean_speed"], args["half_rho_B"],
+               args["B"], args["rotation_arm"], args["alpha_grid"], args["coefficients"], force)
+        return force.copy()
+
+    step = 1e-6 / np.maximum(np.abs(args["shapes"]).max(axis=(0, 1)), 1e-300)
+    omega = np.sqrt(np.asarray(model.modal_stiffness) / np.asarray(model.modal_mass))
+    stiffness, damping = np.zeros((n_m, n_m)), np.zeros((n_m, n_m))
+    for m in range(n_m):
+        shift = np.zeros(n_m)
+        shift[m] = step[m]
+        stiffness[:, m] = (modal_force(static + shift, np.zeros(n_m)) - modal_force(static - shift, np.zeros(n_m))) \
+            / (2 * step[m])
+        shift[m] = step[m] * omega[m]
+        damping[:, m] = (modal_force(static, shift) - modal_force(static, -shift)) / (2 * step[m] * omega[m])
+    inverse_mass = 1.0 / np.asarray(model.modal_mass)[:, None]
+    state = np.block([[np.zeros((n_m, n_m)), np.eye(n_m)],
+                      [inverse_mass * (stiffness - np.diag(model.modal_stiffness)),
+                       inverse_mass * (damping - np.diag(model.modal_damping))]])
+    return np.linalg.eigvals(state)
+
+
 def _run_nonlinear(simulation, values, timings, jit):
-    grid_t = simulation.time_grid
+    """Newmark from the static equilibrium over the spin-up and the record; ``values`` the wind from the spin-up's
+    start to one sample past the record, (n_spin_up + n_samples + 1, n)."""
     model, wind_grid, deck, field_ = simulation.model, simulation.grid, simulation.deck, simulation.field
+    plan = simulation.quasi_steady
     n_w = wind_grid.n_points
     components = field_.turbulence.components
-    zeros = np.zeros((grid_t.n_period, n_w))
-    wind_u = values[:, field_.process_index("u", 0):field_.process_index("u", 0) + n_w] if "u" in components \
-        else zeros
-    wind_w = values[:, field_.process_index("w", 0):field_.process_index("w", 0) + n_w] if "w" in components \
-        else zeros
-    # Two periods of the periodic wind: the first lets the start from static equilibrium die out.
-    wind_u = np.ascontiguousarray(np.vstack([wind_u, wind_u]))
-    wind_w = np.ascontiguousarray(np.vstack([wind_w, wind_w]))
-    alpha_grid, coefficients = _coefficient_table(deck.static)
-    args = dict(shapes=np.ascontiguousarray(wind_grid.shapes), weights=np.ascontiguousarray(wind_grid.weights),
-                mean_speed=np.ascontiguousarray(field_.mean_speed), half_rho_B=0.5 * deck.air_density * deck.B,
-                B=deck.B, rotation_arm=np.ascontiguousarray(simulation.rotation_arm), alpha_grid=alpha_grid,
-                coefficients=coefficients)
-    static = static_equilibrium(model, args, jit)
+    zeros = np.zeros((values.shape[0], n_w))
+    wind_u = np.ascontiguousarray(values[:, field_.process_index("u", 0):field_.process_index("u", 0) + n_w]) \
+        if "u" in components else zeros
+    wind_w = np.ascontiguousarray(values[:, field_.process_index("w", 0):field_.process_index("w", 0) + n_w]) \
+        if "w" in components else zeros
+    args = _quasi_steady_arguments(wind_grid, deck, field_, simulation.rotation_arm,
+                                   (plan.alpha_grid, plan.coefficients))
     start = _time.perf_counter()
     kernel = _kernels.newmark_quasi_steady if jit else _kernels.newmark_quasi_steady.py_func
     eta, iterations = kernel(np.ascontiguousarray(model.modal_mass), np.ascontiguousarray(model.modal_damping),
                              np.ascontiguousarray(model.modal_stiffness), args["shapes"], args["weights"], wind_u,
                              wind_w, args["mean_speed"], args["half_rho_B"], args["B"], args["rotation_arm"],
-                             alpha_grid, coefficients, grid_t.dt, static, 50, 1e-10)
+                             plan.alpha_grid, plan.coefficients, simulation.time_grid.dt, plan.static_state,
+                             NEWMARK_ITERATIONS, 1e-10)
     timings["integration_s"] = _time.perf_counter() - start
-    if iterations.max() >= 50:
-        warnings.warn("nonlinear quasi-steady: the implicit step did not converge in 50 iterations at some steps; "
-                      "use a smaller dt", RuntimeWarning, stacklevel=3)
-    _check_angles(simulation, eta, wind_u, wind_w, alpha_grid)
-    return eta[grid_t.n_period:]
+    if not np.isfinite(eta).all():
+        step = int(np.argmin(np.isfinite(eta).all(axis=1)))
+        raise DivergedRecordError(
+            f"nonlinear quasi-steady forces at U = {simulation.mean_speed:g} m/s: the response stopped being finite "
+            f"at t = {(step - plan.n_spin_up) * simulation.time_grid.dt:.6g} s of the record (the spin-up starts at "
+            f"{-plan.n_spin_up * simulation.time_grid.dt:.6g} s): it diverged")
+    if iterations.max() >= NEWMARK_ITERATIONS:
+        warnings.warn(f"nonlinear quasi-steady: the implicit step did not converge in {NEWMARK_ITERATIONS} iterations "
+                      "at some steps; use a smaller dt", RuntimeWarning, stacklevel=3)
+    _check_angles(simulation, eta, wind_u, wind_w, plan.alpha_grid)
+    return eta[plan.n_spin_up:]
 
 
 def static_equilibrium(model, args, jit=True, iterations=200, tolerance=1e-12) -> np.ndarray:
@@ -639,26 +804,70 @@ def simulate(model, grid, deck, turbulence, U, *, seed, keep_wind=False, **setti
 
 
 def response_statistics(results, welch_segments=8) -> SeedStatistics:
-    """RMS, extremes and seed-averaged Welch PSD (scipy.signal.welch, Hann, 50 % overlap) of several records."""
-    results = list(results)
-    if not results:
-        raise ValueError("results: expected at least one record")
-    first = results[0]
+    """RMS, extremes and seed-averaged Welch PSD (:func:`welch_psd`, Hann, 50 % overlap) of several records,
+    consumed one at a time (memory of one record, whatever the number of seeds)."""
     if isinstance(welch_segments, bool) or not isinstance(welch_segments, (int, np.integer)) or welch_segments < 1:
         raise ValueError(f"welch_segments: expected an integer >= 1, got {welch_segments!r}")
-    n_t = first.time.size
-    dt = first.time[1] - first.time[0]
-    segment = n_t // welch_segments
-    psd = []
+    first = None
+    seeds, rms, maximum, minimum, mean = [], [], [], [], []
+    psd_sum = None
     for result in results:
-        if result.keys != first.keys or result.time.size != n_t:
+        if first is None:
+            first = result
+            n_t = first.time.size
+            dt = first.time[1] - first.time[0]
+            segment = n_t // welch_segments
+        elif result.keys != first.keys or result.time.size != n_t:
             raise ValueError("results: expected records of the same outputs and length")
-        frequency, p = scipy.signal.welch(result.responses, fs=1.0 / dt, nperseg=segment, axis=0)
-        psd.append(p)
-    stack = np.stack([r.responses for r in results])
-    return SeedStatistics(first.keys, tuple(r.seed for r in results), first.mean_speed, stack.std(axis=1),
-                          stack.max(axis=1), stack.min(axis=1), stack.mean(axis=1), frequency,
-                          np.mean(psd, axis=0), int(welch_segments))
+        frequency, p = welch_psd(result.responses, dt, segment)
+        psd_sum = p if psd_sum is None else psd_sum + p
+        seeds.append(result.seed)
+        rms.append(result.responses.std(axis=0))
+        maximum.append(result.responses.max(axis=0))
+        minimum.append(result.responses.min(axis=0))
+        mean.append(result.responses.mean(axis=0))
+    if first is None:
+        raise ValueError("results: expected at least one record")
+    return SeedStatistics(first.keys, tuple(seeds), first.mean_speed, np.array(rms), np.array(maximum),
+                          np.array(minimum), np.array(mean), frequency, psd_sum / len(seeds), int(welch_segments))
+
+
+def welch_psd(records, dt, segment) -> tuple[np.ndarray, np.ndarray]:
+    """One-sided Welch PSD of each column [unit^2/Hz] (Welch 1967): periodic Hann segments of ``segment`` samples
+    overlapping by half, each less its mean, ``|FFT|^2 / (fs sum w^2)`` doubled off the 0 and Nyquist bins, averaged.
+
+    The estimate of ``scipy.signal.welch(records, fs=1/dt, nperseg=segment, axis=0)`` (its defaults), written out
+    so that a time-domain run does not import scipy.signal (and scipy.stats with it: 0.6 s of start-up).
+
+    Parameters
+    ----------
+    records : (n_t, n) array
+    dt : float [s]
+    segment : int
+        Samples per segment, 1..n_t.
+
+    Returns
+    -------
+    frequency : (segment // 2 + 1,) array [Hz]
+    psd : (segment // 2 + 1, n) array
+    """
+    records = np.asarray(records, dtype=float)
+    n_t = records.shape[0]
+    if isinstance(segment, bool) or not isinstance(segment, (int, np.integer)) or not 1 <= segment <= n_t:
+        raise ValueError(f"segment: expected an integer in 1..{n_t} (the record's samples), got {segment!r}")
+    step = segment - segment // 2
+    starts = np.arange(0, n_t - segment + 1, step)
+    window = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(segment) / segment)
+    scale = dt / np.sum(window**2)
+    total = np.zeros((segment // 2 + 1,) + records.shape[1:])
+    for start in starts:
+        piece = records[start:start + segment]
+        spectrum = scipy.fft.rfft((piece - piece.mean(axis=0)) * window.reshape((-1,) + (1,) * (piece.ndim - 1)),
+                                  axis=0)
+        total += np.abs(spectrum) ** 2
+    psd = total * (scale / starts.size)
+    psd[1:segment // 2 + (segment % 2)] *= 2.0
+    return np.fft.rfftfreq(segment, dt), psd
 
 
 def simulate_seeds(model, grid, deck, turbulence, U, *, seeds, welch_segments=8, **settings) -> SeedStatistics:
