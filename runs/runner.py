@@ -87,6 +87,11 @@ def rheology_task(case_ref: str, content_hash: str, settings: AnalysisSettings) 
 
 def fd_task(case_ref: str, content_hash: str, settings: AnalysisSettings, speed: float,
             on_fit: bool = False) -> FDSpeedResult:
+    """The FD result of a run at one mean speed (:func:`fd_result` of the task's configuration)."""
+    return fd_result(task_configuration(case_ref, content_hash, settings), speed, on_fit)
+
+
+def fd_result(config: Configuration, speed: float, on_fit: bool = False) -> FDSpeedResult:
     """FD buffeting PSD, RMS and expected extremes of every output and the in-wind modes at one mean speed, on the
     case's derivatives or (``on_fit``) on the run's rheological fit, and the FD response on the TD simulator's own
     wind lines.
@@ -97,7 +102,7 @@ def fd_task(case_ref: str, content_hash: str, settings: AnalysisSettings, speed:
     gives on them (PSD per outer interval) is the spectrum the TD records sample, with the frequency discretisation
     of the lines (the double indexing included) and nothing of the time stepping.
     """
-    config = task_configuration(case_ref, content_hash, settings)
+    settings = config.settings
     if on_fit:
         config = config.with_settings(fd_derivatives="rheological_fit")
     result = fd.response(config, speed, f_max=settings.td_cutoff_Hz)
@@ -115,8 +120,13 @@ def fd_task(case_ref: str, content_hash: str, settings: AnalysisSettings, speed:
 
 
 def td_task(case_ref: str, content_hash: str, settings: AnalysisSettings, speed: float, seed: int) -> TDSeedResult:
+    """The TD result of a run for one seed at one mean speed (:func:`td_result` of the task's configuration)."""
+    return td_result(task_configuration(case_ref, content_hash, settings), speed, seed)
+
+
+def td_result(config: Configuration, speed: float, seed: int) -> TDSeedResult:
     """TD response of every output for one seed at one mean speed: Welch PSD, RMS, mean and extremes."""
-    simulation = td.simulation(task_configuration(case_ref, content_hash, settings), speed)
+    simulation = td.simulation(config, speed)
     statistics = td.statistics([td.record(simulation, seed)])
     return TDSeedResult(speed_m_s=speed, seed=seed, frequency_Hz=statistics.psd_frequency, psd=statistics.psd,
                         rms=statistics.rms[0], mean=statistics.mean[0], maximum=statistics.maximum[0],
@@ -126,11 +136,15 @@ def td_task(case_ref: str, content_hash: str, settings: AnalysisSettings, speed:
 
 def same_seed_task(case_ref: str, content_hash: str, settings: AnalysisSettings, speed: float, seed: int
                    ) -> SameSeedResult | None:
+    """The same-seed run of a run at one speed (:func:`same_seed_result` of the task's configuration)."""
+    return same_seed_result(task_configuration(case_ref, content_hash, settings), speed, seed)
+
+
+def same_seed_result(config: Configuration, speed: float, seed: int) -> SameSeedResult | None:
     """Both solvers on one realisation whose period is the record, the FD on the TD's own self-excited forces (the
     run's fit), so that its bound is the time step's first-order hold alone: the deterministic allowance of the
     statistical checks. None where the same-seed run does not apply to the case (a warning says why)."""
-    config = task_configuration(case_ref, content_hash, settings)
-    if settings.self_excited:  # the numerics part: the TD against the FD on the TD's own self-excited forces
+    if config.settings.self_excited:  # the numerics part: the TD against the FD on the TD's own self-excited forces
         config = config.with_settings(fd_derivatives="rheological_fit")
     try:
         run = same_seed_run(config, speed, seed)

@@ -3,9 +3,12 @@
 
 Layout: root attributes ``format = "buffet-study"``, ``format_version``, ``study``, ``case_name``, ``case_hash``,
 ``options`` (JSON of the resolved settings, parameters and variants), ``package_version``, ``outputs`` (JSON),
-``deck_width_m``, ``torsion_as_equivalent``; ``/case/source_toml``; ``/tasks/<variant>/<solver>/U<speed>[/seed_<n>]``
+``deck_width_m``, ``torsion_as_equivalent``; ``/case/source_toml``; ``/tasks/<variant>/<kind>/U<speed>[/seed_<n>]``
 with the attribute ``wall_time_s`` (and ``refused`` when the solver refused the input: its message) and the task's
-datasets (``frequency``, ``psd/<output>``, ``rms/<output>``, ... each with ``units`` and ``dims``).
+datasets, each with ``units`` and ``dims``. The runs a comparison makes (kinds ``fd``, ``fd_fit``, ``td``,
+``same_seed``) hold the datasets of the results file's groups (:data:`buffet.store.results.LAYOUT`, written by
+:func:`result_datasets`), so that a variant reads back as a :class:`buffet.store.results.Results`
+(:meth:`StoredStudy.results`) and is checked by the comparison's own functions; a study adds its own datasets.
 """
 from __future__ import annotations
 
@@ -21,10 +24,17 @@ from buffet.store.hdf5 import (
     ATTR_FORMAT, ATTR_FORMAT_VERSION, StoreError, StoreMismatchError, WriterLock, atomic_update, open_verified,
     read_all, remove_stale_temporaries, write_datasets,
 )
-from buffet.store.results import output_units, speed_key
+from buffet.cases.settings import AnalysisSettings
+from buffet.store.results import (
+    LAYOUT, CaseRecord, FDSpeedResult, Results, SameSeedResult, TDSeedResult, output_units, speed_key,
+)
 
 STUDY_FORMAT = "buffet-study"
-STUDY_FORMAT_VERSION = 2
+#: 3: the comparison's runs stored as the results file's groups (FD on the tables and on the run's fit with the FD on
+#: the TD's lines and the expected extremes, TD with extremes and the lines' period, the same-seed run).
+STUDY_FORMAT_VERSION = 3
+#: Task kinds that are runs of a comparison, and what they read back as.
+RESULT_KINDS = {"fd": FDSpeedResult, "fd_fit": FDSpeedResult, "td": TDSeedResult, "same_seed": SameSeedResult}
 TASKS_GROUP = "tasks"
 #: Root attributes that must match for a re-run to append to a study file.
 IDENTITY = ("study", "case_hash", "options")
@@ -34,6 +44,30 @@ def task_key(variant: str, solver: str, speed_m_s: float, seed: int | None = Non
     """Group of a task under ``/tasks``."""
     key = f"{variant}/{solver}/U{speed_key(speed_m_s)}"
     return key if seed is None else f"{key}/seed_{int(seed)}"
+
+
+def result_datasets(result, outputs) -> dict:
+    """The datasets of a comparison's result (FDSpeedResult, TDSeedResult, SameSeedResult) as a study task stores
+    them: the results file's names (``LAYOUT``), ``<path>/<output>`` for a per-output dataset."""
+    datasets = {}
+    for item in LAYOUT[type(result)]:
+        value = getattr(result, item.field)
+        if item.per_output:
+            for column, output in enumerate(outputs):
+                datasets[f"{item.path}/{output}"] = (np.asarray(value)[..., column], item.units_of(output), item.dims)
+        else:
+            datasets[item.path] = (value, item.units, item.dims)
+    return datasets
+
+
+def _result_of(kind, group: Mapping, outputs, **known):
+    values = dict(known)
+    for item in LAYOUT[kind]:
+        if item.per_output:
+            values[item.field] = np.stack([np.asarray(group[f"{item.path}/{output}"]) for output in outputs], axis=-1)
+        else:
+            values[item.field] = group[item.path]
+    return kind(**values)
 
 
 @dataclass(frozen=True)
@@ -58,6 +92,7 @@ class StoredStudy:
     outputs: tuple[str, ...]
     deck_width_m: float
     torsion_as_equivalent: bool
+    package_version: str
     groups: Mapping[str, dict]
     attrs: Mapping[str, dict]
 
@@ -93,6 +128,36 @@ class StoredStudy:
 
     def td_seeds(self, variant: str, speed: float) -> list[dict]:
         return [group for seed in self.seeds if (group := self.get(variant, "td", speed, seed)) is not None]
+
+    def variant_outputs(self, variant: str) -> tuple[str, ...]:
+        """The outputs a variant's runs hold, in the case's order (a one-mode variant may have fewer)."""
+        prefix = f"{variant}/"
+        held = {name.partition("/")[2] for key, group in self.groups.items() if key.startswith(prefix)
+                for name in group if name.startswith("rms/")}
+        return tuple(output for output in self.outputs if output in held)
+
+    def results(self, variant: str) -> Results:
+        """A variant's comparison runs (FD on the tables and on the fit, TD seeds, same-seed runs) as a
+        :class:`buffet.store.results.Results`, for the comparison's checks (:mod:`buffet.compare.agreement`)."""
+        outputs = self.variant_outputs(variant)
+        case = CaseRecord(name=self.case_name, source_text=self.source_toml, content_hash=self.case_hash,
+                          outputs=outputs or self.outputs, deck_width_m=self.deck_width_m,
+                          torsion_as_equivalent=self.torsion_as_equivalent, published=None,
+                          package_version=self.package_version)
+        held = {name: {} for name in RESULT_KINDS}
+        for speed in self.speeds:
+            for name in ("fd", "fd_fit"):
+                group = self.get(variant, name, speed)
+                if group is not None:
+                    held[name][speed] = _result_of(RESULT_KINDS[name], group, outputs, speed_m_s=speed)
+            for seed in self.seeds:
+                for name in ("td", "same_seed"):
+                    group = self.get(variant, name, speed, seed)
+                    if group is not None:
+                        held[name][(speed, seed)] = _result_of(RESULT_KINDS[name], group, outputs, speed_m_s=speed,
+                                                               seed=seed)
+        return Results(case=case, settings=AnalysisSettings(**self.settings), fd=held["fd"], fd_fit=held["fd_fit"],
+                       td=held["td"], same_seed=held["same_seed"])
 
     def display(self, output: str) -> tuple[float, str, str]:
         """(factor, label, units): torsion as B/2 theta [m] where the case says so (IABSE), as the main report."""
@@ -181,7 +246,8 @@ def read_study(path) -> StoredStudy:
                                case_hash=str(attrs["case_hash"]), options=json.loads(attrs["options"]),
                                source_toml=read_all(handle["case"], path)["source_toml"],
                                outputs=tuple(json.loads(attrs["outputs"])), deck_width_m=float(attrs["deck_width_m"]),
-                               torsion_as_equivalent=bool(attrs["torsion_as_equivalent"]), groups=groups,
+                               torsion_as_equivalent=bool(attrs["torsion_as_equivalent"]),
+                               package_version=str(attrs["package_version"]), groups=groups,
                                attrs=group_attrs)
         except (KeyError, OSError, RuntimeError, ValueError, TypeError) as error:
             raise StoreError(f"{path} is corrupt or incomplete ({type(error).__name__}: {error})") from None

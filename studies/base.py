@@ -10,10 +10,16 @@ A study is a module of :mod:`buffet.studies` with
   hash, so it runs the same in a worker process or a sweep);
 - ``section(stored, folder) -> Section``: tables and figures for the report, from the study file only.
 
-A task names a *variant* (a grid, a coherence model, a mean-wind profile, a shape, a gust), the solver (``fd`` or
-``td``), the mean speed and, for TD, the seed. Each variant's configuration is the case's with some inputs replaced
-(:meth:`Task.configuration`), run through the solver-call layer (:mod:`buffet.analysis`) like every other run.
-Results go to a study file (:mod:`buffet.store.studies`), one complete group per task.
+A task names a *variant* (a grid, a coherence model, a mean-wind profile, a shape, a gust), the kind of run, the
+mean speed and, for TD, the seed. Each variant's configuration is the case's with some inputs replaced
+(:meth:`Task.configuration`). A variant with random turbulence is run as ``buffet compare`` runs a case, by the
+comparison's own functions on that configuration (:func:`buffet.runs.runner.fd_result`, ``td_result``,
+``same_seed_result``): the FD on the case's derivatives (``fd``, the study's results), the FD on the run's
+rheological fit (``fd_fit``, the reference of the numerics check, with the self-excited forces on), the TD record of
+each seed (``td``) and the same-seed run of the first seed (``same_seed``, whose bound is the time step's allowance).
+Its TD is then judged by the comparison's own check, :func:`buffet.compare.agreement.rms_checks` on the variant's
+runs read back as a results file's (:meth:`buffet.store.studies.StoredStudy.results`), so a study and ``buffet
+compare`` make one decision. Results go to a study file (:mod:`buffet.store.studies`), one complete group per task.
 """
 from __future__ import annotations
 
@@ -21,6 +27,7 @@ import dataclasses
 import importlib
 import json
 import time
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,23 +35,24 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from buffet.analysis import fd, td
+from buffet.analysis import td
 from buffet.analysis.configuration import Configuration
 from buffet.cases.case import Case
 from buffet.cases.settings import AnalysisSettings
 from buffet.cases.syntax import parse_numbers
-from buffet.compare.statistics import mean_square_error, seed_interval
+from buffet.compare.agreement import rms_checks
+from buffet.compare.statistics import CONFIDENCE
 from buffet.report.html import Figure, ReportFolder
 from buffet.runs.executors import Executor, Plan, SerialExecutor, run_plans
 from buffet.runs.executors import Task as ExecutorTask
-from buffet.runs.runner import case_reference, task_configuration
+from buffet.runs.runner import case_reference, fd_result, same_seed_result, task_configuration, td_result
 from buffet.store.results import output_units, package_version
-from buffet.store.studies import StoredStudy, StudyFile, TaskResult, task_key
+from buffet.store.studies import RESULT_KINDS, StoredStudy, StudyFile, TaskResult, result_datasets, task_key
 from buffet.studies import STUDIES
 
-SOLVERS = ("fd", "td")
-#: The fixed allowance the study tables add to the TD RMS interval for the time discretisation [1].
-TD_RMS_ALLOWANCE = 0.01
+#: Kinds of task: the comparison's runs (:data:`buffet.store.studies.RESULT_KINDS`); a study with a prescribed input
+#: (harmonic gusts) uses ``fd`` and ``td`` for its own runs.
+SOLVERS = tuple(RESULT_KINDS)
 
 
 # --- parameters --------------------------------------------------------------------------------------------------
@@ -110,8 +118,9 @@ class Task:
     """One run of a study: a pure function of these fields (see :func:`execute`).
 
     study : study name. case_ref, content_hash : the case file and its hash (checked where the task runs).
-    settings : the run's analysis settings. variant : name of the variant (no '/'). solver : ``"fd"`` or ``"td"``.
-    speed_m_s : reference mean speed [m/s]. seed : TD seed (None for FD and for deterministic TD runs).
+    settings : the run's analysis settings. variant : name of the variant (no '/'). solver : the kind of run, one
+    of :data:`SOLVERS`. speed_m_s : reference mean speed [m/s]. seed : TD and same-seed seed (None for FD and for
+    deterministic TD runs).
     parameters : (name, value) pairs of the variant and the study's resolved parameters (hashable values).
     """
 
@@ -163,16 +172,23 @@ def _hashable(value):
 
 
 def make_tasks(study, case: Case, settings: AnalysisSettings, variants, *, td_seeded: bool = True) -> list[Task]:
-    """FD and TD tasks of every variant at every speed of the settings (TD once per seed, or once when not
-    ``td_seeded``). variants : sequence of (name, parameters mapping) in report order."""
+    """The tasks of every variant at every speed of the settings. variants : sequence of (name, parameters mapping)
+    in report order. ``td_seeded``: the runs of a comparison (FD on the tables, FD on the run's fit when the
+    self-excited forces are on, TD per seed, the same-seed run of the first seed); otherwise one FD and one TD task
+    (a prescribed input)."""
     tasks = []
     for variant, parameters in variants:
         common = dict(study=study.NAME, case_ref=case_reference(case), content_hash=case.content_hash,
                       settings=settings, variant=variant, parameters=tuple(sorted(dict(parameters).items())))
         for speed in settings.speeds_m_s:
             tasks.append(Task(solver="fd", speed_m_s=speed, seed=None, **common))
-            for seed in (settings.td_seeds if td_seeded else (None,)):
-                tasks.append(Task(solver="td", speed_m_s=speed, seed=seed, **common))
+            if not td_seeded:
+                tasks.append(Task(solver="td", speed_m_s=speed, seed=None, **common))
+                continue
+            if settings.self_excited:
+                tasks.append(Task(solver="fd_fit", speed_m_s=speed, seed=None, **common))
+            tasks += [Task(solver="td", speed_m_s=speed, seed=seed, **common) for seed in settings.td_seeds]
+            tasks.append(Task(solver="same_seed", speed_m_s=speed, seed=settings.td_seeds[0], **common))
     return tasks
 
 
@@ -181,36 +197,13 @@ def execute(task: Task) -> TaskResult:
     return study_module(task.study).run_task(task)
 
 
-# --- the solvers, as every study calls them ----------------------------------------------------------------------
+# --- the comparison's runs, as every study calls them --------------------------------------------------------------
 
 def per_output(name: str, outputs, values, units_suffix: str = "", dims=()) -> dict:
     """Datasets ``name/<output>`` of the columns (last axis) of ``values``."""
     values = np.asarray(values)
     return {f"{name}/{output}": (values[..., k], output_units(output) + units_suffix, dims)
             for k, output in enumerate(outputs)}
-
-
-def fd_datasets(config: Configuration, speed: float) -> dict:
-    """FD buffeting response up to the TD cut-off, so both solvers cover the same band: frequency, psd/<output>,
-    rms/<output>."""
-    result = fd.response(config, speed, f_max=config.settings.td_cutoff_Hz)
-    psd = np.stack([result.psd(output) for output in config.outputs], axis=1)
-    return {"frequency": (result.spectra.frequency_Hz, "Hz", ("frequency",)),
-            **per_output("psd", config.outputs, psd, "^2/Hz", ("frequency",)),
-            **per_output("rms", config.outputs, result.rms)}
-
-
-def td_datasets(config: Configuration, speed: float, seed: int) -> dict:
-    """TD response of one seed: Welch frequency, psd/<output>, rms/<output>, mean/<output>, duration, segments."""
-    simulation = refusing(td.simulation, config, speed)
-    statistics = td.statistics([td.record(simulation, seed)])
-    keys = simulation.keys
-    return {"frequency": (statistics.psd_frequency, "Hz", ("frequency",)),
-            **per_output("psd", keys, statistics.psd, "^2/Hz", ("frequency",)),
-            **per_output("rms", keys, statistics.rms[0]),
-            **per_output("mean", keys, statistics.mean[0]),
-            "duration": (float(simulation.time_grid.duration), "s", ()),
-            "n_segments": (int(statistics.welch_segments), "1", ())}
 
 
 class Refused(Exception):
@@ -237,12 +230,29 @@ def timed(task: Task, compute) -> TaskResult:
     return TaskResult(task.key, datasets, {"wall_time_s": time.perf_counter() - start})
 
 
+def comparison_datasets(task: Task, config: Configuration) -> dict:
+    """One of the comparison's runs of a variant (``task.solver``) by the comparison's own functions, as datasets:
+    the FD on the tables or on the fit, the TD record of a seed (the simulation prepared once per variant and speed),
+    or the same-seed run (refused, with the runner's reason, where it does not apply)."""
+    speed, outputs = task.speed_m_s, config.outputs
+    if task.solver in ("fd", "fd_fit"):
+        return result_datasets(refusing(fd_result, config, speed, on_fit=task.solver == "fd_fit"), outputs)
+    if task.solver == "td":
+        refusing(td.simulation, config, speed)  # a refusal of the input; the run reuses the prepared simulation
+        return result_datasets(td_result(config, speed, task.seed), outputs)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", RuntimeWarning)
+        result = same_seed_result(config, speed, task.seed)
+    if result is None:
+        raise Refused("; ".join(str(w.message) for w in caught if issubclass(w.category, RuntimeWarning))
+                      or "no same-seed run")
+    return result_datasets(result, outputs)
+
+
 def standard_run_task(task: Task, config_of) -> TaskResult:
-    """``run_task`` of a study whose variants are configurations (``config_of(task) -> Configuration``): the FD
-    response, or the TD response of one seed (the simulation prepared once per variant and speed)."""
-    if task.solver == "fd":
-        return timed(task, lambda: refusing(fd_datasets, config_of(task), task.speed_m_s))
-    return timed(task, lambda: td_datasets(config_of(task), task.speed_m_s, task.seed))
+    """``run_task`` of a study whose variants are configurations (``config_of(task) -> Configuration``): the
+    comparison's run of the task's kind on the variant (:func:`comparison_datasets`)."""
+    return timed(task, lambda: comparison_datasets(task, config_of(task)))
 
 
 # --- the study file and the run ----------------------------------------------------------------------------------
@@ -321,36 +331,39 @@ def percent(value) -> str:
 
 
 def rms_agreement_table(stored: StoredStudy, outputs=None, variants=None) -> Table:
-    """TD RMS (mean over seeds, 95 % interval as the main report's, with its TD allowance) against the FD RMS for
-    every variant, speed and output: the verification every study carries."""
-    outputs = stored.outputs if outputs is None else outputs
-    rows = []
+    """The TD RMS against the FD for every variant, speed and output, judged by ``buffet compare``'s own check
+    (:func:`buffet.compare.agreement.rms_checks` on the variant's runs): the verification every study carries. The
+    caption counts the failures against what chance allows at the checks' confidence."""
+    rows, judged, failed = [], 0, 0
     for variant in (stored.variants if variants is None else variants):
+        results = stored.results(variant)
+        shown = [o for o in results.case.outputs if outputs is None or o in outputs]
+        checks = {(check.speed_m_s, check.output): check for check in rms_checks(results)}
         for speed in stored.speeds:
-            fd = stored.get(variant, "fd", speed)
-            seeds = stored.td_seeds(variant, speed)
-            refused = stored.refusal(variant, "td", speed, stored.seeds[0]) if stored.seeds else None
-            for output in outputs:
-                scale, label, units = stored.display(output)
-                if fd is None or f"rms/{output}" not in fd:  # a variant may have fewer outputs (one-mode models)
+            for output in shown:
+                check = checks.get((speed, output))
+                if check is None:
+                    reasons = [f"{kind} refused: {reason}" for kind in ("fd_fit", "fd", "td") if
+                               (reason := stored.refusal(variant, kind, speed,
+                                                         stored.seeds[0] if kind == "td" else None))]
+                    rows.append((variant, f"{speed:g}", stored.display(output)[1], "n/a", "n/a", "n/a", "n/a",
+                                 "n/a", reasons[0] if reasons else "no FD or TD result"))
                     continue
-                fd_rms = float(fd[f"rms/{output}"]) * scale
-                if not seeds:
-                    rows.append((variant, f"{speed:g}", label, fmt(fd_rms), "n/a", "n/a", "n/a",
-                                 "TD refused: " + refused if refused else "no TD result"))
-                    continue
-                error = mean_square_error(fd["frequency"], fd[f"psd/{output}"],
-                                                    float(seeds[0]["duration"])) / 2
-                interval = seed_interval([float(s[f"rms/{output}"]) * scale for s in seeds], error,
-                                                   allowance=TD_RMS_ALLOWANCE)
-                verdict = "pass" if interval.contains(fd_rms) else "FAIL"
-                rows.append((variant, f"{speed:g}", f"{label} [{units}]", fmt(fd_rms), fmt(interval.estimate),
-                             f"[{fmt(interval.low)}, {fmt(interval.high)}]", percent(interval.estimate / fd_rms - 1),
-                             verdict))
-    return Table("FD and TD agreement: the FD RMS must lie inside the TD interval (95 %, Student t over the "
-                 "seeds, plus the 1 % TD discretisation allowance of the main report).",
-                 ("variant", "U [m/s]", "output", "FD RMS", "TD RMS (mean)", "TD 95 % interval", "TD/FD - 1",
-                  "verdict"), tuple(rows))
+                judged += 1
+                failed += check.passed is False
+                interval = check.interval
+                _, label, units = stored.display(output)
+                rows.append((variant, f"{speed:g}", f"{label} [{units}]",
+                             fmt(check.target), fmt(interval.estimate), f"[{fmt(interval.low)}, {fmt(interval.high)}]",
+                             percent(interval.estimate / check.target - 1),
+                             {True: "pass", False: "FAIL", None: "not judged"}[check.passed], check.note))
+    expected = (1 - CONFIDENCE) * judged
+    return Table(f"FD and TD agreement, judged as buffet compare judges it: the FD RMS as the TD records sample it "
+                 f"(FD on the run's fit, on the TD's own lines, less what a record's mean takes away) must lie inside "
+                 f"the TD interval ({CONFIDENCE:.0%}, of the seeds' mean square, widened by the same-seed bound of the "
+                 f"time step). {failed} of {judged} checks fail; {expected:.2g} expected by chance.",
+                 ("variant", "U [m/s]", "output", "FD RMS as sampled", "TD RMS", "TD interval", "TD/FD - 1",
+                  "verdict", "note"), tuple(rows))
 
 
 def psd_figure(stored: StoredStudy, speed: float, outputs, variants, folder: ReportFolder, stem: str,

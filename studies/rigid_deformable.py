@@ -175,8 +175,7 @@ def _ratio_rows(stored, dof):
         output = next(o for o in stored.outputs if o.startswith("midspan.") and o.endswith(f".{dof}"))
         fd_rms = float(rigid[f"rms/{output}"]) / float(deformable[f"rms/{output}"])
         td_rigid, td_def = stored.td_seeds(rigid_name, speed), stored.td_seeds(deformable_name, speed)
-        td_rms = (np.mean([float(s[f"rms/{output}"]) for s in td_rigid]) /
-                  np.mean([float(s[f"rms/{output}"]) for s in td_def])) if td_rigid and td_def else np.nan
+        td_rms = (_seeds_rms(td_rigid, output) / _seeds_rms(td_def, output)) if td_rigid and td_def else np.nan
         decay = float(deformable["closed_form_decay_x"])
         continuous = float(force_ratio_closed_form(natural, speed, decay, float(deformable["span"]))) \
             if np.isfinite(decay) else np.nan
@@ -185,6 +184,11 @@ def _ratio_rows(stored, dof):
                      fmt(force_at), fmt(continuous), fmt(force_variance), fmt(fd_rms), fmt(float(td_rms)),
                      fmt(float(np.sqrt(force_at / 4)))))
     return rows
+
+
+def _seeds_rms(seeds, output: str) -> float:
+    """The RMS of the seeds' mean square (as the comparison estimates it: a mean of RMS values is biased low)."""
+    return float(np.sqrt(np.mean([float(seed[f"rms/{output}"]) ** 2 for seed in seeds])))
 
 
 def section(stored, folder):

@@ -70,7 +70,8 @@ def test_grid_resolution_finest_grid_equals_direct_fd_run(tmp_path):
     settings = case.analysis.replace(speeds_m_s=(30.0,), td_seeds=(1,), td_duration_s=60.0)
     parameters = {"spacings_B": "2,4", "structural": "no"}
     summary = run_study("grid-resolution", case, path, settings, parameters)
-    assert summary.computed == 4 and summary.skipped == 0
+    # Per grid, the runs of a comparison: FD on the tables and on the run's fit, one TD seed, the same-seed run.
+    assert summary.computed == 2 * 4 and summary.skipped == 0
     stored = read_study(path)
     assert stored.variants == ("2B", "4B")
     finest = stored.get("2B", "fd", 30.0)
@@ -220,3 +221,33 @@ def test_cli_study_writes_file_and_report(tmp_path):
     stored = read_study(output)
     assert stored.get("mono", "fd", 30.0)["line_frequency"][0] == pytest.approx(0.05)
     assert main(["study", "harmonic-gust", "iabse-1.1a", "--set", "bogus=1", "-o", str(tmp_path / "x.h5")]) == 1
+
+
+# --- one decision: a study's TD-FD verdict is buffet compare's --------------------------------------------------------
+
+def test_study_agreement_is_the_comparisons_check(tmp_path):
+    """The span-wise study's uniform variant is the case itself: its runs, read back from the study file, are judged
+    by the comparison's own RMS check with the same targets, intervals and verdicts as ``buffet compare`` gives on
+    the same case and settings (two independent paths through the runner and two file formats)."""
+    from buffet.compare.agreement import rms_checks
+    from buffet.runs.runner import run_comparison
+    from buffet.store.results import read_results
+    from buffet.studies.base import rms_agreement_table
+
+    case = load_case("multisection")
+    settings = case.analysis.replace(speeds_m_s=(30.0, 45.0), td_seeds=(1, 2), td_duration_s=200.0)
+    run_study("spanwise-mean", case, tmp_path / "study.h5", settings, {"amplitude": "0"})
+    run_comparison(case, tmp_path / "compare.h5", settings)
+    stored = read_study(tmp_path / "study.h5")
+    ours, theirs = rms_checks(stored.results("uniform")), rms_checks(read_results(tmp_path / "compare.h5"))
+    assert len(ours) == len(theirs) == 2 * len(case.outputs)
+    for mine, reference in zip(ours, theirs):
+        assert (mine.output, mine.speed_m_s, mine.passed) == (reference.output, reference.speed_m_s, reference.passed)
+        assert mine.target == pytest.approx(reference.target, rel=1e-12)
+        for bound in ("estimate", "low", "high"):
+            assert getattr(mine.interval, bound) == pytest.approx(getattr(reference.interval, bound), rel=1e-12)
+        assert "same-seed" in mine.interval.method  # the time step's allowance is the same-seed bound, no other
+    table = rms_agreement_table(stored, variants=("uniform",))
+    verdicts = [row[7] for row in table.rows]
+    assert verdicts == [{True: "pass", False: "FAIL"}[check.passed] for check in theirs]
+    assert f"of {len(theirs)} checks fail" in table.caption

@@ -92,6 +92,10 @@ def test_zero_correlation_equals_off():
         on = results[variant]
         assert set(on) == set(off)
         for name in off:
+            if name.startswith("lines/"):
+                # The FD on the TD's lines: a coupled u-w cross-spectrum, even of zero, makes u and w one block of
+                # the generator, whose double-indexed lines have other frequencies than two separate blocks.
+                continue
             # rho_uw = 0 couples u and w with a zero block: the same sums with exact zeros added.
             np.testing.assert_allclose(on[name], off[name], rtol=1e-13, atol=0, err_msg=f"{variant}: {name}")
 
