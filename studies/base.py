@@ -174,19 +174,19 @@ def _hashable(value):
 def make_tasks(study, case: Case, settings: AnalysisSettings, variants, *, td_seeded: bool = True) -> list[Task]:
     """The tasks of every variant at every speed of the settings. variants : sequence of (name, parameters mapping)
     in report order. ``td_seeded``: the runs of a comparison (FD on the tables, FD on the run's fit when the
-    self-excited forces are on, TD per seed, the same-seed run of the first seed); otherwise one FD and one TD task
-    (a prescribed input)."""
+    self-excited forces are on, TD per seed, the same-seed run of the first seed); otherwise (a prescribed input)
+    the FD on the tables and on the fit, and one TD task."""
     tasks = []
     for variant, parameters in variants:
         common = dict(study=study.NAME, case_ref=case_reference(case), content_hash=case.content_hash,
                       settings=settings, variant=variant, parameters=tuple(sorted(dict(parameters).items())))
         for speed in settings.speeds_m_s:
             tasks.append(Task(solver="fd", speed_m_s=speed, seed=None, **common))
+            if settings.self_excited:
+                tasks.append(Task(solver="fd_fit", speed_m_s=speed, seed=None, **common))
             if not td_seeded:
                 tasks.append(Task(solver="td", speed_m_s=speed, seed=None, **common))
                 continue
-            if settings.self_excited:
-                tasks.append(Task(solver="fd_fit", speed_m_s=speed, seed=None, **common))
             tasks += [Task(solver="td", speed_m_s=speed, seed=seed, **common) for seed in settings.td_seeds]
             tasks.append(Task(solver="same_seed", speed_m_s=speed, seed=settings.td_seeds[0], **common))
     return tasks

@@ -13,10 +13,11 @@ lines at ``k / T0``, ``amplitude[k_i, j] = a_i exp(i phi_i)`` for every w proces
 - TD: the linear simulator's periodic steady state over one period T0 (no start-up transient) driven by the same
   lines, and its Fourier coefficient at each gust line ``X_k = (2 / N) sum_n r(t_n) exp(-2 pi i k n / N)``.
 
-With no randomness, TD and FD must agree line by line in amplitude and phase: the check is deterministic (what is
-left is the first-order hold and the rheological fit of the self-excited forces). The hold interpolates the sampled
-force linearly, which multiplies a line's amplitude by ``sinc^2(f dt)`` without shifting its phase; the report shows
-that factor beside the measured TD/FD ratio. Defaults: ``mono`` at 0.9 f_1,
+With no randomness, TD and FD must agree line by line in amplitude and phase: the check is deterministic. As in
+``buffet compare``, the TD is judged against the FD on its own self-excited forces, the run's rheological fit (with
+the self-excited forces on; the FD on the case's derivatives is shown beside it, the model part), so what is left is
+the first-order hold: it interpolates the sampled force linearly, which multiplies a line's amplitude by
+``sinc^2(f dt)`` without shifting its phase; the report shows that factor and what the TD/FD ratio departs from it. Defaults: ``mono`` at 0.9 f_1,
 ``bi`` at 0.9 f_1 and 0.9 f_2 (f_1, f_2 the two lowest natural frequencies, so both lie near a resonance), a =
 1 m/s, phases 0 and pi/3, T0 = 200 s.
 """
@@ -126,8 +127,11 @@ def _lines(task, config: Configuration):
 
 
 def fd_lines(task) -> dict:
-    """FD complex response at the gust lines: line frequencies, amplitude and phase per output."""
+    """FD complex response at the gust lines, on the case's derivatives (``fd``) or on the run's fit (``fd_fit``):
+    line frequencies, amplitude and phase per output."""
     config = _configuration(task)
+    if task.solver == "fd_fit":
+        config = config.with_settings(fd_derivatives="rheological_fit")
     lines = _lines(task, config)
     return _line_datasets(lines, config.outputs, fd.on_lines(config, task.speed_m_s, lines).response_lines)
 
@@ -159,7 +163,7 @@ def _line_datasets(lines, outputs, response_lines) -> dict:
 
 
 def run_task(task):
-    return timed(task, functools.partial(fd_lines if task.solver == "fd" else td_lines, task))
+    return timed(task, functools.partial(td_lines if task.solver == "td" else fd_lines, task))
 
 
 def hold_amplitude_factor(f, dt):
@@ -169,38 +173,45 @@ def hold_amplitude_factor(f, dt):
 
 
 def agreement_rows(stored):
-    """Per (variant, speed, output, line): FD and TD amplitude and phase, their differences and the verdict."""
+    """Per (variant, speed, output, line): the FD on the tables, the model part (FD on the fit against it), the TD
+    against the FD on the fit (on the tables where the self-excited forces are off), the hold, the verdict."""
     rows = []
+    dt = stored.settings["td_dt_s"]
     for variant in stored.variants:
         for speed in stored.speeds:
-            fd_data, td_data = stored.get(variant, "fd", speed), stored.get(variant, "td", speed)
-            if fd_data is None:
+            tables, td_data = stored.get(variant, "fd", speed), stored.get(variant, "td", speed)
+            reference = stored.get(variant, "fd_fit", speed) or tables
+            if tables is None:
                 continue
             for output in stored.outputs:
                 scale, label, units = stored.display(output)
-                for i, f in enumerate(fd_data["line_frequency"]):
-                    a_fd, p_fd = float(fd_data[f"amplitude/{output}"][i]), float(fd_data[f"phase/{output}"][i])
+                for i, f in enumerate(tables["line_frequency"]):
+                    a_tab = float(tables[f"amplitude/{output}"][i])
+                    a_fd, p_fd = float(reference[f"amplitude/{output}"][i]), float(reference[f"phase/{output}"][i])
+                    cells = (variant, f"{speed:g}", f"{label} [{units}]", f"{f:.5g}", fmt(a_tab * scale, 6),
+                             f"{100 * (a_fd / a_tab - 1):+.2e} %", f"{p_fd:+.5f}")
                     if td_data is None:
                         refused = stored.refusal(variant, "td", speed)
-                        rows.append((variant, f"{speed:g}", label, fmt(f), fmt(a_fd * scale), fmt(p_fd), "n/a",
-                                     "n/a", "n/a", "n/a", "n/a", "TD refused: " + refused if refused else "no TD"))
+                        rows.append(cells + ("n/a",) * 6 + ("TD refused: " + refused if refused else "no TD",))
                         continue
                     a_td, p_td = float(td_data[f"amplitude/{output}"][i]), float(td_data[f"phase/{output}"][i])
                     d_amp = a_td / a_fd - 1
                     d_phase = float(np.angle(np.exp(1j * (p_td - p_fd))))
                     ok = abs(d_amp) <= AMPLITUDE_TOLERANCE and abs(d_phase) <= PHASE_TOLERANCE_RAD
-                    hold = hold_amplitude_factor(f, stored.options["settings"]["td_dt_s"]) - 1
-                    rows.append((variant, f"{speed:g}", f"{label} [{units}]", f"{f:.5g}", fmt(a_fd * scale, 6),
-                                 f"{p_fd:+.5f}", fmt(a_td * scale, 6), f"{p_td:+.5f}", f"{100 * d_amp:+.3f} %",
-                                 f"{100 * hold:+.3f} %", f"{d_phase:+.2e}", "pass" if ok else "FAIL"))
+                    hold = hold_amplitude_factor(f, dt)
+                    rows.append(cells + (fmt(a_td * scale, 6), f"{p_td:+.5f}", f"{100 * d_amp:+.3f} %",
+                                         f"{100 * (hold - 1):+.3f} %", f"{100 * ((1 + d_amp) / hold - 1):+.2e} %",
+                                         f"{d_phase:+.2e}", "pass" if ok else "FAIL"))
     return rows
 
 
 def section(stored, folder):
-    header = ("gust", "U [m/s]", "output", "f [Hz]", "FD amplitude", "FD phase [rad]", "TD amplitude",
-              "TD phase [rad]", "TD/FD - 1", "hold: sinc^2(f dt) - 1", "phase TD - FD [rad]", "verdict")
-    tables = [Table(f"Response at each gust line: FD transfer function against the TD steady state (required: "
-                    f"amplitude within {AMPLITUDE_TOLERANCE:.1%}, phase within {PHASE_TOLERANCE_RAD} rad).", header,
+    header = ("gust", "U [m/s]", "output", "f [Hz]", "FD amplitude (tables)", "model: FD fit / tables - 1",
+              "FD phase [rad]", "TD amplitude", "TD phase [rad]", "TD/FD - 1", "hold: sinc^2(f dt) - 1",
+              "TD/(FD sinc^2) - 1", "phase TD - FD [rad]", "verdict")
+    tables = [Table(f"Response at each gust line: the TD steady state against the FD transfer function on the TD's "
+                    f"own self-excited forces (the run's fit; required: amplitude within {AMPLITUDE_TOLERANCE:.1%}, "
+                    f"phase within {PHASE_TOLERANCE_RAD} rad), and the FD on the tables beside it.", header,
                     tuple(agreement_rows(stored)))]
     figures = []
     speed = max(stored.speeds)

@@ -41,6 +41,13 @@ def test_harmonic_gust_td_steady_state_equals_fd_transfer(case_name):
             np.testing.assert_allclose(a_td / a_fd, hold, atol=1e-3)
             phase = np.angle(np.exp(1j * (td[f"phase/{output}"] - fd[f"phase/{output}"])))
             assert np.all(np.abs(phase) <= harmonic_gust.PHASE_TOLERANCE_RAD)
+            # Against the FD on the TD's own self-excited forces (the run's fit) the hold is all that is left: its
+            # images at m / dt -+ f alias back onto the line at O(sinc^2(1 - f dt) |H(1 / dt) / H(f)|), below 1e-6
+            # for a structure at 0.1-0.3 Hz with dt = 0.1 s.
+            on_fit = results[(variant, "fd_fit")]
+            np.testing.assert_allclose(a_td / on_fit[f"amplitude/{output}"], hold, rtol=1e-5)
+            phase = np.angle(np.exp(1j * (td[f"phase/{output}"] - on_fit[f"phase/{output}"])))
+            assert np.all(np.abs(phase) <= 1e-5)
             compared += a_fd.size
     assert compared == 3 * len(case.outputs)
 
