@@ -211,6 +211,100 @@ def td_lines(config: Configuration, U: float, seed: int) -> LineAmplitudes:
     return draw_lines(field, settings.td_duration_s, settings.td_cutoff_Hz, int(seed), period=period).amplitudes()
 
 
+#: Lines per call of the spectral method in :func:`td_line_spectrum` (bounds its memory: the modal cross-spectra of
+#: 8192 lines of 12 modes take 19 MB).
+LINE_SPECTRUM_CHUNK = 8192
+
+
+@dataclass(frozen=True)
+class LineSpectrum:
+    """The expected variance of every line the TD simulator draws at one mean speed, per output.
+
+    frequency_Hz (K,) [Hz]: the lines k / T0, k = 1..K (K = floor(cut-off T0)); variance (K, n_out) [unit^2]: the
+    expected variance of the response line there, ``G(f_k) / T0`` with G the FD response PSD whose wind
+    cross-spectrum is taken at the mean frequency of the line's outer interval; period_s: T0 [s];
+    interval_width_Hz: the outer interval ``n_b / T0`` [Hz] (n_b lines each).
+    """
+
+    speed_m_s: float
+    outputs: tuple
+    frequency_Hz: np.ndarray
+    variance: np.ndarray
+    period_s: float
+    interval_width_Hz: float
+
+    def __post_init__(self):
+        frequency, variance = np.asarray(self.frequency_Hz, float), np.asarray(self.variance, float)
+        if frequency.ndim != 1 or variance.shape != (frequency.size, len(self.outputs)):
+            raise ValueError(f"LineSpectrum: variance must be (K, n_out) = ({frequency.size}, {len(self.outputs)}), "
+                             f"got {variance.shape}")
+        if not (self.period_s > 0 and self.interval_width_Hz > 0):
+            raise ValueError(f"LineSpectrum: period_s = {self.period_s}, interval_width_Hz = "
+                             f"{self.interval_width_Hz}; expected both > 0")
+        object.__setattr__(self, "frequency_Hz", frequency)
+        object.__setattr__(self, "variance", variance)
+
+    @property
+    def lines_per_interval(self) -> int:
+        return int(round(self.interval_width_Hz * self.period_s))
+
+    @property
+    def interval_frequency_Hz(self) -> np.ndarray:
+        """(N,) [Hz] mean frequency of the lines of each complete outer interval."""
+        n = self.lines_per_interval
+        intervals = self.frequency_Hz.size // n
+        return self.frequency_Hz[: intervals * n].reshape(intervals, n).mean(axis=1)
+
+    @property
+    def interval_psd(self) -> np.ndarray:
+        """(N, n_out) [unit^2/Hz] the lines' variance of each complete outer interval over its width."""
+        n = self.lines_per_interval
+        intervals = self.frequency_Hz.size // n
+        total = self.variance[: intervals * n].reshape(intervals, n, -1).sum(axis=1)
+        return total / self.interval_width_Hz
+
+
+def td_line_spectrum(config: Configuration, U: float) -> LineSpectrum:
+    """The FD response at every line the TD simulator draws at U [m/s], in expectation over its random phases and
+    column order (:class:`LineSpectrum`): the spectrum its records sample.
+
+    The simulator's line k of outer interval l carries a column of the factor L of the wind's cross-spectral matrix
+    at the interval's mean frequency f_l (``S(f_l) = L L^H``, :mod:`buffet.wind.amplitudes`), the columns drawn in a
+    random order over the n_b lines of the interval, each with a uniform phase. Its amplitude vector
+    ``a = sqrt(2 df_b) conj(L_m) exp(i Phi)`` (df_b = n_b / T0) has over the order ``E[a a^H] / 2 = df_b S(f_l)^T /
+    n_b = S(f_l)^T / T0``, so the response line ``T(f_k) a`` (the transfer at the line's own frequency: admittance,
+    self-excited forces, FRF) has the expected variance ``G(f_k; S(f_l)) / T0``: the spectral method at f_k with the
+    wind matrix at f_l (``freqdomain.spectral_response``'s ``wind_frequency_Hz``). Averaged over an interval this
+    is what the records' Welch and band energies sample; summed over the lines it is the variance (Parseval, to the
+    lines' discretisation of the spectrum).
+
+    ValueError where the wind's independent blocks have different sizes (their outer intervals differ and no one
+    interval grid holds their PSDs, as ``freqdomain.line_response``).
+    """
+    settings = config.settings
+    field = td_field(config, U)
+    period = default_period(field, settings.td_duration_s) if settings.td_period_s is None else settings.td_period_s
+    # The line grid of the simulator (the phases of this draw are not used): one decision of K and the intervals.
+    grid = draw_lines(field, settings.td_duration_s, settings.td_cutoff_Hz, 0, period=period)
+    sizes = {len(block) for block in grid.blocks}
+    if len(sizes) > 1:
+        raise ValueError(f"{config.name}: the wind's blocks have sizes {sorted(sizes)}, so their outer intervals "
+                         "differ; the lines' spectrum needs one interval width")
+    n_b = sizes.pop()
+    f = grid.frequency
+    interval_mean = (np.arange(f.size) // n_b * n_b + 0.5 * (n_b + 1)) / grid.period
+    state = mean_state(config, U)
+    variance = np.empty((f.size, len(config.outputs)))
+    for start in range(0, f.size, LINE_SPECTRUM_CHUNK):
+        part = slice(start, start + LINE_SPECTRUM_CHUNK)
+        spectra = spectral_response(config.model, config.grid, deck(config), config.turbulence, state, f[part],
+                                    config.outputs, self_excited=settings.self_excited,
+                                    wind_frequency_Hz=interval_mean[part])
+        variance[part] = np.einsum("fii->fi", spectra.psd).real / grid.period
+    return LineSpectrum(speed_m_s=float(U), outputs=tuple(config.outputs), frequency_Hz=f, variance=variance,
+                        period_s=float(grid.period), interval_width_Hz=float(grid.interval_width[0]))
+
+
 def on_lines(config: Configuration, U: float, lines: LineAmplitudes) -> BuffetingLines:
     """The FD response to given turbulence lines at U [m/s] (the complex-amplitude method)."""
     return line_response(config.model, config.grid, deck(config), config.turbulence, mean_state(config, U), lines,

@@ -27,6 +27,7 @@ from buffet.aero.static import LINEARISATIONS, StaticCoefficients
 from buffet.aero.theodorsen import TheodorsenFlatPlate
 from buffet.cases.published import PublishedValues, read_published
 from buffet.cases.settings import FD_DERIVATIVES, AnalysisSettings, SettingsError
+from buffet.cases.syntax import parse_seeds
 from buffet.cases.tables import CaseError, Table, damping_ratio, load_json, nonnegative, positive, wrap
 from buffet.reference import BUNDLED_CASES, REFERENCE_DIR
 from buffet.structure.dofs import DOFS
@@ -397,9 +398,15 @@ def _analysis(case: Table, model: ModalModel) -> tuple[AnalysisSettings, tuple[s
     cutoff = td.number("cutoff_Hz", "a positive frequency [Hz]")
     dt = td.number("dt_s", "a positive time step [s]")
     period = td.number("period_s", "a period [s] of at least duration_s", required=False)
-    seeds = td.raw("seeds", "a non-empty list of distinct non-negative integers")
+    seeds_expected = "seeds in the syntax of --seeds, e.g. \"1-48\" or \"1,3,5\", or a list of integers"
+    seeds = td.raw("seeds", seeds_expected)
+    if isinstance(seeds, str):
+        try:
+            seeds = list(parse_seeds(seeds))
+        except ValueError as error:
+            raise td.error("seeds", f"{seeds_expected} ({error})") from None
     if not isinstance(seeds, list):
-        raise td.error("seeds", "a non-empty list of distinct non-negative integers", seeds)
+        raise td.error("seeds", seeds_expected, seeds)
     td.finish()
     table.finish()
     try:

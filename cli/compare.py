@@ -8,7 +8,7 @@ from pathlib import Path
 from buffet.cases.case import load_case
 from buffet.cli.commands import DEMO_CASE
 from buffet.cli.common import case_and_settings, check_folder, check_output_file
-from buffet.compare.agreement import checks_as_json
+from buffet.compare.agreement import chance_failures, checks_as_json
 from buffet.compare.model import model_part
 from buffet.compare.same_seed import agreements_as_json
 from buffet.report.page import all_checks, write_report
@@ -65,8 +65,8 @@ def print_outcome(results_path: Path, as_json: bool, headline: str) -> None:
     failed = [check for check in checks if check.passed is False]
     judged = sum(check.passed is not None for check in checks)
     print(f"agreement: {sum(c.passed is True for c in checks)} pass, {len(failed)} fail, "
-          f"{len(checks) - judged} not judged (at 95 % about {0.05 * judged:.1f} of the {judged} judged fail by "
-          "chance)")
+          f"{len(checks) - judged} not judged")
+    print(chance_failures(checks).text)
     for check in failed:
         print(f"  FAIL {check.group}: {check.item}: {check.target_label} = {check.target:.4g} outside "
               f"[{check.interval.low:.4g}, {check.interval.high:.4g}] ({check.interval.method})")

@@ -19,17 +19,21 @@ inside the interval, so a verdict never comes without its numbers. The statistic
   applied to the TD/FD ratio of each seed.
 
 What the FD result is compared with is what the TD estimators return on average for it, each step exact in
-expectation: the FD response on the TD's own wind lines (``FDSpeedResult.line_psd``, the frequency discretisation
-and double indexing of the lines), the variance a record of length T keeps after its mean is removed (a line at f
+expectation: the FD response at the TD's own wind lines in expectation over their phases and column order
+(``FDSpeedResult.line_psd``, ``analysis.fd.td_line_spectrum``: the frequency discretisation and double indexing of
+the lines), the variance a record of length T keeps after its mean is removed (a line at f
 keeps ``1 - sinc^2(f T)`` of its variance), and for the PSD the Welch estimator's Hann window and per-segment mean
 removal (:func:`welch_kernel`). The one deterministic allowance is the bound of the same-seed comparison in the
 file (``Results.same_seed``, :mod:`buffet.compare.same_seed`): the time stepping's first-order hold, derived from
 the TD state space in :mod:`buffet.analysis.same_seed` (with the FD on the tables it also holds the fit's departure
 from them).
-- Extremes: the FD's expected largest and smallest values about the mean over the record (Vanmarcke's peak factor
-  for a narrow band, Davenport's otherwise; the standard deviation that of the RMS check) against the mean of the TD
-  records' extremes about their means, with a Student t interval over the seeds widened by the peak factor's approximation (:data:`PEAK_FACTOR_ALLOWANCE`) and
-  what sampling at dt takes off a peak, ``1 - cos(pi nu dt)`` for a crossing rate nu.
+- Extremes: the expected largest and smallest values about the mean over the record of independent Gaussian
+  records of the TD's length and time step, simulated from the FD spectrum as the TD samples it
+  (:func:`buffet.compare.statistics.gaussian_extremes`: what sampling at dt takes off a peak and the record mean's
+  share are in them), against the mean of the TD records' extremes about their means, with the Student t interval
+  over the seeds combined with the simulation's standard error. No allowance: the FD peak-factor formula
+  (Vanmarcke's for a narrow band, Davenport's otherwise) is shown beside it with its departure, information for the
+  designer rather than a tolerance.
 
 This module reads result objects only; it computes no physics.
 """
@@ -48,10 +52,6 @@ from buffet.compare.statistics import (
 )
 from buffet.store.results import Results, output_units
 
-#: Relative accuracy of the expected peak factor against simulated Gaussian records (Vanmarcke's for a narrow band,
-#: within 1 % of 400 records at q = 0.1; Davenport's within 1 % for a broad band): the allowance of the extreme checks.
-PEAK_FACTOR_ALLOWANCE = 0.03
-
 # Half-width of the PSD band around an in-wind frequency f_i: the largest of this fraction of f_i, three TD
 # frequency bins and the half-power bandwidth 2 zeta_i f_i; never more than half the gap to the neighbouring mode.
 MODE_BAND_FRACTION = 0.15
@@ -65,7 +65,9 @@ class Check:
     group: kind of check; item: output and speed (and band) in words; quantity: what is compared, with units;
     target: the value under test (e.g. the FD RMS); target_label: what it is; passed: None when the item cannot be
     judged (see note); output and speed_m_s: the output ``"<point>.<dof>"`` and mean speed [m/s] checked (None for a
-    check of the whole case, such as the flutter speed).
+    check of the whole case, such as the flutter speed); formula: the FD peak-factor formula's value beside an
+    extreme check [display units]; confidence: of a statistical interval (a check that fails by chance with
+    probability 1 - confidence), None for a tolerance that is not statistical.
     """
 
     group: str
@@ -78,11 +80,13 @@ class Check:
     note: str = ""
     output: str | None = None
     speed_m_s: float | None = None
+    formula: float | None = None
+    confidence: float | None = None
 
 
 def sampled_lines(fd) -> tuple[np.ndarray, np.ndarray, str]:
     """The FD spectrum as the TD samples it, as lines: (frequency (n_l,) [Hz], variance (n_l, n_out) [unit^2],
-    what they are): the FD response on the TD's own lines, one line per outer interval."""
+    what they are): the FD at the TD's own lines in expectation, one line per outer interval."""
     return fd.line_frequency_Hz, fd.line_psd * fd.line_width_Hz, "FD on the TD's lines"
 
 
@@ -156,6 +160,7 @@ def rms_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
                 note="; ".join(notes),
                 output=output,
                 speed_m_s=speed,
+                confidence=confidence,
             ))
     return checks
 
@@ -277,6 +282,7 @@ def psd_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
                     "and the rheological fit",
                     output=output,
                     speed_m_s=speed,
+                    confidence=confidence,
                 ))
                 if band.mode is not None:
                     checks.append(_peak_check(results, fd, td_mean_psd, fd_as_welch, band, column, item, bin_width))
@@ -324,50 +330,102 @@ def _peak_check(results, fd, td_mean_psd, fd_as_welch, band: Band, column: int, 
 
 
 def extreme_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
-    """The FD's expected largest and smallest values about the mean over the record against the seeds' (module
-    docstring); not judged with one seed (no scatter to put an interval on)."""
+    """The expected largest and smallest values about the mean over the record, of Gaussian records simulated from
+    the spectrum the TD records sample (``FDSpeedResult.simulated_*``), against the mean of the seeds' (module
+    docstring); not judged with one seed (no scatter to put an interval on), nor where the file holds no
+    simulation. The FD's peak-factor formula is in the note, with its departure from the simulation."""
     checks = []
+    z = stats.norm.ppf(0.5 + confidence / 2)
     for speed in results.speeds:
         fd, seeds = results.fd_of_td(speed), results.td_at(speed)
         if fd is None or not seeds:
             continue
-        dt = results.settings.td_dt_s
-        # The extremes are about each record's own mean, of the response the TD's lines make: its standard
-        # deviation is the RMS check's target, so the expected extremes are scaled to it (the peak factor kept).
+        # The formula's extremes scaled to the standard deviation the records see (the RMS check's target).
         seen = _rms_as_records_see_it(fd, min(seed.duration_s for seed in seeds)) / fd.rms
         for column, output in enumerate(results.case.outputs):
             scale, label, units = display_scale(results, output)
-            allowance = PEAK_FACTOR_ALLOWANCE + 1 - np.cos(np.pi * fd.upcrossing_rate_Hz[column] * dt)
-            for kind, values, target in (
+            for kind, values, simulated, error, formula in (
                     ("largest", [seed.maximum[column] - seed.mean[column] for seed in seeds],
+                     fd.simulated_maximum[column], fd.simulated_maximum_error[column],
                      fd.expected_maximum[column] * seen[column]),
                     ("smallest", [seed.minimum[column] - seed.mean[column] for seed in seeds],
+                     fd.simulated_minimum[column], fd.simulated_minimum_error[column],
                      fd.expected_minimum[column] * seen[column])):
                 values = np.asarray(values) * scale
                 mean = float(values.mean())
-                if values.size < 2:
-                    interval = Interval(mean, mean, mean, "one seed: no interval")
-                    passed, note = None, "one seed: the extremes need two or more seeds to be judged"
+                formula_note = (f"FD peak factor {fd.peak_factor[column]:.3g} (Vanmarcke's for q = "
+                                f"{fd.bandwidth[column]:.2g} < 0.35, else Davenport's) gives {formula * scale:.4g}")
+                if np.isfinite(simulated):
+                    formula_note += f", {100 * (formula / simulated - 1):+.2g} % from the Gaussian simulation"
+                if values.size < 2 or not np.isfinite(simulated):
+                    interval = Interval(mean, mean, mean, "no interval")
+                    passed = None
+                    note = ("one seed: the extremes need two or more seeds to be judged" if values.size < 2 else
+                            "no Gaussian simulation in the file for this FD result")
+                    target = simulated if np.isfinite(simulated) else formula
+                    note += "; " + formula_note
                 else:
                     n = values.size
-                    half = stats.t.ppf(0.5 + confidence / 2, n - 1) * values.std(ddof=1) / np.sqrt(n)
-                    half += allowance * abs(mean)
+                    td_half = stats.t.ppf(0.5 + confidence / 2, n - 1) * values.std(ddof=1) / np.sqrt(n)
+                    half = float(np.hypot(td_half, z * error * scale))
                     interval = Interval(mean, mean - half, mean + half,
-                                        f"{confidence:.0%} CI, Student t on {n} seeds, + {100 * allowance:.2g} % (peak "
-                                        "factor and sampling at dt)")
-                    passed, note = interval.contains(target * scale), ""
+                                        f"{confidence:.0%} CI, Student t on {n} seeds combined with the simulation's "
+                                        f"standard error {error * scale:.2g} (batch means)")
+                    passed, target, note = interval.contains(simulated * scale), simulated, formula_note
                 checks.append(Check(group=f"extreme: {kind} value about the mean", item=item_label(label, speed),
                                     quantity=f"{kind} value over {seeds[0].duration_s:g} s [{units}]",
                                     interval=interval, target=float(target * scale),
-                                    target_label=f"FD expected {kind} (peak factor {fd.peak_factor[column]:.3g}, "
-                                    "standard deviation as the records see it)",
-                                    passed=passed, note=note, output=output, speed_m_s=speed))
+                                    target_label=f"expected {kind} of Gaussian records simulated from the FD "
+                                    "spectrum as the TD samples it", passed=passed, note=note, output=output,
+                                    speed_m_s=speed, formula=float(formula * scale), confidence=confidence))
     return checks
 
 
 def agreement_checks(results: Results, confidence: float = CONFIDENCE) -> list[Check]:
     """Every FD/TD check of a run (the numerics part): RMS, PSD bands and peaks, extremes."""
     return rms_checks(results, confidence) + psd_checks(results, confidence) + extreme_checks(results, confidence)
+
+
+@dataclass(frozen=True)
+class ChanceFailures:
+    """Failures of the judged statistical checks against what chance gives: ``expected = sum (1 - confidence)``,
+    ``observed`` of ``judged``; ``tail`` the probability of at least ``observed`` failures were the checks
+    independent (Poisson-binomial; checks sharing seeds are not, so a cluster is read with its figures);
+    ``tolerance_failed`` of ``tolerance_judged``: the judged checks with a tolerance that is not statistical."""
+
+    expected: float
+    observed: int
+    judged: int
+    tail: float
+    tolerance_failed: int
+    tolerance_judged: int
+
+    @property
+    def text(self) -> str:
+        line = (f"chance: {self.observed} of the {self.judged} judged statistical checks fail, {self.expected:.1f} "
+                f"expected by chance (P(at least {self.observed}) = {self.tail:.2g} for independent checks)")
+        if self.tolerance_judged:
+            line += (f"; {self.tolerance_failed} of {self.tolerance_judged} checks with a resolution tolerance "
+                     "(peak frequencies, published values) fail")
+        return line
+
+
+def chance_failures(checks: list[Check]) -> ChanceFailures:
+    """How many judged statistical checks fail, beside how many chance fails (:class:`ChanceFailures`)."""
+    statistical = [check for check in checks if check.passed is not None and check.confidence is not None]
+    tolerance = [check for check in checks if check.passed is not None and check.confidence is None]
+    risks = np.array([1.0 - check.confidence for check in statistical])
+    observed = sum(check.passed is False for check in statistical)
+    # the Poisson-binomial distribution of the count by its recurrence over the checks
+    distribution = np.zeros(len(risks) + 1)
+    distribution[0] = 1.0
+    for risk in risks:
+        distribution[1:] = distribution[1:] * (1 - risk) + distribution[:-1] * risk
+        distribution[0] *= 1 - risk
+    return ChanceFailures(expected=float(risks.sum()), observed=int(observed), judged=len(statistical),
+                          tail=float(min(1.0, distribution[observed:].sum())),
+                          tolerance_failed=sum(check.passed is False for check in tolerance),
+                          tolerance_judged=len(tolerance))
 
 
 def checks_as_json(checks: list[Check]) -> str:
@@ -378,6 +436,7 @@ def checks_as_json(checks: list[Check]) -> str:
             "estimate": check.interval.estimate, "low": check.interval.low, "high": check.interval.high,
             "interval": check.interval.method, "target": check.target, "target_label": check.target_label,
             "passed": check.passed, "note": check.note, "output": check.output, "speed_m_s": check.speed_m_s,
+            "peak_factor_formula": check.formula,
         }
         for check in checks
     ]

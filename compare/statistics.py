@@ -5,6 +5,9 @@
   Data, 4th ed. 2010, eq. 8.52 with 8.53): the estimate is a scaled chi-square variable with ``2 B_s T`` degrees of
   freedom (:func:`variance_interval`). With several seeds the Student t interval on their scatter is used too, and
   the union taken.
+- Extremes: the expected largest and smallest values about a record's mean, and their standard errors, from
+  independent Gaussian records of the record's length and time step simulated from the spectrum the records sample
+  (:func:`gaussian_extremes`), rather than from a peak-factor formula.
 - A record of length T keeps ``1 - sinc^2(f T)`` of a line's variance once its mean is removed
   (:func:`record_variance_share`); a Welch estimate (Hann window, segment mean removed) returns on average the
   spectrum seen through :func:`welch_kernel`.
@@ -16,10 +19,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
+from scipy import signal, stats
 
 #: Confidence of every interval of the checks.
 CONFIDENCE = 0.95
+
+#: The simulation of :func:`gaussian_extremes`: batches ("realisations") of records, the seed of its phases.
+EXTREME_REALISATIONS = 25
+EXTREME_RECORDS = 16
+EXTREME_SEED = 20261220
+#: Share of an output's variance above the highest line :func:`gaussian_extremes` simulates (a std 5e-10 smaller).
+NEGLIGIBLE_TAIL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -235,3 +245,86 @@ def expected_welch_psd(frequency_Hz, psd, segment_duration_s: float, at_frequenc
     psd = np.asarray(psd, float)
     variance = psd * trapezoid_weights(frequency_Hz).reshape((-1,) + (1,) * (psd.ndim - 1))
     return expected_welch_of_lines(frequency_Hz, variance, segment_duration_s, at_frequency_Hz, detrend)
+
+
+@dataclass(frozen=True)
+class GaussianExtremes:
+    """Expected extremes about the record's mean of simulated Gaussian records, per output (n_out,) [unit].
+
+    maximum, minimum: the mean over ``records`` records of each record's largest and smallest value less its mean;
+    maximum_error, minimum_error: their standard errors (batch means: the scatter of the means of ``realisations``
+    batches over sqrt(realisations)).
+    """
+
+    maximum: np.ndarray
+    maximum_error: np.ndarray
+    minimum: np.ndarray
+    minimum_error: np.ndarray
+    records: int
+
+
+def gaussian_extremes(line_frequency_Hz, line_variance, period_s: float, duration_s: float, dt_s: float, *,
+                      realisations: int = EXTREME_REALISATIONS, records: int = EXTREME_RECORDS,
+                      seed: int = EXTREME_SEED) -> GaussianExtremes:
+    """Expected largest and smallest values about the mean of records of ``duration_s`` sampled at ``dt_s``, from
+    ``realisations x records`` independent records of the process ``x(t) = sum_k sqrt(2 v_k) cos(2 pi f_k t +
+    Phi_k)`` with uniform random phases (the spectral representation the TD simulator uses: Shinozuka & Deodatis
+    1991), each record the first ``duration_s`` of the period.
+
+    line_frequency_Hz (K,) [Hz]: lines ``k / period_s`` (k = 1..K); line_variance (K, n_out) [unit^2]: each line's
+    variance per output; period_s [s] at least the record; dt_s [s] the record's time step. The samples ``t_n = n
+    dt``, n < duration_s / dt_s, are evaluated by the chirp z-transform (Rabiner, Schafer & Rader 1969), exact for
+    any period: ``x_n = Re sum_k c_k z^(k n)``, ``z = exp(2 pi i dt / T0)``. The peak lost between samples and the
+    record mean's share are in the records as in the TD's. The phases come from ``numpy.random.default_rng(seed)``,
+    drawn batch by batch (one phase per line and record, shared by the outputs), so the result is reproducible.
+
+    Returns :class:`GaussianExtremes`. ValueError for lines off the grid k / period_s, fewer than two realisations,
+    a record longer than the period or not a whole number of steps.
+    """
+    frequency = np.asarray(line_frequency_Hz, float)
+    variance = np.asarray(line_variance, float)
+    if variance.ndim == 1:
+        variance = variance[:, None]
+    if frequency.ndim != 1 or variance.shape[0] != frequency.size or frequency.size == 0:
+        raise ValueError(f"gaussian_extremes: line_variance must be (K, n_out) with K = {frequency.size} lines, "
+                         f"got {variance.shape}")
+    index = np.rint(frequency * period_s).astype(int)
+    if not np.allclose(index, frequency * period_s, atol=1e-6) or np.any(index < 1):
+        raise ValueError("gaussian_extremes: line_frequency_Hz must be k / period_s with k >= 1")
+    if not (duration_s > 0 and dt_s > 0 and period_s >= duration_s * (1 - 1e-12)):
+        raise ValueError(f"gaussian_extremes: duration_s = {duration_s}, period_s = {period_s}, dt_s = {dt_s}; "
+                         "expected 0 < duration <= period and dt > 0")
+    n_samples = int(round(duration_s / dt_s))
+    if abs(n_samples * dt_s - duration_s) > 1e-9 * duration_s:
+        raise ValueError(f"gaussian_extremes: duration_s = {duration_s} is not a whole number of steps dt_s = {dt_s}")
+    if int(realisations) < 2 or int(records) < 1:
+        raise ValueError(f"gaussian_extremes: realisations = {realisations}, records = {records}; expected at least "
+                         "two realisations (for the standard error) and one record each")
+    realisations, records = int(realisations), int(records)
+    # Lines above the last one any output needs (the variance above it below NEGLIGIBLE_TAIL of the output's) carry
+    # nothing a peak can see; leaving them out shortens the transform.
+    tail = np.cumsum(variance[::-1], axis=0)[::-1]
+    needed = np.flatnonzero(np.any(tail > NEGLIGIBLE_TAIL * tail[:1], axis=1))
+    kept = slice(0, int(needed[-1]) + 1 if needed.size else 1)
+    index, variance = index[kept], variance[kept]
+    size = int(index.max()) + 1
+    transform = signal.CZT(size, m=n_samples, w=np.exp(2j * np.pi * dt_s / period_s))
+    rng = np.random.default_rng(seed)
+    n_out = variance.shape[1]
+    amplitude = np.sqrt(2.0 * variance).T  # (n_out, K)
+    batch_max, batch_min = np.empty((realisations, n_out)), np.empty((realisations, n_out))
+    coefficients = np.zeros((records, n_out, size), dtype=complex)
+    for r in range(realisations):
+        # The outputs of one record share its phases, as the TD's outputs share one wind: each output's records
+        # are independent of each other, which is all a per-output expectation needs.
+        phasors = np.exp(1j * rng.uniform(0.0, 2.0 * np.pi, size=(records, 1, index.size)))
+        coefficients[:, :, index] = amplitude * phasors
+        # scipy's CZT is X_n = sum_k c_k w^(n k) (a = 1): with w = exp(2 pi i dt / T0) the record's samples
+        x = transform(coefficients, axis=-1).real
+        about_mean = x - x.mean(axis=-1, keepdims=True)
+        batch_max[r] = about_mean.max(axis=-1).mean(axis=0)
+        batch_min[r] = about_mean.min(axis=-1).mean(axis=0)
+    scale = 1.0 / np.sqrt(realisations)
+    return GaussianExtremes(maximum=batch_max.mean(axis=0), maximum_error=batch_max.std(axis=0, ddof=1) * scale,
+                            minimum=batch_min.mean(axis=0), minimum_error=batch_min.std(axis=0, ddof=1) * scale,
+                            records=realisations * records)

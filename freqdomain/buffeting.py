@@ -221,7 +221,7 @@ class BuffetingSpectra:
 
 
 def spectral_response(model, grid, deck, turbulence, state, f, outputs=None, *, self_excited=True,
-                      chunk=DEFAULT_CHUNK):
+                      chunk=DEFAULT_CHUNK, wind_frequency_Hz=None):
     """Response cross-spectra by the spectral method at a given mean state (no flutter check).
 
     Parameters
@@ -240,6 +240,11 @@ def spectral_response(model, grid, deck, turbulence, state, f, outputs=None, *, 
         Include the self-excited forces (K_ae, R_ae) in the FRF; False leaves buffeting forces on the structure.
     chunk : int
         Frequencies per chunk.
+    wind_frequency_Hz : (n_f,) array [Hz], optional
+        Where the wind's cross-spectral matrix of each ``f`` is evaluated (``f`` itself by default), the transfers
+        (admittance, self-excited forces, FRF) staying at ``f``: the response to lines whose factor is held over an
+        interval (``wind.amplitudes``, ``factor_at="interval"``) has in expectation the wind matrix at the
+        interval's mean frequency.
 
     Returns
     -------
@@ -247,6 +252,9 @@ def spectral_response(model, grid, deck, turbulence, state, f, outputs=None, *, 
     """
     f = _check_frequencies(f)
     chunk = _check_chunk(chunk)
+    wind_f = f if wind_frequency_Hz is None else _check_frequencies(wind_frequency_Hz)
+    if wind_f.shape != f.shape:
+        raise ValueError(f"wind_frequency_Hz: expected shape {f.shape} (one per frequency), got {wind_f.shape}")
     outputs = tuple(model.output_keys if outputs is None else outputs)
     field = wind_field(grid, turbulence, state)
     transfer = _Transfer(model, grid, deck, field, state, outputs, self_excited)
@@ -255,7 +263,7 @@ def spectral_response(model, grid, deck, turbulence, state, f, outputs=None, *, 
     psd = np.zeros((f.size, len(outputs), len(outputs)), dtype=complex)
     with single_threaded():
         for part, system, blocks in transfer.chunks(f, chunk):
-            forces = _force_spectrum(field, f[part], blocks)
+            forces = _force_spectrum(field, wind_f[part], blocks)
             if forces is not None:
                 H = frequency_response(*system)
                 modal_psd[part] = np.conj(H) @ forces @ np.swapaxes(H, 1, 2)

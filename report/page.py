@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from buffet.compare.agreement import Check, agreement_checks, display_scale
+from buffet.compare.agreement import Check, agreement_checks, chance_failures, display_scale
 from buffet.compare.model import model_part
 from buffet.compare.published import PUBLISHED_BAND_FLUTTER, PUBLISHED_BAND_TORSIONAL, PUBLISHED_BAND_VERTICAL
 from buffet.compare.published import published_checks
@@ -81,11 +81,11 @@ def _verdict_grid(results: Results, checks: list[Check]) -> str:
     failed = sum(check.passed is False for check in checks)
     passed = sum(check.passed is True for check in checks)
     judged = passed + failed
-    expected = (1 - CONFIDENCE) * judged
+    chance = chance_failures(checks)
     return (f"<h2>Verdict</h2><p>{passed} pass, {failed} fail, {len(checks) - judged} not judged, of {len(checks)} "
-            f"checks. Each interval is {CONFIDENCE:.0%}: of {judged} judged checks about {expected:.1f} fail by "
-            "chance alone (the same seeds at every speed make such misses repeat across speeds). A cell gives the "
-            "passed and judged checks of that output and speed.</p>"
+            f"checks. Each statistical interval is {CONFIDENCE:.0%}: {html.escape(chance.text)} (the same seeds at "
+            "every speed make such misses repeat across speeds). A cell gives the passed and judged checks of that "
+            "output and speed.</p>"
             f"<table class='verdict'><tr><th>output</th>{head}</tr>{''.join(body)}</table>")
 
 

@@ -5,8 +5,8 @@ checked against its content hash), calls the solver-call layer (:mod:`buffet.ana
 container of :mod:`buffet.store.results`. The parent alone writes the results file, one complete group per finished
 task; a re-run skips what the file holds. Tasks: the stability sweep; with the self-excited forces on, the run's
 rheological fit (the TD's self-excited forces) and at each speed the FD on that fit (the reference of the numerics
-checks) beside the FD on the case's derivatives (the model part is their difference), each with the FD on the TD's
-own lines; the TD record of each (speed, seed); and one realisation through both solvers per speed (the same-seed run
+checks) beside the FD on the case's derivatives (the model part is their difference), each with the FD at the TD's
+own lines in expectation; the TD record of each (speed, seed); and one realisation through both solvers per speed (the same-seed run
 of the first seed), whose bound is the deterministic allowance of the checks.
 """
 from __future__ import annotations
@@ -25,14 +25,11 @@ from buffet.analysis.same_seed import same_seed_run
 from buffet.cases.case import BUNDLED_CASES, Case, load_case, resolve_case_path
 from buffet.cases.settings import AnalysisSettings
 from buffet.compare import same_seed
+from buffet.compare.statistics import gaussian_extremes
 from buffet.runs.executors import Executor, Plan, SerialExecutor, Task, run_plans
 from buffet.store.results import (
     CaseRecord, FDSpeedResult, ResultsFile, RheologyResult, SameSeedResult, StabilityResult, TDSeedResult,
 )
-
-#: Seed of the lines on which the FD line method gives the TD's spectrum (any seed gives the same line energies).
-LINE_SEED = 0
-
 
 def case_reference(case: Case) -> str:
     """How a worker finds the case: a bundled case by its name (valid on every machine with buffet installed, also
@@ -88,30 +85,38 @@ def rheology_task(case_ref: str, content_hash: str, settings: AnalysisSettings) 
 def fd_task(case_ref: str, content_hash: str, settings: AnalysisSettings, speed: float,
             on_fit: bool = False) -> FDSpeedResult:
     """FD buffeting PSD, RMS and expected extremes of every output and the in-wind modes at one mean speed, on the
-    case's derivatives or (``on_fit``) on the run's rheological fit, and the FD response on the TD simulator's own
-    wind lines.
+    case's derivatives or (``on_fit``) on the run's rheological fit, and the FD at the TD simulator's own wind lines.
 
     The FD spectrum is integrated up to the TD cut-off frequency, so that both RMS values cover the same band, and
-    its extremes are those of the TD record's length. The lines are those the TD simulator draws, of seed
-    :data:`LINE_SEED`: the expected energy of each line does not depend on the phases, so what the FD line method
-    gives on them (PSD per outer interval) is the spectrum the TD records sample, with the frequency discretisation
-    of the lines (the double indexing included) and nothing of the time stepping.
+    its peak-factor extremes are those of the TD record's length. The lines are the expectation of what the TD
+    records sample (``analysis.fd.td_line_spectrum``: every line k / T0 up to the cut-off, with the wind's
+    cross-spectrum at its outer interval's mean frequency, as the simulator's random column order gives on
+    average), stored per outer interval. Where this FD is the reference of the checks (on the fit, or the only FD
+    of a run without self-excited forces) the expected extremes are also simulated from those lines over Gaussian
+    records of the TD's length and step (``compare.statistics.gaussian_extremes``); NaN otherwise.
     """
     config = task_configuration(case_ref, content_hash, settings)
     if on_fit:
         config = config.with_settings(fd_derivatives="rheological_fit")
     result = fd.response(config, speed, f_max=settings.td_cutoff_Hz)
     psd = np.stack([result.psd(output) for output in config.outputs], axis=1)
-    lines = fd.td_lines(config, speed, LINE_SEED)
-    on_lines = fd.on_lines(config, speed, lines)
+    lines = fd.td_line_spectrum(config, speed)
+    if on_fit or not settings.self_excited:
+        simulated = gaussian_extremes(lines.frequency_Hz, lines.variance, lines.period_s, settings.td_duration_s,
+                                      settings.td_dt_s)
+        extremes = dict(simulated_maximum=simulated.maximum, simulated_maximum_error=simulated.maximum_error,
+                        simulated_minimum=simulated.minimum, simulated_minimum_error=simulated.minimum_error)
+    else:
+        extremes = {name: np.full(len(config.outputs), np.nan) for name in (
+            "simulated_maximum", "simulated_maximum_error", "simulated_minimum", "simulated_minimum_error")}
     return FDSpeedResult(speed_m_s=speed, frequency_Hz=result.spectra.frequency_Hz, psd=psd, rms=result.rms,
                          mode_frequency_Hz=result.modes.frequency_Hz[0],
                          mode_damping_ratio=result.modes.damping_ratio[0],
-                         line_frequency_Hz=on_lines.psd_frequency_Hz, line_psd=on_lines.psd,
-                         line_width_Hz=on_lines.interval_width_Hz, line_period_s=float(lines.period),
+                         line_frequency_Hz=lines.interval_frequency_Hz, line_psd=lines.interval_psd,
+                         line_width_Hz=lines.interval_width_Hz, line_period_s=lines.period_s,
                          upcrossing_rate_Hz=result.upcrossing_rate_Hz, bandwidth=result.bandwidth,
                          peak_factor=result.peak_factor, expected_maximum=result.expected_maximum,
-                         expected_minimum=result.expected_minimum)
+                         expected_minimum=result.expected_minimum, **extremes)
 
 
 def td_task(case_ref: str, content_hash: str, settings: AnalysisSettings, speed: float, seed: int) -> TDSeedResult:

@@ -29,7 +29,7 @@ from buffet.structure.dofs import DOF_UNITS
 FORMAT_NAME = "buffet-results"
 #: 3: settings as AnalysisSettings, the FD on the run's fit beside the FD on the tables, the fit itself, FD and TD
 #: extremes, the FD on the TD's lines always present.
-FORMAT_VERSION = 3
+FORMAT_VERSION = 4
 
 ATTR_PACKAGE_VERSION = "package_version"
 ATTR_CASE_NAME = "case_name"
@@ -136,7 +136,8 @@ def _shapes(instance, **expected) -> None:
                              f"{shape}")
 
 
-PEAK_FIELDS = ("upcrossing_rate_Hz", "bandwidth", "peak_factor", "expected_maximum", "expected_minimum")
+PEAK_FIELDS = ("upcrossing_rate_Hz", "bandwidth", "peak_factor", "expected_maximum", "expected_minimum",
+               "simulated_maximum", "simulated_maximum_error", "simulated_minimum", "simulated_minimum_error")
 
 
 @dataclass(frozen=True)
@@ -150,7 +151,13 @@ class FDSpeedResult:
     phases); line_width_Hz [Hz], the interval width; line_period_s [s], the period T0 of the lines. Peaks over the TD
     record (``freqdomain.statistics.peak_statistics``), per output (n_out,): upcrossing_rate_Hz [Hz], bandwidth [1]
     (Vanmarcke's q), peak_factor [1] (Vanmarcke's where narrow-band, else Davenport's), expected_maximum and
-    expected_minimum [m or rad] (about the mean).
+    expected_minimum [m or rad] (about the mean, by that peak factor). The expected extremes about the record's
+    mean of Gaussian records of the TD's length and step simulated from the expected line spectrum
+    (``compare.statistics.gaussian_extremes``), the reference of the extreme checks: simulated_maximum,
+    simulated_minimum [m or rad] and their standard errors simulated_maximum_error, simulated_minimum_error; NaN in
+    an FD result that is not the reference of the checks (the FD on the tables when the run has a rheological fit).
+    The line fields hold the expectation over the TD's random phases and column order
+    (``analysis.fd.td_line_spectrum``).
     """
 
     speed_m_s: float
@@ -168,6 +175,10 @@ class FDSpeedResult:
     peak_factor: np.ndarray
     expected_maximum: np.ndarray
     expected_minimum: np.ndarray
+    simulated_maximum: np.ndarray
+    simulated_maximum_error: np.ndarray
+    simulated_minimum: np.ndarray
+    simulated_minimum_error: np.ndarray
 
     def __post_init__(self):
         for name, ndim in (("frequency_Hz", 1), ("psd", 2), ("rms", 1), ("mode_frequency_Hz", 1),
@@ -367,6 +378,10 @@ LAYOUT = {
         Dataset("peak_factor", "peaks/peak_factor", "1", (), True),
         Dataset("expected_maximum", "peaks/expected_maximum", "out", (), True),
         Dataset("expected_minimum", "peaks/expected_minimum", "out", (), True),
+        Dataset("simulated_maximum", "peaks/simulated_maximum", "out", (), True),
+        Dataset("simulated_maximum_error", "peaks/simulated_maximum_error", "out", (), True),
+        Dataset("simulated_minimum", "peaks/simulated_minimum", "out", (), True),
+        Dataset("simulated_minimum_error", "peaks/simulated_minimum_error", "out", (), True),
     ),
     RheologyResult: (
         Dataset("speed_m_s", "speed", "m/s", ("speed",)),

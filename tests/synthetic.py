@@ -34,12 +34,15 @@ def make_settings(**changes):
 
 def peaks(f, psd, duration_s=600.0) -> dict:
     """The peak fields of an FDSpeedResult for a one-sided PSD (n_f, n_out) on f (a synthetic PSD need not resolve
-    its peaks: the grid's warning is not the test's subject)."""
+    its peaks: the grid's warning is not the test's subject), the simulated extremes those of the formula."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UnresolvedPeakWarning)
         stats = peak_statistics(f, psd, duration_s)
+    # The simulated extremes stand in as the formula's with a 1 % standard error: synthetic, not a simulation.
     return dict(upcrossing_rate_Hz=stats.upcrossing_rate_Hz, bandwidth=stats.bandwidth, peak_factor=stats.peak_factor,
-                expected_maximum=stats.expected_maximum, expected_minimum=stats.expected_minimum)
+                expected_maximum=stats.expected_maximum, expected_minimum=stats.expected_minimum,
+                simulated_maximum=stats.expected_maximum, simulated_maximum_error=0.01 * stats.expected_maximum,
+                simulated_minimum=stats.expected_minimum, simulated_minimum_error=-0.01 * stats.expected_minimum)
 
 
 def make_fd(speed, rng):
