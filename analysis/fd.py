@@ -30,7 +30,7 @@ from buffet.freqdomain import (
 )
 from buffet.freqdomain.static import StaticEquilibrium, node_speeds
 from buffet.wind.amplitudes import LineAmplitudes, default_period, draw_lines
-from buffet.wind.field import WindField
+from buffet.wind.field import Turbulence, WindField
 
 # The stability sweep of a run: in-wind modes at this many speeds from 0 to STABILITY_SPAN times the highest of the
 # run speeds and the flutter speed, for the figure of frequency and damping against speed.
@@ -220,29 +220,35 @@ LINE_SPECTRUM_CHUNK = 8192
 class LineSpectrum:
     """The expected variance of every line the TD simulator draws at one mean speed, per output.
 
-    frequency_Hz (K,) [Hz]: the lines k / T0, k = 1..K (K = floor(cut-off T0)); variance (K, n_out) [unit^2]: the
-    expected variance of the response line there, ``G(f_k) / T0`` with G the FD response PSD whose wind
-    cross-spectrum is taken at the mean frequency of the line's outer interval; period_s: T0 [s];
+    frequency_Hz (K,) [Hz]: the lines k / T0, k = 1..K (K = floor(cut-off T0)); block_variance (n_blocks, K, n_out)
+    [unit^2]: the expected variance of the response line there from each independent block of wind processes (each
+    has its own phases), ``G_b(f_k) / T0`` with G_b the FD response PSD to the block, its cross-spectrum taken at
+    the mean frequency of the line's outer interval; ``variance`` (K, n_out) their sum; period_s: T0 [s];
     interval_width_Hz: the outer interval ``n_b / T0`` [Hz] (n_b lines each).
     """
 
     speed_m_s: float
     outputs: tuple
     frequency_Hz: np.ndarray
-    variance: np.ndarray
+    block_variance: np.ndarray
     period_s: float
     interval_width_Hz: float
 
     def __post_init__(self):
-        frequency, variance = np.asarray(self.frequency_Hz, float), np.asarray(self.variance, float)
-        if frequency.ndim != 1 or variance.shape != (frequency.size, len(self.outputs)):
-            raise ValueError(f"LineSpectrum: variance must be (K, n_out) = ({frequency.size}, {len(self.outputs)}), "
-                             f"got {variance.shape}")
+        frequency, variance = np.asarray(self.frequency_Hz, float), np.asarray(self.block_variance, float)
+        if frequency.ndim != 1 or variance.ndim != 3 or variance.shape[1:] != (frequency.size, len(self.outputs)):
+            raise ValueError(f"LineSpectrum: block_variance must be (n_blocks, K, n_out) with K = {frequency.size} "
+                             f"and n_out = {len(self.outputs)}, got {variance.shape}")
         if not (self.period_s > 0 and self.interval_width_Hz > 0):
             raise ValueError(f"LineSpectrum: period_s = {self.period_s}, interval_width_Hz = "
                              f"{self.interval_width_Hz}; expected both > 0")
         object.__setattr__(self, "frequency_Hz", frequency)
-        object.__setattr__(self, "variance", variance)
+        object.__setattr__(self, "block_variance", variance)
+
+    @property
+    def variance(self) -> np.ndarray:
+        """(K, n_out) [unit^2] the expected variance of every response line (all blocks)."""
+        return self.block_variance.sum(axis=0)
 
     @property
     def lines_per_interval(self) -> int:
@@ -294,15 +300,28 @@ def td_line_spectrum(config: Configuration, U: float) -> LineSpectrum:
     f = grid.frequency
     interval_mean = (np.arange(f.size) // n_b * n_b + 0.5 * (n_b + 1)) / grid.period
     state = mean_state(config, U)
-    variance = np.empty((f.size, len(config.outputs)))
-    for start in range(0, f.size, LINE_SPECTRUM_CHUNK):
-        part = slice(start, start + LINE_SPECTRUM_CHUNK)
-        spectra = spectral_response(config.model, config.grid, deck(config), config.turbulence, state, f[part],
-                                    config.outputs, self_excited=settings.self_excited,
-                                    wind_frequency_Hz=interval_mean[part])
-        variance[part] = np.einsum("fii->fi", spectra.psd).real / grid.period
-    return LineSpectrum(speed_m_s=float(U), outputs=tuple(config.outputs), frequency_Hz=f, variance=variance,
+    variance = np.zeros((len(grid.blocks), f.size, len(config.outputs)))
+    for b, processes in enumerate(grid.blocks):
+        turbulence = _block_turbulence(config.turbulence, field, processes)
+        for start in range(0, f.size, LINE_SPECTRUM_CHUNK):
+            part = slice(start, start + LINE_SPECTRUM_CHUNK)
+            spectra = spectral_response(config.model, config.grid, deck(config), turbulence, state, f[part],
+                                        config.outputs, self_excited=settings.self_excited,
+                                        wind_frequency_Hz=interval_mean[part])
+            variance[b, part] = np.einsum("fii->fi", spectra.psd).real / grid.period
+    return LineSpectrum(speed_m_s=float(U), outputs=tuple(config.outputs), frequency_Hz=f, block_variance=variance,
                         period_s=float(grid.period), interval_width_Hz=float(grid.interval_width[0]))
+
+
+def _block_turbulence(turbulence: Turbulence, field: WindField, processes) -> Turbulence:
+    """The turbulence of one independent block of the field's processes alone (its components; a u-w block keeps
+    its cross-spectrum): the response to it is the block's part of the response."""
+    components = tuple(dict.fromkeys(field.turbulence.components[i // field.n_points] for i in processes))
+    if components == turbulence.components:
+        return turbulence
+    keep = {name: {c: value for c, value in getattr(turbulence, name).items() if c in components}
+            for name in ("intensity", "length_scale", "spectrum", "decay")}
+    return dataclasses.replace(turbulence, components=components, **keep)
 
 
 def on_lines(config: Configuration, U: float, lines: LineAmplitudes) -> BuffetingLines:

@@ -267,12 +267,15 @@ def gaussian_extremes(line_frequency_Hz, line_variance, period_s: float, duratio
                       realisations: int = EXTREME_REALISATIONS, records: int = EXTREME_RECORDS,
                       seed: int = EXTREME_SEED) -> GaussianExtremes:
     """Expected largest and smallest values about the mean of records of ``duration_s`` sampled at ``dt_s``, from
-    ``realisations x records`` independent records of the process ``x(t) = sum_k sqrt(2 v_k) cos(2 pi f_k t +
-    Phi_k)`` with uniform random phases (the spectral representation the TD simulator uses: Shinozuka & Deodatis
-    1991), each record the first ``duration_s`` of the period.
+    ``realisations x records`` independent records of the process ``x(t) = sum_b sum_k sqrt(2 v_bk) cos(2 pi f_k t
+    + Phi_bk)`` with uniform random phases (the spectral representation the TD simulator uses: Shinozuka & Deodatis
+    1991; one phase per line of each independent block b of wind processes, so that a line fed by two blocks has the
+    random amplitude ``|A + B exp(i psi)|`` it has in the TD records, which matters where a resonance narrower than
+    1 / T lives on a line or two), each record the first ``duration_s`` of the period.
 
-    line_frequency_Hz (K,) [Hz]: lines ``k / period_s`` (k = 1..K); line_variance (K, n_out) [unit^2]: each line's
-    variance per output; period_s [s] at least the record; dt_s [s] the record's time step. The samples ``t_n = n
+    line_frequency_Hz (K,) [Hz]: lines ``k / period_s`` (k = 1..K); line_variance (K, n_out) or (n_blocks, K, n_out)
+    [unit^2]: each line's variance per output (per block); period_s [s] at least the record; dt_s [s] the record's
+    time step. The samples ``t_n = n
     dt``, n < duration_s / dt_s, are evaluated by the chirp z-transform (Rabiner, Schafer & Rader 1969), exact for
     any period: ``x_n = Re sum_k c_k z^(k n)``, ``z = exp(2 pi i dt / T0)``. The peak lost between samples and the
     record mean's share are in the records as in the TD's. The phases come from ``numpy.random.default_rng(seed)``,
@@ -285,9 +288,11 @@ def gaussian_extremes(line_frequency_Hz, line_variance, period_s: float, duratio
     variance = np.asarray(line_variance, float)
     if variance.ndim == 1:
         variance = variance[:, None]
-    if frequency.ndim != 1 or variance.shape[0] != frequency.size or frequency.size == 0:
-        raise ValueError(f"gaussian_extremes: line_variance must be (K, n_out) with K = {frequency.size} lines, "
-                         f"got {variance.shape}")
+    if variance.ndim == 2:
+        variance = variance[None]
+    if frequency.ndim != 1 or variance.ndim != 3 or variance.shape[1] != frequency.size or frequency.size == 0:
+        raise ValueError(f"gaussian_extremes: line_variance must be (K, n_out) or (n_blocks, K, n_out) with K = "
+                         f"{frequency.size} lines, got {variance.shape}")
     index = np.rint(frequency * period_s).astype(int)
     if not np.allclose(index, frequency * period_s, atol=1e-6) or np.any(index < 1):
         raise ValueError("gaussian_extremes: line_frequency_Hz must be k / period_s with k >= 1")
@@ -303,22 +308,26 @@ def gaussian_extremes(line_frequency_Hz, line_variance, period_s: float, duratio
     realisations, records = int(realisations), int(records)
     # Lines above the last one any output needs (the variance above it below NEGLIGIBLE_TAIL of the output's) carry
     # nothing a peak can see; leaving them out shortens the transform.
-    tail = np.cumsum(variance[::-1], axis=0)[::-1]
+    total = variance.sum(axis=0)
+    tail = np.cumsum(total[::-1], axis=0)[::-1]
     needed = np.flatnonzero(np.any(tail > NEGLIGIBLE_TAIL * tail[:1], axis=1))
     kept = slice(0, int(needed[-1]) + 1 if needed.size else 1)
-    index, variance = index[kept], variance[kept]
+    index, variance = index[kept], variance[:, kept]
     size = int(index.max()) + 1
     transform = signal.CZT(size, m=n_samples, w=np.exp(2j * np.pi * dt_s / period_s))
     rng = np.random.default_rng(seed)
-    n_out = variance.shape[1]
-    amplitude = np.sqrt(2.0 * variance).T  # (n_out, K)
+    n_blocks, n_out = variance.shape[0], variance.shape[2]
+    amplitude = np.sqrt(2.0 * variance).transpose(0, 2, 1)  # (n_blocks, n_out, K)
     batch_max, batch_min = np.empty((realisations, n_out)), np.empty((realisations, n_out))
     coefficients = np.zeros((records, n_out, size), dtype=complex)
     for r in range(realisations):
         # The outputs of one record share its phases, as the TD's outputs share one wind: each output's records
         # are independent of each other, which is all a per-output expectation needs.
-        phasors = np.exp(1j * rng.uniform(0.0, 2.0 * np.pi, size=(records, 1, index.size)))
-        coefficients[:, :, index] = amplitude * phasors
+        phases = rng.uniform(0.0, 2.0 * np.pi, size=(n_blocks, records, 1, index.size))
+        lines = amplitude[0] * np.exp(1j * phases[0])
+        for b in range(1, n_blocks):
+            lines += amplitude[b] * np.exp(1j * phases[b])
+        coefficients[:, :, index] = lines
         # scipy's CZT is X_n = sum_k c_k w^(n k) (a = 1): with w = exp(2 pi i dt / T0) the record's samples
         x = transform(coefficients, axis=-1).real
         about_mean = x - x.mean(axis=-1, keepdims=True)

@@ -6,8 +6,9 @@ container of :mod:`buffet.store.results`. The parent alone writes the results fi
 task; a re-run skips what the file holds. Tasks: the stability sweep; with the self-excited forces on, the run's
 rheological fit (the TD's self-excited forces) and at each speed the FD on that fit (the reference of the numerics
 checks) beside the FD on the case's derivatives (the model part is their difference), each with the FD at the TD's
-own lines in expectation; the TD record of each (speed, seed); and one realisation through both solvers per speed (the same-seed run
-of the first seed), whose bound is the deterministic allowance of the checks.
+own lines in expectation and (on the reference) the extremes of simulated Gaussian records; the TD record of each
+(speed, seed); and one realisation through both solvers per speed (the same-seed run of the first seed), whose bound
+is the deterministic allowance of the checks.
 """
 from __future__ import annotations
 
@@ -102,7 +103,7 @@ def fd_task(case_ref: str, content_hash: str, settings: AnalysisSettings, speed:
     psd = np.stack([result.psd(output) for output in config.outputs], axis=1)
     lines = fd.td_line_spectrum(config, speed)
     if on_fit or not settings.self_excited:
-        simulated = gaussian_extremes(lines.frequency_Hz, lines.variance, lines.period_s, settings.td_duration_s,
+        simulated = gaussian_extremes(lines.frequency_Hz, lines.block_variance, lines.period_s, settings.td_duration_s,
                                       settings.td_dt_s)
         extremes = dict(simulated_maximum=simulated.maximum, simulated_maximum_error=simulated.maximum_error,
                         simulated_minimum=simulated.minimum, simulated_minimum_error=simulated.minimum_error)
