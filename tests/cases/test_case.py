@@ -317,3 +317,14 @@ def test_bridge_case_from_csv_and_hdf5_files(tmp_path, fmt, cases):
     np.testing.assert_array_equal(case.model.modal_mass, bridge.modal_mass)
     assert dict(case.model.outputs) == dict(bridge.outputs) and case.outputs == cases["iabse-2a"].outputs
     assert case.content_hash != cases["iabse-2a"].content_hash
+
+
+def test_case_seeds_take_the_syntax_of_the_seeds_option_or_a_list(tmp_path):
+    """The bundled cases write their seeds as --seeds does ("1-48"); a list of integers is read as well, and a
+    malformed text is refused naming the file, the key and the syntax."""
+    assert load_case("iabse-2a").analysis.td_seeds == tuple(range(1, 49))
+    assert load_case("iabse-1.1a").analysis.td_seeds == tuple(range(1, 9))
+    listed = _corrupt_toml(tmp_path / "a", "iabse-1.1a", r'^seeds = "1-8"', "seeds = [3, 1, 7]")
+    assert load_case(listed).analysis.td_seeds == (3, 1, 7)
+    bad = _corrupt_toml(tmp_path / "b", "iabse-1.1a", r'^seeds = "1-8"', 'seeds = "1-x"')
+    _assert_fault(bad, bad, "analysis.time_domain.seeds", "in the syntax of --seeds")

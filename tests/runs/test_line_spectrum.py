@@ -52,7 +52,7 @@ def test_the_line_spectrum_is_the_line_method_averaged_over_every_column_order(t
                                      .response_lines) ** 2 for shift in range(n_b)], axis=0)
     np.testing.assert_allclose(expected.frequency_Hz, draw.frequency, rtol=1e-14)
     np.testing.assert_allclose(expected.variance, variance, rtol=1e-9, atol=1e-12 * variance.max())
-    # one order alone (the natural one) is not the expectation line by line: the test has power
+    # one order alone (no shift) is not the expectation line by line: the test has power
     natural = 0.5 * np.abs(fd.on_lines(config, SPEED, lines_with_columns_shifted(draw, 0)).response_lines) ** 2
     assert np.max(np.abs(natural[:n_b] / expected.variance[:n_b] - 1)) > 0.5
     # per interval: the mean over its lines over the width
