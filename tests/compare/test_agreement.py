@@ -259,3 +259,60 @@ def test_variance_interval_of_skewed_records_covers_at_least_95_percent():
     # chi-square alone is exact for this distribution
     exact = np.mean([variance_interval(x[:1], error).contains(1.0) for x in samples])
     assert exact == pytest.approx(0.95, abs=tolerance)
+
+
+def test_chance_failures_count_the_judged_statistical_checks_against_their_confidence():
+    """Expected failures sum (1 - confidence) over the judged statistical checks; with equal risks the
+    Poisson-binomial tail is the binomial one; tolerance checks and checks not judged are counted apart."""
+    from scipy import stats
+
+    from buffet.compare.agreement import Check, chance_failures
+    from buffet.compare.statistics import Interval
+
+    def check(passed, confidence):
+        return Check("g", "i", "q", Interval(1.0, 0.0, 2.0, "m"), 1.0, "t", passed, confidence=confidence)
+
+    checks = ([check(False, 0.95)] * 3 + [check(True, 0.95)] * 37 + [check(None, 0.95)] * 5
+              + [check(False, None), check(True, None)])
+    chance = chance_failures(checks)
+    assert (chance.observed, chance.judged, chance.tolerance_failed, chance.tolerance_judged) == (3, 40, 1, 2)
+    assert chance.expected == pytest.approx(40 * 0.05)
+    assert chance.tail == pytest.approx(stats.binom.sf(2, 40, 0.05), rel=1e-12)
+    assert "3 of the 40 judged statistical checks fail, 2.0 expected" in chance.text
+
+
+def test_extreme_checks_combine_the_seeds_and_the_simulation_errors_and_show_the_formula(rng):
+    """Seeds' maxima about their means drawn around the simulated expectation pass, 10 % above it fail; the interval
+    is the Student t half-width and z times the simulation's error in quadrature; the formula's value and its
+    departure from the simulation are in the note and the check."""
+    import dataclasses
+
+    from scipy import stats
+
+    from buffet.compare.agreement import extreme_checks
+
+    base = synthetic_results(rng, n_seeds=48)
+    speed = 45.0
+    simulated = np.array([0.3, 0.01])
+    fd = dataclasses.replace(base.fd[speed], simulated_maximum=simulated, simulated_maximum_error=0.002 * simulated,
+                             simulated_minimum=-simulated, simulated_minimum_error=0.002 * simulated)
+
+    def with_maxima(shift):
+        td = {key: dataclasses.replace(seed, mean=np.zeros(2),
+                                       maximum=simulated * shift * (1 + 0.1 * rng.standard_normal(2)),
+                                       minimum=-simulated * (1 + 0.1 * rng.standard_normal(2)))
+              for key, seed in base.td.items()}
+        return dataclasses.replace(base, fd={speed: fd}, td=td)
+
+    results = with_maxima(1.0)
+    checks = [c for c in extreme_checks(results) if "largest" in c.group]
+    assert len(checks) == 2 and all(c.passed and c.confidence == 0.95 for c in checks)
+    assert not any(c.passed for c in extreme_checks(with_maxima(1.1)) if "largest" in c.group)
+    z_check = next(c for c in checks if c.output == "section.z")
+    values = np.array([seed.maximum[0] for seed in results.td.values()])
+    t_half = stats.t.ppf(0.975, values.size - 1) * values.std(ddof=1) / np.sqrt(values.size)
+    expected_half = np.hypot(t_half, stats.norm.ppf(0.975) * 0.002 * 0.3)
+    assert z_check.interval.high - z_check.interval.estimate == pytest.approx(expected_half, rel=1e-12)
+    assert z_check.target == pytest.approx(0.3)
+    assert z_check.formula == pytest.approx(float(fd.expected_maximum[0]), rel=0.2)  # the records' sigma, same g
+    assert "from the Gaussian simulation" in z_check.note and "peak factor" in z_check.note
