@@ -1,4 +1,4 @@
-"""Turbulence histories from the Shinozuka-Deodatis line amplitudes (Deodatis 1996; METHODS.md).
+"""Turbulence histories from the Shinozuka-Deodatis line amplitudes (Deodatis 1996; docs/methods.md).
 
 The only random input of the project is :mod:`wind.amplitudes`: complex amplitudes ``a[k, j]`` of lines at
 ``f_k = k / T0`` so that process ``j`` is ``x_j(t) = Re sum_k a[k, j] exp(2 pi i f_k t)``, periodic in T0 and ergodic
@@ -6,7 +6,7 @@ over it (double indexing). The period is ``n_max`` times the record by default (
 each block's outer interval ``n_b / T0`` at most ``1 / duration``), and the record is the first ``duration`` seconds.
 On the grid ``t_p = p dt`` (``P = T0 / dt`` samples per period) the sum is evaluated exactly, two ways:
 
-- :func:`interval_histories`, the FFT form of Deodatis (METHODS.md): with the lines of interval ``l`` and column
+- :func:`interval_histories`, the FFT form of Deodatis (docs/methods.md): with the lines of interval ``l`` and column
   ``m`` (``k = l n_b + m + 1``), ``g_jm(p) = sum_l a[l n_b + m + 1, j] exp(2 pi i l p / M)``, ``M = P / n_b``, one
   FFT of length ``M`` per (process, column), and ``x_j(t_p) = Re sum_m exp(2 pi i (m + 1) p / P) g_jm(p mod M)``.
   Only the record's samples are formed: with the default period ``M`` is the record length, so a block costs
@@ -363,7 +363,7 @@ def check_line_variance(amplitude, band_target_std, tolerance=LINE_VARIANCE_TOLE
 
     Double indexing puts one column of the factor on each line of an interval ``n_b / T0`` wide, so with many
     processes and a short period the first lines carry the spectrum's low-frequency peak over a whole interval
-    (METHODS.md: exact only to the accuracy of the frequency step). A longer period refines it.
+    (docs/methods.md: exact only to the accuracy of the frequency step). A longer period refines it.
     Returns the relative deviation of the standard deviation per process.
     """
     line_std = np.sqrt(0.5 * (np.abs(np.asarray(amplitude)) ** 2).sum(axis=0))

@@ -8,7 +8,7 @@ coefficients), the modal force lines are
 
 and the modal force histories are one inverse FFT per mode (:func:`timedomain.histories.lines_to_histories`). The
 frequency-domain solver forms the same ``Q(f_k)``, so the two differ only by the time integration and the
-rheological fit (METHODS.md, "Buffeting forces with admittance in the time domain").
+rheological fit (docs/methods.md, "Buffeting forces with admittance in the time domain").
 """
 from dataclasses import dataclass
 

@@ -1,7 +1,7 @@
 """Shinozuka-Deodatis complex line amplitudes: the one random input of turbulence for both solvers.
 
 Deodatis (1996), "Simulation of ergodic multivariate stochastic processes", J. Eng. Mech. 122(8), 778-787, with
-the double-indexed frequencies, written as one-sided complex lines per Hz (METHODS.md; thesis section 2.3.2).
+the double-indexed frequencies, written as one-sided complex lines per Hz (docs/methods.md; thesis section 2.3.2).
 
 For a period ``T0`` [s] the lines sit at ``f_k = k / T0``, ``k = 1..K``, ``K = floor(f_max T0)``. The processes of a
 block (:meth:`wind.field.WindField.blocks`, ``n_b`` of them) share outer intervals of width ``df_b = n_b / T0``;

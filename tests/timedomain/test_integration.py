@@ -1,5 +1,5 @@
 """Exact discretisation with a first-order hold: free vibration exact, forced error falling as dt^2, jitted and
-pure-Python kernels identical; closed-form variance of a single DOF under white lines (METHODS.md verification
+pure-Python kernels identical; closed-form variance of a single DOF under white lines (docs/methods.md verification
 theory)."""
 import numpy as np
 
@@ -60,7 +60,7 @@ def test_jitted_and_python_kernels_agree():
 
 def test_white_lines_give_the_closed_form_variance():
     """Force lines of a white one-sided PSD G0 up to 4 Hz, one period of 1200 s, started from the periodic state:
-    sigma^2 = G0 / (4 k c) (= pi S0 / (k c), METHODS.md) less the tail beyond the cut-off, a fraction
+    sigma^2 = G0 / (4 k c) (= pi S0 / (k c), docs/methods.md) less the tail beyond the cut-off, a fraction
     8 zeta f_n^3 / (6 pi f_c^3) ~ 4e-6 of it; the hold's error is of order (omega_n dt)^2 / 12 ~ 1e-4."""
     A, B = single_dof()
     period, dt, cutoff, G0 = 1200.0, 0.05, 4.0, 1.0e6

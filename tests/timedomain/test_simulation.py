@@ -65,7 +65,7 @@ def test_impulse_response_matches_the_inverse_fourier_transform_of_the_fd_frf(th
 def test_single_dof_under_generated_wind_matches_the_variance_integral(unit_admittance_deck):
     """A vertical section (f_n = 0.2 Hz, zeta = 2 %) under generated w, self-excited forces off: over one period
     the record's variance is sum_k |H(f_k)|^2 |A_zw|^2 |w_k|^2 / 2, a Riemann sum (step 1 / T0) of the integral
-    of |H|^2 |A_zw|^2 G_w (METHODS.md verification theory), evaluated here by quadrature on a dense grid."""
+    of |H|^2 |A_zw|^2 G_w (docs/methods.md verification theory), evaluated here by quadrature on a dense grid."""
     U = 30.0
     model = SectionModel(("z",), [2.0e4], [0.2], [0.02]).as_modal()
     grid = wind_grid(model)
