@@ -33,6 +33,7 @@ lies, are :mod:`buffet.compare.same_seed`'s.
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -163,7 +164,12 @@ def same_seed_run(config: Configuration, U: float, seed: int) -> SameSeedRun:
     simulation = td.simulation(config, speed)
     lines = fd.td_lines(config, speed, seed)
     fd_lines = fd.on_lines(config, speed, lines).response_lines
-    record = td.record(simulation, seed, keep_wind=True)
+    with warnings.catch_warnings():
+        # The period equal to the record puts the lines n_b / T apart, too coarse for the spectra: the warning is
+        # about statistics, while the same-seed comparison is exact line by line on any lines.
+        warnings.filterwarnings("ignore", message="the line amplitudes carry a standard deviation",
+                                category=RuntimeWarning)
+        record = td.record(simulation, seed, keep_wind=True)
     _check_same_turbulence(record.wind.values, td.histories_of_lines(lines.amplitude, record.wind.values.shape[0]))
 
     f = np.asarray(lines.frequency)
