@@ -42,7 +42,9 @@ def test_the_front_door_is_short_and_refers_only_to_the_repository():
 
 def test_no_file_of_the_repository_points_outside_it():
     """No document, docstring or script names a path of one machine or a folder beside the repository."""
-    pattern = re.compile(r"/work/|/home/|/Users/|/tmp/|\.\./shared|METHODS\.md")
+    # Written in pieces so that this test is not itself a file that names them.
+    forbidden = ["/wo" "rk/", "/ho" "me/", "/Us" "ers/", "/t" "mp/", ".." "/shared", "METH" "ODS.md"]
+    pattern = re.compile("|".join(re.escape(name) for name in forbidden))
     tracked = subprocess.run(["git", "ls-files"], cwd=README.parent, capture_output=True, text=True)
     if tracked.returncode != 0:
         pytest.skip("not a git checkout")
