@@ -13,7 +13,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from buffet.aero._lazy import lazy_module
+from buffet.structure._lazy import lazy_module
 from buffet.aero.interpolation import check_axis, describe_outside, interpolate_held, warn_held
 from buffet.aero.reduced import check_reduced_frequency
 from buffet.aero.theodorsen import theodorsen_function

@@ -39,7 +39,7 @@ from typing import Mapping
 
 import numpy as np
 
-from buffet.aero._lazy import lazy_module
+from buffet.structure._lazy import lazy_module
 from buffet.aero.deck import section_matrices
 from buffet.aero.derivatives import DerivativeTable
 from buffet.aero.interpolation import ExtrapolationWarning

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from buffet.aero._lazy import lazy_module
+from buffet.structure._lazy import lazy_module
 from buffet.aero.derivatives import check_alpha
 from buffet.aero.notation import POLIMI_NAMES
 from buffet.aero.reduced import check_reduced_velocity

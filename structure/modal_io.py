@@ -18,7 +18,6 @@ import csv
 import json
 from pathlib import Path
 
-import h5py
 import numpy as np
 
 from buffet.structure._checks import (
@@ -28,8 +27,11 @@ from buffet.structure._checks import (
     require_positive,
     require_shape,
 )
+from buffet.structure._lazy import lazy_module
 from buffet.structure.dofs import DOFS, dof_index
 from buffet.structure.modal import ModalModel
+
+h5py = lazy_module("h5py")
 
 CSV_MODES_FILE = "modes.csv"
 CSV_NODES_FILE = "nodes.csv"

@@ -131,8 +131,8 @@ def test_solver_tests_need_only_the_shared_definitions_and_the_case_files(tests)
 
 @pytest.mark.parametrize("command, forbidden", [
     (["--help"], ("numpy", "buffet.freqdomain", "buffet.timedomain")),
-    (["cases"], ("buffet.freqdomain", "buffet.timedomain", "scipy.special", "numba")),
-    (["show", "iabse-2a"], ("buffet.freqdomain", "buffet.timedomain", "scipy.special", "numba")),
+    (["cases"], ("buffet.freqdomain", "buffet.timedomain", "scipy.special", "numba", "h5py")),
+    (["show", "iabse-2a"], ("buffet.freqdomain", "buffet.timedomain", "scipy.special", "numba", "h5py")),
     (["fd", "iabse-2a", "--speed", "45"], ("buffet.timedomain", "numba")),
     (["fd", "iabse-1.1c", "--speed", "30", "--derivatives", "rheological_fit"], ("buffet.timedomain", "numba")),
     (["flutter", "iabse-1.1a"], ("buffet.timedomain", "numba")),
@@ -141,7 +141,7 @@ def test_solver_tests_need_only_the_shared_definitions_and_the_case_files(tests)
 def test_a_command_loads_only_what_it_needs(command, forbidden):
     """In a fresh interpreter: the parser needs argparse alone, listing and showing cases no solver, and the
     frequency-domain commands never the time-domain simulator or numba."""
-    # A module the lazy loader registered but never ran (aero._lazy) is not loaded.
+    # A module the lazy loader registered but never ran (structure._lazy) is not loaded.
     code = ("import sys\nfrom buffet.cli import main\ntry:\n    main(sys.argv[1:])\nexcept SystemExit:\n    pass\n"
             "loaded = [name for name, module in list(sys.modules.items()) if type(module).__name__ != '_LazyModule']\n"
             "print('\\n'.join(loaded), file=sys.stderr)")

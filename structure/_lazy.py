@@ -1,8 +1,10 @@
 """Modules loaded at the first use of one of their attributes instead of at import.
 
-scipy.special (Theodorsen's and Sears's functions) and scipy.optimize (the rheological fit) each take 0.3-0.4 s to
-import, and every command that loads a case imports aero to build its deck, most without evaluating a Bessel function
-or fitting anything: the standard library's lazy loader defers that cost to the first call.
+scipy.special (Theodorsen's and Sears's functions), scipy.optimize (the rheological fit) and h5py (mode shapes
+from HDF5 files) each take tens to hundreds of milliseconds to import, and every command that loads a case imports
+aero and structure to build its model and deck, most without evaluating a Bessel function, fitting anything or
+reading an HDF5 file: the standard library's lazy loader defers that cost to the first call. It lives in the lowest
+package that needs it, so aero (which imports structure) and structure share it.
 """
 import importlib.util
 import sys
