@@ -48,7 +48,7 @@ from scipy import stats
 
 from buffet.compare.statistics import (
     CONFIDENCE, Interval, band_energy, expected_welch_of_lines, mean_square_error, mean_square_interval,
-    record_is_random, record_variance_share, variance_interval, welch_kernel,
+    record_is_random, record_variance_share, student_t_half_width, variance_interval, welch_kernel,
 )
 from buffet.store.results import Results, output_units
 
@@ -366,7 +366,7 @@ def extreme_checks(results: Results, confidence: float = CONFIDENCE) -> list[Che
                     note += "; " + formula_note
                 else:
                     n = values.size
-                    td_half = stats.t.ppf(0.5 + confidence / 2, n - 1) * values.std(ddof=1) / np.sqrt(n)
+                    td_half = student_t_half_width(values, confidence)
                     half = float(np.hypot(td_half, z * error * scale))
                     interval = Interval(mean, mean - half, mean + half,
                                         f"{confidence:.0%} CI, Student t on {n} seeds combined with the simulation's "

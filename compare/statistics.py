@@ -70,28 +70,13 @@ def mean_square_error(frequency_Hz, psd, duration_s: float) -> float:
     return float(1.0 / np.sqrt(statistical_bandwidth(frequency_Hz, psd) * duration_s))
 
 
-def seed_interval(values, single_record_error: float, confidence: float = CONFIDENCE,
-                  allowance: float = 0.0) -> Interval:
-    """Interval for the mean of per-seed estimates of one quantity.
-
-    values : (n_seeds,) per-seed estimates. With two or more seeds: Student t on their scatter. With one seed:
-    ``value * (1 +- z single_record_error)``, z the normal quantile, the error taken from the record length.
-    allowance : deterministic error [1, relative to the mean] added to the statistical half-width.
-    """
+def student_t_half_width(values, confidence: float = CONFIDENCE) -> float:
+    """Half-width of the Student t interval for the mean of n >= 2 per-seed estimates, in their units:
+    ``t_{n-1} s / sqrt(n)``, s the seeds' sample standard deviation."""
     values = np.asarray(values, float)
-    if values.ndim != 1 or values.size == 0:
-        raise ValueError(f"seed_interval: values must be a non-empty 1-D array, got shape {values.shape}")
-    mean = float(values.mean())
-    if values.size >= 2:
-        half = stats.t.ppf(0.5 + confidence / 2, values.size - 1) * values.std(ddof=1) / np.sqrt(values.size)
-        method = f"Student t on {values.size} seeds"
-    else:
-        half = stats.norm.ppf(0.5 + confidence / 2) * single_record_error * abs(mean)
-        method = f"one record: error 1/sqrt(B_s T) = {single_record_error:.3g}"
-    if allowance:
-        half += allowance * abs(mean)
-        method += f", + {allowance:.0%} TD discretisation allowance"
-    return Interval(mean, mean - half, mean + half, f"{confidence:.0%} CI, {method}")
+    if values.ndim != 1 or values.size < 2:
+        raise ValueError(f"student_t_half_width: expected at least two per-seed estimates, got shape {values.shape}")
+    return float(stats.t.ppf(0.5 + confidence / 2, values.size - 1) * values.std(ddof=1) / np.sqrt(values.size))
 
 
 def band_energy(frequency_Hz, psd, f_low: float, f_high: float) -> np.ndarray:
@@ -126,7 +111,7 @@ def variance_interval(values, record_error: float | None, confidence: float = CO
     n, mean = values.size, float(values.mean())
     low, high, methods = np.inf, -np.inf, []
     if n >= 2:
-        half = stats.t.ppf(0.5 + confidence / 2, n - 1) * values.std(ddof=1) / np.sqrt(n)
+        half = student_t_half_width(values, confidence)
         low, high = mean - half, mean + half
         methods.append(f"Student t on {n} seeds")
     if record_error is not None and record_error > 0:

@@ -9,7 +9,7 @@ from scipy import signal
 from buffet.cases.published import read_published
 from buffet.compare.agreement import comparison_bands, psd_checks, rms_checks
 from buffet.compare.published import PUBLISHED_BAND_TORSIONAL, published_checks
-from buffet.compare.statistics import band_energy, mean_square_error, seed_interval, statistical_bandwidth
+from buffet.compare.statistics import band_energy, mean_square_error, statistical_bandwidth, student_t_half_width
 from buffet.store.results import FDSpeedResult, Results, TDSeedResult
 from synthetic import make_case, make_settings, peaks
 
@@ -65,13 +65,12 @@ def test_record_length_error_matches_monte_carlo():
 def test_student_t_interval_covers_the_mean_95_percent_of_the_time():
     rng = np.random.default_rng(11)
     trials = 2000
-    hits = sum(seed_interval(rng.normal(3.0, 0.5, 8), 0.1).contains(3.0) for _ in range(trials))
+    samples = [rng.normal(3.0, 0.5, 8) for _ in range(trials)]
+    hits = sum(abs(sample.mean() - 3.0) <= student_t_half_width(sample) for sample in samples)
     assert hits / trials == pytest.approx(0.95, abs=4 * np.sqrt(0.95 * 0.05 / trials))
 
 
 def test_single_record_interval_uses_the_record_error():
-    interval = seed_interval([2.0], 0.1)
-    assert (interval.low, interval.high) == pytest.approx((2.0 - 1.959964 * 0.2, 2.0 + 1.959964 * 0.2), rel=1e-6)
     from buffet.compare.statistics import variance_interval
 
     # chi-square with 2 / 0.1^2 = 200 degrees of freedom: the 95 % interval of the variance from its estimate
