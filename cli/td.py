@@ -64,9 +64,7 @@ def wind(args) -> int:
                 require_finite({"the histories": histories.sample_std}, f"{case.name} at U = {speed:g} m/s")
         else:
             histories = td.wind(config, speed, seed, memory_budget_bytes=int(budget * 2**20))
-    except ValueError as error:
-        if not hasattr(error, "least_bytes"):  # timedomain.histories.MemoryBudgetError, raised before any work
-            raise
+    except td.MemoryBudgetError as error:  # raised before any work
         raise _wind_memory_error(error, case, settings, budget) from error
     n_p = histories.n_points
     components = {}
