@@ -1,28 +1,8 @@
-"""Compiled time loops of the simulator (private). Every argument is a C-contiguous float64 array; the public
-functions in :mod:`timedomain.integration` and :mod:`timedomain.nonlinear` validate and assemble the inputs."""
+"""Compiled loops of the nonlinear quasi-steady path (private). Every argument is a C-contiguous float64 array; the
+public functions in :mod:`timedomain.simulation` validate and assemble the inputs. The linear path needs no compiled
+loop (:func:`timedomain.integration.propagate`), so this module, and numba with it, is loaded at its first use."""
 import numpy as np
 from numba import njit
-
-
-@njit(cache=True)
-def propagate_first_order_hold(transition, gain_now, gain_next, forces, initial_state):
-    """States of ``x' = A x + B u`` at the samples of ``u``, ``u`` linear between samples (exact discretisation).
-
-    ``x[n+1] = transition x[n] + gain_now u[n] + gain_next u[n+1]``; returns (n_t, n_s).
-    """
-    n_t, n_in = forces.shape
-    n_s = transition.shape[0]
-    states = np.empty((n_t, n_s))
-    states[0, :] = initial_state
-    for step in range(n_t - 1):
-        for row in range(n_s):
-            value = 0.0
-            for col in range(n_s):
-                value += transition[row, col] * states[step, col]
-            for col in range(n_in):
-                value += gain_now[row, col] * forces[step, col] + gain_next[row, col] * forces[step + 1, col]
-            states[step + 1, row] = value
-    return states
 
 
 @njit(cache=True)

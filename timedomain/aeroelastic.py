@@ -214,7 +214,7 @@ def aeroelastic_system(model, grid, U, fit=None) -> AeroelasticSystem:
     return AeroelasticSystem(A, B, n_m, float(speed.max()), groups)
 
 
-def self_excited_forces(fit: RheologicalFit, U, dt, displacement, velocity, acceleration, *, jit=True):
+def self_excited_forces(fit: RheologicalFit, U, dt, displacement, velocity, acceleration):
     """Self-excited forces per unit length of the rheological model for a prescribed motion of the section.
 
     ``F = q_dyn B^p [A0 q + A1 (B/U) q' + A2 (B/U)^2 q'' + sum_j A_{j+2} x_j]`` with the lag states
@@ -246,7 +246,7 @@ def self_excited_forces(fit: RheologicalFit, U, dt, displacement, velocity, acce
         # States ordered (lag j, motion DOF c): x[j * 3 + c].
         state_matrix = np.kron(np.diag(-fit.lags / time_scale), np.eye(3))
         input_matrix = np.kron(np.ones((n_l, 1)), np.eye(3))
-        lag_states = propagate(discretise_first_order_hold(state_matrix, input_matrix, dt), v, jit=jit)
+        lag_states = propagate(discretise_first_order_hold(state_matrix, input_matrix, dt), v)
         for j in range(n_l):
             forces += lag_states[:, 3 * j:3 * j + 3] @ scaled[3 + j].T
     return forces

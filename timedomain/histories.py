@@ -367,10 +367,11 @@ def check_line_variance(amplitude, band_target_std, tolerance=LINE_VARIANCE_TOLE
     Returns the relative deviation of the standard deviation per process.
     """
     line_std = np.sqrt(0.5 * (np.abs(np.asarray(amplitude)) ** 2).sum(axis=0))
-    return _check_line_std(line_std, band_target_std, tolerance, stacklevel + 1)
+    return check_line_std(line_std, band_target_std, tolerance, stacklevel + 1)
 
 
-def _check_line_std(line_std, band_target_std, tolerance=LINE_VARIANCE_TOLERANCE, stacklevel=3):
+def check_line_std(line_std, band_target_std, tolerance=LINE_VARIANCE_TOLERANCE, stacklevel=3):
+    """:func:`check_line_variance` of the standard deviation the lines carry per process, (n,)."""
     deviation = line_std / band_target_std - 1.0
     worst = int(np.argmax(np.abs(deviation)))
     if abs(deviation[worst]) > tolerance:
@@ -515,7 +516,7 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
             evaluated.append(f)
     warn_semi_definite_blocks(fallbacks, evaluated)
     band_target_std = band_limited_std(field, cutoff_Hz)
-    _check_line_std(line_std, band_target_std)
+    check_line_std(line_std, band_target_std)
     elapsed = time.perf_counter() - start
     return WindHistories(grid.time, tuple(field.turbulence.components), np.array(field.points),
                          np.array(field.mean_speed), values, None if hdf5_path is None else str(hdf5_path),

@@ -14,8 +14,6 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from buffet.timedomain import _kernels
-
 
 @dataclass(frozen=True)
 class DiscreteSystem:
@@ -100,8 +98,12 @@ def discretise_first_order_hold(state_matrix, input_matrix, dt) -> DiscreteSyste
                           np.ascontiguousarray(gamma_2))
 
 
-def propagate(system: DiscreteSystem, forces, initial_state=None, *, jit=True) -> np.ndarray:
-    """States at the samples of ``forces``.
+def propagate(system: DiscreteSystem, forces, initial_state=None, *, rows=None) -> np.ndarray:
+    """States at the samples of ``forces``: ``x[n+1] = Phi x[n] + gain_now u[n] + gain_next u[n+1]``.
+
+    The recursion decouples in the eigenbasis of ``Phi`` (or, when its eigenvectors are ill-conditioned, runs as a
+    back-substitution in its Schur form), where it is a set of first-order recursions ``z[n+1] = d z[n] + c[n]``
+    summed block by block (:func:`first_order_recursions`): no compiled loop, the same states to rounding.
 
     Parameters
     ----------
@@ -110,56 +112,64 @@ def propagate(system: DiscreteSystem, forces, initial_state=None, *, jit=True) -
         Input samples at ``t_n = n dt``.
     initial_state : (n_s,) array, optional
         State at t = 0; zero when omitted.
-    jit : bool
-        Run the compiled kernel (True) or its pure-Python original (False; for tests).
+    rows : slice, sequence of int or None
+        The states returned (all when None).
 
     Returns
     -------
-    (n_t, n_s) array
+    (n_t, n_rows) array
     """
-    forces = np.ascontiguousarray(forces, dtype=float)
-    n_s, n_in = system.gain_now.shape
-    if forces.ndim != 2 or forces.shape[1] != n_in:
-        raise ValueError(f"forces: expected shape (n_t, {n_in}), got {forces.shape}")
-    if not np.isfinite(forces).all():
-        raise ValueError("forces: expected finite samples")
-    state = np.zeros(n_s) if initial_state is None else np.ascontiguousarray(initial_state, dtype=float)
-    if state.shape != (n_s,):
-        raise ValueError(f"initial_state: expected shape ({n_s},), got {state.shape}")
-    kernel = _kernels.propagate_first_order_hold
-    if not jit:
-        kernel = kernel.py_func
-    return kernel(system.transition, system.gain_now, system.gain_next, forces, state)
+    return ModalForm.of(system).states(forces, initial_state, rows)
+
+
+RECURSION_BLOCK = 32
+"""Samples per block of :func:`first_order_recursions` (its within-block sums are one (L, L) product per sequence)."""
+
+
+def first_order_recursions(d, y, block=RECURSION_BLOCK) -> np.ndarray:
+    """``z[:, n] = d z[:, n - 1] + y[:, n]`` from ``z[:, -1] = 0`` for m sequences at once, (m, N) complex.
+
+    In blocks of L samples, ``z[bL + j] = sum_{i <= j} d^(j - i) y[bL + i] + d^(j + 1) z[bL - 1]``: the sums within
+    the blocks are one product with the lower-triangular Toeplitz matrix of the powers ``d^0 .. d^(L-1)`` per
+    sequence, and only the N / L block ends are carried one after the other. Each sample's value is a sum of at most
+    L + 1 terms (no power beyond ``d^L``), so growing sequences (``|d| > 1``) are summed as exactly as decaying ones.
+
+    Parameters
+    ----------
+    d : (m,) complex array
+    y : (m, N) complex array
+    block : int
+        L.
+    """
+    d = np.asarray(d, dtype=complex)
+    y = np.asarray(y, dtype=complex)
+    m, N = y.shape
+    L = max(1, min(int(block), N))
+    n_blocks = -(-N // L)
+    padded = np.zeros((m, n_blocks * L), dtype=complex)
+    padded[:, :N] = y
+    powers = d[:, np.newaxis] ** np.arange(L + 1)  # (m, L + 1): d^0 .. d^L
+    lag = np.subtract.outer(np.arange(L), np.arange(L))
+    toeplitz = np.where(lag >= 0, powers[:, np.maximum(lag, 0)], 0.0)  # (m, L, L): [j, i] = d^(j - i), i <= j
+    local = np.matmul(padded.reshape(m, n_blocks, L), toeplitz.transpose(0, 2, 1))
+    ends = np.empty((m, n_blocks + 1), dtype=complex)  # z at the end of the block before each
+    ends[:, 0] = 0.0
+    for b in range(n_blocks):
+        ends[:, b + 1] = local[:, b, -1] + powers[:, L] * ends[:, b]
+    local += powers[:, np.newaxis, 1:] * ends[:, :-1, np.newaxis]
+    return local.reshape(m, -1)[:, :N]
 
 
 EIGENVECTOR_CONDITION_LIMIT = 1e4
-"""Largest condition number of the eigenvectors of ``Phi`` for which :class:`PeriodicSolver` sums the lines in the
-eigenbasis (rounding about ``cond(V) eps`` of the state); above it, the Schur form's back-substitution."""
-
-PERIODIC_LINE_CHUNK = 4096
-"""Lines summed at a time by :meth:`PeriodicSolver.initial_state` (bounds its (n_s, chunk) complex arrays)."""
+"""Largest condition number of the eigenvectors of ``Phi`` for which :class:`ModalForm` works in the eigenbasis
+(rounding about ``cond(V) eps`` of the state); above it, the Schur form's back-substitution."""
 
 
 @dataclass(frozen=True)
-class PeriodicSolver:
-    """Start of the periodic solution of a discretised system under periodic line input, without integrating a
-    period.
-
-    For ``u[n] = Re sum_k U_k z_k^n`` with ``z_k = exp(2 pi i f_k dt)`` the recursion ``x[n+1] = Phi x[n] +
-    G_now u[n] + G_next u[n+1]`` has the periodic solution ``x[n] = Re sum_k X_k z_k^n`` with
-
-        X_k = (z_k I - Phi)^-1 (G_now + z_k G_next) U_k,
-
-    exactly (no truncation: the same state as integrating from rest over a period and closing it with
-    ``(I - Phi^N)^-1``). Only ``x[0] = Re sum_k X_k`` is needed. With the eigenvectors ``Phi = V diag(d) V^-1``
-    (well conditioned: ``cond(V) <=`` :data:`EIGENVECTOR_CONDITION_LIMIT`), the sum over the lines is a Cauchy
-    sum per eigenvalue,
-
-        x[0] = Re V [ sum_m (V^-1 G_now)_jm R0_jm + (V^-1 G_next)_jm R1_jm ],
-        R0_jm = sum_k U_km / (z_k - d_j),   R1_jm = sum_k z_k U_km / (z_k - d_j),
-
-    two products of (n_s, K) by (K, n_in), no solve per line. Otherwise ``Phi = Q T Q^H`` (complex Schur) turns
-    each solve into one back-substitution, done for all lines at once.
+class ModalForm:
+    """``Phi`` of a discretised system in the basis where its recursion decouples: the eigenvectors when they are
+    well conditioned (``cond(V) <=`` :data:`EIGENVECTOR_CONDITION_LIMIT`, rounding about ``cond(V) eps`` of the
+    state), else the complex Schur form, in which the recursion is a back-substitution.
 
     Parameters
     ----------
@@ -182,12 +192,9 @@ class PeriodicSolver:
     modal_gains: np.ndarray | None = None
 
     @classmethod
-    def of(cls, system: DiscreteSystem, *, eigenbasis=True) -> "PeriodicSolver":
-        """The solver of ``system``; ``eigenbasis=False`` keeps to the Schur form (for tests)."""
+    def of(cls, system: DiscreteSystem, *, eigenbasis=True) -> "ModalForm":
+        """The form of ``system``; ``eigenbasis=False`` keeps to the Schur form (for tests)."""
         triangular, unitary = scipy.linalg.schur(system.transition, output="complex")
-        if np.any(np.abs(np.diag(triangular)) >= 1.0):
-            raise ValueError("the discretised system is not stable (an eigenvalue of exp(A dt) on or outside the unit "
-                             "circle): it has no periodic steady state")
         if not eigenbasis:
             return cls(system, unitary, triangular)
         eigenvalues, eigenvectors = scipy.linalg.eig(system.transition)
@@ -197,6 +204,78 @@ class PeriodicSolver:
         n_in = system.gain_now.shape[1]
         return cls(system, unitary, triangular, eigenvalues, eigenvectors,
                    np.stack([gains[:, :n_in], gains[:, n_in:]]))
+
+    def states(self, forces, initial_state=None, rows=None) -> np.ndarray:
+        """The states (n_t, n_rows) of :func:`propagate`."""
+        forces = np.asarray(forces, dtype=float)
+        n_s, n_in = self.system.gain_now.shape
+        if forces.ndim != 2 or forces.shape[1] != n_in:
+            raise ValueError(f"forces: expected shape (n_t, {n_in}), got {forces.shape}")
+        if not np.isfinite(forces).all():
+            raise ValueError("forces: expected finite samples")
+        state = np.zeros(n_s) if initial_state is None else np.asarray(initial_state, dtype=float)
+        if state.shape != (n_s,):
+            raise ValueError(f"initial_state: expected shape ({n_s},), got {state.shape}")
+        rows = np.arange(n_s)[slice(None) if rows is None else rows]
+        n_t = forces.shape[0]
+        if self.eigenvalues is not None:
+            # z = V^-1 x: z[0] = V^-1 x[0], z[n] = d z[n - 1] + V^-1 (G_now u[n - 1] + G_next u[n])
+            drive = np.empty((n_s, n_t), dtype=complex)
+            drive[:, 0] = np.linalg.solve(self.eigenvectors, state)
+            drive[:, 1:] = self.modal_gains[0] @ forces[:-1].T + self.modal_gains[1] @ forces[1:].T
+            z = first_order_recursions(self.eigenvalues, drive)
+            return np.real(self.eigenvectors[rows] @ z).T
+        # w = Q^H x with w[n] = T w[n - 1] + Q^H (...): the last state first, each driven by those after it
+        rotated = self.unitary.conj().T
+        drive = np.empty((n_s, n_t), dtype=complex)
+        drive[:, 0] = rotated @ state
+        drive[:, 1:] = rotated @ (self.system.gain_now @ forces[:-1].T + self.system.gain_next @ forces[1:].T)
+        T = self.triangular
+        w = np.empty_like(drive)
+        for i in range(n_s - 1, -1, -1):
+            if i + 1 < n_s:
+                drive[i, 1:] += T[i, i + 1:] @ w[i + 1:, :-1]
+            w[i] = first_order_recursions(T[i, i:i + 1], drive[i:i + 1])[0]
+        return np.real(self.unitary[rows] @ w).T
+
+
+PERIODIC_LINE_CHUNK = 4096
+"""Lines summed at a time by :meth:`PeriodicSolver.initial_state` (bounds its (n_s, chunk) complex arrays)."""
+
+
+@dataclass(frozen=True)
+class PeriodicSolver(ModalForm):
+    """Start of the periodic solution of a discretised system under periodic line input, without integrating a
+    period.
+
+    For ``u[n] = Re sum_k U_k z_k^n`` with ``z_k = exp(2 pi i f_k dt)`` the recursion ``x[n+1] = Phi x[n] +
+    G_now u[n] + G_next u[n+1]`` has the periodic solution ``x[n] = Re sum_k X_k z_k^n`` with
+
+        X_k = (z_k I - Phi)^-1 (G_now + z_k G_next) U_k,
+
+    exactly (no truncation: the same state as integrating from rest over a period and closing it with
+    ``(I - Phi^N)^-1``). Only ``x[0] = Re sum_k X_k`` is needed. With the eigenvectors ``Phi = V diag(d) V^-1``
+    (well conditioned: ``cond(V) <=`` :data:`EIGENVECTOR_CONDITION_LIMIT`), the sum over the lines is a Cauchy
+    sum per eigenvalue,
+
+        x[0] = Re V [ sum_m (V^-1 G_now)_jm R0_jm + (V^-1 G_next)_jm R1_jm ],
+        R0_jm = sum_k U_km / (z_k - d_j),   R1_jm = sum_k z_k U_km / (z_k - d_j),
+
+    two products of (n_s, K) by (K, n_in), no solve per line. Otherwise ``Phi = Q T Q^H`` (complex Schur) turns
+    each solve into one back-substitution, done for all lines at once. :meth:`ModalForm.states` from that start
+    is the periodic solution itself.
+
+    Fields as :class:`ModalForm`'s.
+    """
+
+    @classmethod
+    def of(cls, system: DiscreteSystem, *, eigenbasis=True) -> "PeriodicSolver":
+        """The solver of ``system``; ``eigenbasis=False`` keeps to the Schur form (for tests)."""
+        form = ModalForm.of(system, eigenbasis=eigenbasis)
+        if np.any(np.abs(np.diag(form.triangular)) >= 1.0):
+            raise ValueError("the discretised system is not stable (an eigenvalue of exp(A dt) on or outside the unit "
+                             "circle): it has no periodic steady state")
+        return cls(**vars(form))
 
     def initial_state(self, frequency, lines) -> np.ndarray:
         """``x[0] = Re sum_k X_k`` (n_s,) for line frequencies ``frequency`` (K,) [Hz] and input lines (K, n_in)."""
@@ -231,3 +310,4 @@ class PeriodicSolver:
             coupled = T[i, i + 1:] @ solution[i + 1:] if i + 1 < n_s else 0.0
             solution[i] = (rotated[i] + coupled) / (z - T[i, i])
         return solution.sum(axis=1)
+

@@ -135,3 +135,57 @@ def grouped_buffeting_lines(deck, field, groups, rows, frequency, amplitude, n_m
             along = (columns.real @ group.projection) + 1j * (columns.imag @ group.projection)
             out += np.einsum("kr,krm->km", matrices[:, :, c], along.reshape(amplitude.shape[0], len(DOFS), n_modes))
     return out
+
+
+def drawn_buffeting_lines(deck, field, groups, draw, n_modes):
+    """:func:`grouped_buffeting_lines` of the lines of one realisation not yet evaluated
+    (:class:`wind.amplitudes.LineDraw`): each group's node sums are projections of the lines
+    (:meth:`wind.amplitudes.LineDraw.projected`, one product per interval, the closed-form recurrence along a chain),
+    so the (K, n_processes) lines are never formed; equal to it on ``draw.amplitudes()`` to rounding.
+
+    Parameters
+    ----------
+    deck, field : the simulation's deck and wind field.
+    groups : tuple of LoadGroup
+        Of :func:`load_groups`, on the draw's lines (``A_m`` stored or evaluated at ``draw.frequency``).
+    draw : wind.amplitudes.LineDraw
+    n_modes : int
+
+    Returns
+    -------
+    lines : (K, n_m) complex array
+    variance : (n_processes,) array
+        The variance the lines carry per process (:meth:`wind.amplitudes.LineDraw.projected`).
+    fallbacks, evaluated : lists per block, for :func:`wind.amplitudes.warn_semi_definite_blocks`.
+    """
+    K = draw.frequency.size
+    width = len(DOFS) * n_modes
+    components = [(c, name) for c, name in enumerate(BUFFETING_COMPONENTS) if name in field.turbulence.components]
+    # the node sums of every (group, component) with processes in a block at once: a column of the block's
+    # projection holds the group's projection on the rows of the block's processes of that component at its nodes
+    pairs = [(g, c, name) for g in range(len(groups)) for c, name in components]
+    matrices = [group.buffeting if group.buffeting is not None else
+                buffeting_matrices(deck, [group.mean_speed], draw.frequency, group.alpha)[:, 0] for group in groups]
+    out = np.zeros((K, n_modes), dtype=complex)
+    variance = np.empty(field.n_processes)
+    fallbacks, evaluated = [], []
+    for b, processes in enumerate(draw.blocks):
+        position = {process: i for i, process in enumerate(processes)}
+        used, placed = [], []
+        for i, (g, c, name) in enumerate(pairs):
+            nodes = np.arange(field.n_points)[groups[g].nodes]
+            rows = np.array([position.get(field.process_index(name, int(p)), -1) for p in nodes])
+            if (rows >= 0).any():
+                used.append(i)
+                placed.append((rows[rows >= 0], groups[g].projection[rows >= 0]))
+        projection = np.zeros((len(processes), len(used) * width))
+        for column, (rows, values) in enumerate(placed):
+            projection[rows, column * width:(column + 1) * width] = values
+        lines, variance[list(processes)], fallback, f = draw.projected(b, projection)
+        fallbacks.append(fallback)
+        evaluated.append(f)
+        for column, i in enumerate(used):
+            g, c, _ = pairs[i]
+            out += np.einsum("kr,krm->km", matrices[g][:, :, c],
+                             lines[:, column * width:(column + 1) * width].reshape(K, len(DOFS), n_modes))
+    return out, variance, fallbacks, evaluated

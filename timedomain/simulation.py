@@ -32,22 +32,26 @@ import scipy.fft
 
 from buffet.aero.admittance import UnitAdmittance
 from buffet.aero.interpolation import ExtrapolationWarning
+from buffet.structure._lazy import lazy_module
 from buffet.structure.dofs import DOFS
-from buffet.timedomain import _kernels
 from buffet.timedomain.aeroelastic import AeroelasticSystem, aeroelastic_system
 from buffet.timedomain.histories import (
     TimeGrid,
     WindHistories,
     band_limited_std,
+    check_line_std,
     check_line_variance,
     lines_to_histories,
     time_grid,
 )
-from buffet.timedomain.integration import DiscreteSystem, PeriodicSolver, discretise_first_order_hold, propagate
-from buffet.timedomain.loads import grouped_buffeting_lines, load_groups
+from buffet.timedomain.integration import DiscreteSystem, PeriodicSolver, discretise_first_order_hold
+from buffet.timedomain.loads import drawn_buffeting_lines, grouped_buffeting_lines, load_groups
 from buffet.aero.rheological import DEFAULT_N_LAGS, OutsideMeasuredRangeWarning, RheologicalFit, fit_rheological
-from buffet.wind.amplitudes import LineAmplitudes, line_amplitudes
+from buffet.wind.amplitudes import LineAmplitudes, draw_lines, line_amplitudes, warn_semi_definite_blocks
 from buffet.wind.field import WindField
+
+# numba (its import and the first call of a compiled function, about 0.5 s) only where the nonlinear path runs
+_kernels = lazy_module("buffet.timedomain._kernels")
 
 LINE_CHUNK = 2048
 """Turbulence lines turned into modal buffeting forces at a time (bounds the per-chunk products)."""
@@ -487,10 +491,11 @@ def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff
 
 def seed_bytes(n_processes, n_lines, n_period, n_samples, n_modes, n_states, n_outputs, *, spin_up=None) -> dict:
     """The largest arrays one seed holds at once [bytes] by what they are, from the sizes alone (nothing is
-    allocated): the line amplitudes (16 K n, counted twice for the generator's working copy), then on the linear
-    path (``spin_up`` None) the modal force lines and their whole-period inverse FFT and the states over the record,
-    on the nonlinear path the wind over the spin-up and the record (values and the u, w copies of the kernel) and
-    the modal history; the record's outputs and modal coordinates on both."""
+    allocated): the line amplitudes (16 K n, counted twice for the generator's working copy; a linear seed without
+    its wind histories forms only their projections on the modes, so the count bounds it from above), then on the
+    linear path (``spin_up`` None) the modal force lines and their whole-period inverse FFT and the states over the
+    record, on the nonlinear path the wind over the spin-up and the record (values and the u, w copies of the
+    kernel) and the modal history; the record's outputs and modal coordinates on both."""
     parts = {"line amplitudes": 2 * 16 * n_lines * n_processes}
     if spin_up is None:
         parts["modal force histories"] = 16 * n_lines * n_modes + 16 * n_period * n_modes
@@ -521,10 +526,21 @@ def run_simulation(simulation: Simulation, seed, *, keep_wind=False, jit=True) -
         raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
     grid_t = simulation.time_grid
     start = _time.perf_counter()
-    lines = line_amplitudes(simulation.field, grid_t.duration, grid_t.cutoff_Hz, int(seed), period=grid_t.period)
-    wind_lines_s = _time.perf_counter() - start
-    check_line_variance(lines.amplitude, simulation.band_target_std)
-    return _run_on_lines(simulation, lines, int(seed), keep_wind, jit, {"wind_lines_s": wind_lines_s})
+    if keep_wind or simulation.nonlinear:
+        lines = line_amplitudes(simulation.field, grid_t.duration, grid_t.cutoff_Hz, int(seed), period=grid_t.period)
+        wind_lines_s = _time.perf_counter() - start
+        check_line_variance(lines.amplitude, simulation.band_target_std)
+        return _run_on_lines(simulation, lines, int(seed), keep_wind, jit, {"wind_lines_s": wind_lines_s})
+    # The linear path needs the modal force lines only: formed from the factor and the phases (one product per
+    # interval, the closed form along a chain), the (K, n_processes) lines never are.
+    draw = draw_lines(simulation.field, grid_t.duration, grid_t.cutoff_Hz, int(seed), period=grid_t.period)
+    force_lines, variance, fallbacks, evaluated = drawn_buffeting_lines(
+        simulation.deck, simulation.field, simulation.loads, draw, simulation.model.n_modes)
+    warn_semi_definite_blocks(fallbacks, evaluated)
+    check_line_std(np.sqrt(variance), simulation.band_target_std)
+    timings = {"wind_lines_s": _time.perf_counter() - start}
+    modal = _run_linear(simulation, draw.frequency, force_lines, timings)
+    return _result(simulation, modal, int(seed), None, timings)
 
 
 def run_lines(simulation: Simulation, amplitudes: LineAmplitudes, *, keep_wind=False, jit=True) -> TimeDomainResult:
@@ -589,7 +605,15 @@ def _run_on_lines(simulation, lines, seed, keep_wind, jit, timings) -> TimeDomai
     if simulation.nonlinear:
         modal = _run_nonlinear(simulation, values, timings, jit)
     else:
-        modal = _run_linear(simulation, frequency, amplitude, timings, jit)
+        start = _time.perf_counter()
+        force_lines = modal_force_lines(simulation, frequency, amplitude)
+        timings["forces_s"] = _time.perf_counter() - start
+        modal = _run_linear(simulation, frequency, force_lines, timings)
+    return _result(simulation, modal, seed, wind, timings)
+
+
+def _result(simulation, modal, seed, wind, timings):
+    grid_t = simulation.time_grid
     modal = modal[:grid_t.n_samples]
     responses = modal @ simulation.output_matrix.T
     return TimeDomainResult(grid_t.time, simulation.keys, responses, modal, seed, simulation.mean_speed, wind,
@@ -616,21 +640,20 @@ def modal_force_lines(simulation: Simulation, frequency, amplitude) -> np.ndarra
                           or [np.zeros((0, n_m), dtype=complex)])
 
 
-def _run_linear(simulation, frequency, amplitude, timings, jit):
+def _run_linear(simulation, frequency, force_lines, timings):
     grid_t = simulation.time_grid
     start = _time.perf_counter()
-    force_lines = modal_force_lines(simulation, frequency, amplitude)
     forces = lines_to_histories(force_lines, grid_t.n_period, min(grid_t.n_samples + 1, grid_t.n_period))
     if forces.shape[0] == grid_t.n_samples:
         # The record is the whole period: the sample past it is the first, by periodicity.
         forces = np.vstack([forces, forces[:1]])
-    timings["forces_s"] = _time.perf_counter() - start
+    timings["forces_s"] = timings.get("forces_s", 0.0) + _time.perf_counter() - start
     start = _time.perf_counter()
     # The periodic steady state from its exact start: no period to integrate, no start-up transient.
     initial = simulation.periodic_closure.initial_state(frequency, force_lines)
-    states = propagate(simulation.discrete, forces, initial, jit=jit)
+    states = simulation.periodic_closure.states(forces, initial, rows=slice(simulation.system.n_modes))
     timings["integration_s"] = _time.perf_counter() - start
-    return states[:grid_t.n_samples, :simulation.system.n_modes]
+    return states[:grid_t.n_samples]
 
 
 def _coefficient_table(static):

@@ -394,6 +394,73 @@ class LineDraw:
         lines = np.ascontiguousarray(self.phased(block, W).transpose(0, 2, 1))
         return lines.reshape(-1, W.shape[1])[: self.frequency.size], fallback, evaluated
 
+    def projected(self, block, projection, max_bytes=DEFAULT_MAX_BYTES):
+        """The block's line amplitudes times a real projection, ``lines @ projection`` (K, q), without forming the
+        (K, n_b) lines: what a linear load of the processes needs (the modal buffeting forces of
+        :mod:`timedomain.loads`).
+
+        Each line carries one column c of the interval's factor times its phasor, so its projection is
+        ``sqrt(2 df_b) exp(i Phi_k) (W^T projection)[m]``: one (n_b, q) product per interval instead of one per line.
+        For a chain (:meth:`wind.field.WindField.markov_chain`, ``factor_at="interval"``) ``F^T diag(g) projection``
+        is the backward recurrence of :meth:`wind.markov.MarkovChain.transpose_product`, O(n_b q) per interval
+        instead of O(n_b^2 q); elsewhere the factor of :meth:`block_factor` times the projection.
+
+        Parameters
+        ----------
+        block : int
+            Index into :attr:`blocks`.
+        projection : (n_b, q) real array
+            Rows in the block's order of processes.
+        max_bytes : int
+            Bound on the working memory [bytes]: intervals are processed in chunks of
+            ``max_bytes // (4 * 8 * n_b * q)`` (and as :meth:`block_factor` on the dense path).
+
+        Returns
+        -------
+        lines : (K, q) complex array
+            Equal to ``block_lines(block)[0] @ projection`` to rounding.
+        variance : (n_b,) array
+            The variance each process's lines carry, ``sum_k |a_kj|^2 / 2`` [units of the lines squared]:
+            ``df_b sum_l S_jj(f_l)`` over the complete intervals (``sum_m |L_jm|^2 = S_jj`` for any factor), plus the
+            lines of a partial last one.
+        fallback, evaluated : as for :meth:`block_factor`.
+        """
+        _check_block(block, self.blocks)
+        n_b = len(self.blocks[block])
+        projection = np.asarray(projection, dtype=float)
+        if projection.ndim != 2 or projection.shape[0] != n_b:
+            raise ValueError(f"projection must have shape ({n_b}, q); got shape {projection.shape}")
+        max_bytes = int(_checks.positive("max_bytes", max_bytes))
+        K, q = self.frequency.size, projection.shape[1]
+        intervals = -(-K // n_b)
+        chain = self.field.markov_chain(block) if self.factor_at == "interval" else None
+        if chain is None:
+            W, fallback, evaluated = self.block_factor(block, max_bytes=max_bytes)
+            G = np.matmul(W.transpose(0, 2, 1), projection)  # (N, n_b, q): (W^T projection)[l, m]
+            variance = self.interval_width[block] * (np.abs(W) ** 2).sum(axis=(0, 2))
+        else:
+            evaluated = self.frequency[0] * (np.arange(intervals) * n_b + 0.5 * (n_b + 1))
+            fallback = np.zeros(intervals, dtype=bool)
+            columns = None if self.columns is None else self.columns[block]
+            G = np.empty((intervals, n_b, q))
+            chunk = max(1, max_bytes // (_CHAIN_WORK_ARRAYS * 8 * n_b * max(q, 1)))
+            for start in range(0, intervals, chunk):
+                part = slice(start, min(start + chunk, intervals))
+                V = np.broadcast_to(projection[:, np.newaxis, :], (n_b, part.stop - start, q))
+                X = self.field.chain_transpose_product(evaluated[part], block, V)  # (chain column, interval, q)
+                if columns is None:
+                    G[part] = X.transpose(1, 0, 2)
+                else:
+                    G[part] = X[columns[part], np.arange(part.stop - start)[:, np.newaxis]]
+            # the complete intervals carry S_jj(f_l) each, exactly; the partial last one its own columns
+            last = self.field.chain_factor(evaluated[-1:], block, columns=None if columns is None else
+                                           columns[-1:])[0]
+            last[:, K - (intervals - 1) * n_b:] = 0.0
+            spectra = self.field.point_spectra(evaluated[:-1]).reshape(intervals - 1, -1)[:, list(self.blocks[block])]
+            variance = self.interval_width[block] * (spectra.sum(axis=0) + (last ** 2).sum(axis=1))
+        lines = G.reshape(intervals * n_b, q)[:K] * self.unit_phasors(block).reshape(-1)[:K, np.newaxis]
+        return lines, variance, fallback, evaluated
+
     def amplitudes(self, max_bytes=DEFAULT_MAX_BYTES):
         """Every line amplitude, :class:`LineAmplitudes` (takes ``16 K n`` bytes); one
         :class:`wind.decomposition.SemiDefiniteWarning` when some matrices were only semi-definite."""

@@ -299,6 +299,27 @@ class WindField:
             j = int(chain.order[p])
             yield j, row * root[:, j]
 
+    def chain_transpose_product(self, f, block, V) -> np.ndarray:
+        """``(diag(g) F)^T V`` of a chain block at each frequency (:meth:`wind.markov.MarkovChain.transpose_product`
+        with the root spectra as weights), O(n_b) per column of ``V`` instead of a product with the factor.
+
+        Parameters
+        ----------
+        f : array_like, shape (n_f,)
+            Frequency [Hz], >= 0.
+        block : int
+            Index into :meth:`blocks`, a block whose :meth:`markov_chain` is not None.
+        V : (n_b, n_f, k) array
+            Rows in the block's order.
+
+        Returns
+        -------
+        (n_b, n_f, k) array
+            Rows in chain order: row c is ``sum_j chain_factor(f)[:, j, c] V[j]``.
+        """
+        chain, root = self._chain_and_root(f, block)
+        return chain.transpose_product(self._frequencies(f), V, root.T)
+
     def _chain_and_root(self, f, block):
         chain = self.markov_chain(block)
         if chain is None:

@@ -1,11 +1,11 @@
-"""Exact discretisation with a first-order hold: free vibration exact, forced error falling as dt^2, jitted and
-pure-Python kernels identical; closed-form variance of a single DOF under white lines (docs/methods.md verification
+"""Exact discretisation with a first-order hold: free vibration exact, forced error falling as dt^2, the decoupled
+recursion equal to its step-by-step definition in both bases; closed-form variance of a single DOF under white lines (docs/methods.md verification
 theory)."""
 import numpy as np
+import pytest
 
-from buffet.timedomain import _kernels
 from buffet.timedomain.histories import lines_to_histories
-from buffet.timedomain.integration import discretise_first_order_hold, propagate
+from buffet.timedomain.integration import ModalForm, discretise_first_order_hold, first_order_recursions, propagate
 
 MASS, FREQUENCY, ZETA = 2.0e4, 0.3, 0.02
 OMEGA = 2 * np.pi * FREQUENCY
@@ -46,16 +46,46 @@ def test_harmonic_force_error_falls_as_dt_squared():
     assert np.all((ratios > 3.5) & (ratios < 4.5)), ratios
 
 
-def test_jitted_and_python_kernels_agree():
+def _recursion(system, forces, x0):
+    """The recursion's definition, one step at a time."""
+    states = np.empty((forces.shape[0], x0.size))
+    states[0] = x0
+    for n in range(forces.shape[0] - 1):
+        states[n + 1] = (system.transition @ states[n] + system.gain_now @ forces[n]
+                         + system.gain_next @ forces[n + 1])
+    return states
+
+
+@pytest.mark.parametrize("eigenbasis", [True, False])
+@pytest.mark.parametrize("growth", [-1.0, 0.0, 0.02])
+def test_propagate_is_the_recursion(eigenbasis, growth):
+    # A decaying, an undamped and a growing system, in the eigenbasis and in the Schur form, over a length that is
+    # not a multiple of the block: the states of the step-by-step recursion to rounding.
     rng = np.random.default_rng(1)
-    A = -np.eye(4) + 0.3 * rng.normal(size=(4, 4))
+    A = growth * np.eye(4) + 0.3 * rng.normal(size=(4, 4))
+    A[:2, :2] += np.array([[0.0, 2.0], [-2.0, 0.0]])
     B = rng.normal(size=(4, 2))
     system = discretise_first_order_hold(A, B, 0.05)
-    forces = rng.normal(size=(300, 2))
+    forces = rng.normal(size=(301, 2))
     x0 = rng.normal(size=4)
-    np.testing.assert_allclose(propagate(system, forces, x0, jit=True), propagate(system, forces, x0, jit=False),
-                               rtol=1e-12, atol=1e-14)
-    assert hasattr(_kernels.propagate_first_order_hold, "py_func")
+    expected = _recursion(system, forces, x0)
+    got = ModalForm.of(system, eigenbasis=eigenbasis).states(forces, x0)
+    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-12 * np.abs(expected).max())
+    np.testing.assert_allclose(propagate(system, forces, x0, rows=[3, 1]), expected[:, [3, 1]], rtol=0,
+                               atol=1e-12 * np.abs(expected).max())
+
+
+def test_first_order_recursions_closed_form():
+    # z[n] = d z[n - 1] + y[n] from rest is sum_j d^(n - j) y[j]: with y = 1 at n = 0 only, z = d^n; with y = 1
+    # throughout, z = (1 - d^(n + 1)) / (1 - d); for block lengths that do and do not divide N.
+    d = np.array([0.9, 0.5 + 0.5j, -0.99, 1.01])
+    n = np.arange(100)
+    for block in (1, 7, 32, 100, 128):
+        impulse = np.zeros((d.size, n.size))
+        impulse[:, 0] = 1.0
+        np.testing.assert_allclose(first_order_recursions(d, impulse, block), d[:, None] ** n, rtol=1e-13)
+        step = first_order_recursions(d, np.ones((d.size, n.size)), block)
+        np.testing.assert_allclose(step, (1 - d[:, None] ** (n + 1)) / (1 - d[:, None]), rtol=1e-12)
 
 
 def test_white_lines_give_the_closed_form_variance():

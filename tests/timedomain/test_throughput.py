@@ -17,8 +17,8 @@ from buffet.freqdomain.buffeting import wind_field
 from buffet.timedomain import _kernels, integration
 from buffet.timedomain import simulation as td
 from buffet.timedomain.histories import lines_to_histories
-from buffet.timedomain.loads import buffeting_matrices, modal_buffeting_lines, turbulence_lines
-from buffet.wind.amplitudes import line_amplitudes
+from buffet.timedomain.loads import buffeting_matrices, drawn_buffeting_lines, modal_buffeting_lines, turbulence_lines
+from buffet.wind.amplitudes import draw_lines, line_amplitudes
 
 pytestmark = pytest.mark.filterwarnings("ignore::buffet.aero.interpolation.ExtrapolationWarning",
                                         "ignore::buffet.aero.rheological.OutsideMeasuredRangeWarning",
@@ -233,3 +233,22 @@ def test_the_wind_window_is_the_periodic_histories_at_its_samples():
         expected = whole[(first + np.arange(length)) % P]
         window = td.wind_window(lines, P, first, length, max_bytes=24 * P * 3)  # three processes per transform
         np.testing.assert_allclose(window, expected, rtol=0, atol=1e-12 * np.abs(whole).max())
+
+
+@pytest.mark.parametrize("bridge", ["profiled multisection", "step 2a"])
+def test_forces_of_a_draw_are_the_forces_of_its_lines(bridge):
+    """The linear path's modal force lines from the factor and phases (LineDraw.projected; four (speed, angle)
+    groups on a dense factor, one group on the chains of step 2a) against the grouped forces of the lines themselves,
+    the variance they carry against the lines', and a seed's record against the record of its lines."""
+    simulation = _profiled_multisection()[0] if bridge == "profiled multisection" else _step_2a()[1]
+    grid_t = simulation.time_grid
+    draw = draw_lines(simulation.field, grid_t.duration, grid_t.cutoff_Hz, 5, period=grid_t.period)
+    lines = draw.amplitudes()
+    expected = td.modal_force_lines(simulation, lines.frequency, lines.amplitude)
+    forces, variance, _, _ = drawn_buffeting_lines(simulation.deck, simulation.field, simulation.loads, draw,
+                                                   simulation.model.n_modes)
+    np.testing.assert_allclose(forces, expected, rtol=0, atol=1e-13 * np.abs(expected).max())
+    np.testing.assert_allclose(variance, 0.5 * (np.abs(lines.amplitude) ** 2).sum(axis=0), rtol=1e-13)
+    record, of_lines = td.run_simulation(simulation, 5), td.run_lines(simulation, lines)
+    np.testing.assert_allclose(record.responses, of_lines.responses, rtol=0,
+                               atol=1e-12 * np.abs(of_lines.responses).max())

@@ -9,7 +9,7 @@ import pytest
 from scipy import signal
 
 from buffet.wind import LineAmplitudes, SemiDefiniteWarning, Turbulence, WindField, factorise, line_amplitudes
-from buffet.wind.amplitudes import _block_factor, default_period, dense_factor, draw_lines
+from buffet.wind.amplitudes import DEFAULT_MAX_BYTES, _block_factor, default_period, dense_factor, draw_lines
 from wind_fields import deck_points, uw_turbulence
 
 
@@ -203,3 +203,26 @@ def test_line_amplitudes_validation():
         LineAmplitudes(**{**valid, "duration": 11.0})
     with pytest.raises(ValueError, match="factor_at must be one of"):
         LineAmplitudes(**{**valid, "factor_at": "midpoint"})
+
+
+@pytest.mark.parametrize("fixture", ["coupled_field", "uncoupled_field"])
+@pytest.mark.parametrize("column_order", ["drawn", "natural"])
+def test_projected_lines_are_the_lines_times_the_projection(request, fixture, column_order):
+    # A dense complex factor (coupled u-w) and chains (u and w apart), lines ending inside an interval
+    # (K = 37 is no multiple of the blocks' sizes), small memory bounds that chunk the intervals: the projection of
+    # the lines and the variance they carry, against the lines themselves.
+    field = request.getfixturevalue(fixture)
+    draw = draw_lines(field, duration=74.0, f_max=0.5, seed=9, period=74.0, column_order=column_order)
+    amplitude = draw.amplitudes().amplitude
+    rng = np.random.default_rng(2)
+    for b, processes in enumerate(draw.blocks):
+        chain = field.markov_chain(b) is not None
+        assert chain == (fixture == "uncoupled_field")
+        projection = rng.normal(size=(len(processes), 5))
+        lines = amplitude[:, list(processes)]
+        for max_bytes in (DEFAULT_MAX_BYTES, 4 * 8 * len(processes) * 5):
+            projected, variance, fallback, evaluated = draw.projected(b, projection, max_bytes)
+            np.testing.assert_allclose(projected, lines @ projection, rtol=0,
+                                       atol=1e-14 * np.abs(lines @ projection).max())
+            np.testing.assert_allclose(variance, 0.5 * (np.abs(lines) ** 2).sum(axis=0), rtol=1e-13)
+            assert evaluated.size == fallback.size
