@@ -26,8 +26,11 @@ import os
 import shutil
 from pathlib import Path
 
-import h5py
 import numpy as np
+
+from buffet.structure._lazy import lazy_module
+
+h5py = lazy_module("h5py")  # loaded at the first read or write, not by every command importing this
 
 #: HDF5 object format of new objects: "latest" is the one with checksummed metadata.
 LIBVER = "latest"

@@ -7,9 +7,10 @@ renamed when every seed is in (:func:`buffet.store.hdf5.replacing`).
 """
 from __future__ import annotations
 
-import h5py
-
 from buffet.store.results import output_units
+from buffet.structure._lazy import lazy_module
+
+h5py = lazy_module("h5py")  # loaded at the first read or write, not by every command importing this
 
 
 def write_histories(path, case_name: str, records):

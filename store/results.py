@@ -14,7 +14,6 @@ from dataclasses import dataclass, field
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-import h5py
 import numpy as np
 
 from buffet.cases.published import PublishedValues, parse_published
@@ -25,6 +24,9 @@ from buffet.store.hdf5 import (
     read_dataset, remove_stale_temporaries, seal, write_dataset, write_datasets,
 )
 from buffet.structure.dofs import DOF_UNITS
+from buffet.structure._lazy import lazy_module
+
+h5py = lazy_module("h5py")  # loaded at the first read or write, not by every command importing this
 
 FORMAT_NAME = "buffet-results"
 #: 3: settings as AnalysisSettings, the FD on the run's fit beside the FD on the tables, the fit itself, FD and TD

@@ -17,7 +17,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-import h5py
 import numpy as np
 
 from buffet.store.hdf5 import (
@@ -28,6 +27,9 @@ from buffet.cases.settings import AnalysisSettings
 from buffet.store.results import (
     LAYOUT, CaseRecord, FDSpeedResult, Results, SameSeedResult, TDSeedResult, output_units, speed_key,
 )
+from buffet.structure._lazy import lazy_module
+
+h5py = lazy_module("h5py")  # loaded at the first read or write, not by every command importing this
 
 STUDY_FORMAT = "buffet-study"
 #: 3: the comparison's runs stored as the results file's groups (FD on the tables and on the run's fit with the FD on

@@ -137,10 +137,12 @@ def test_solver_tests_need_only_the_shared_definitions_and_the_case_files(tests)
     (["fd", "iabse-1.1c", "--speed", "30", "--derivatives", "rheological_fit"], ("buffet.timedomain", "numba")),
     (["flutter", "iabse-1.1a"], ("buffet.timedomain", "numba")),
     (["modes", "iabse-1.1a", "--speeds", "15"], ("buffet.timedomain", "numba")),
+    (["td", "iabse-1.1a", "--speed", "30", "--duration", "60", "--seeds", "1"], ("numba", "h5py")),
 ])
 def test_a_command_loads_only_what_it_needs(command, forbidden):
-    """In a fresh interpreter: the parser needs argparse alone, listing and showing cases no solver, and the
-    frequency-domain commands never the time-domain simulator or numba."""
+    """In a fresh interpreter: the parser needs argparse alone, listing and showing cases no solver, the
+    frequency-domain commands never the time-domain simulator or numba, and the linear time domain neither numba
+    (only the nonlinear path's loops are compiled) nor h5py (nothing written)."""
     # A module the lazy loader registered but never ran (structure._lazy) is not loaded.
     code = ("import sys\nfrom buffet.cli import main\ntry:\n    main(sys.argv[1:])\nexcept SystemExit:\n    pass\n"
             "loaded = [name for name, module in list(sys.modules.items()) if type(module).__name__ != '_LazyModule']\n"

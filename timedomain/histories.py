@@ -29,13 +29,15 @@ import time
 import warnings
 from dataclasses import dataclass
 
-import h5py
 import numpy as np
 import scipy.fft
 
 from buffet.wind.amplitudes import (DEFAULT_COLUMN_ORDER, DEFAULT_FACTOR_AT, DEFAULT_MAX_BYTES, LINE_ROUNDING,
                                     default_period, draw_lines, warn_semi_definite_blocks)
+from buffet.structure._lazy import lazy_module
 from buffet.wind.field import WindField
+
+h5py = lazy_module("h5py")  # loaded at the first read or write, not by every command importing this
 
 DEFAULT_THREADS = os.cpu_count() or 1
 """Threads of :func:`generate_wind` by default: the machine's cores (the samples do not depend on it)."""
