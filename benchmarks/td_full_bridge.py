@@ -4,8 +4,8 @@ start-up of ``buffet --help``, side by side with a baseline interpreter (the cod
 then where the time of one process goes, stage by stage.
 
 Targets (issue 14): one seed at most 1.5 s beyond start-up, each further seed at most 1 s. Each command is timed
-best of ``--repeat`` (wall clock of the whole process, so imports, the rheological fit, numba's cache load and the
-wind are in), with OPENBLAS_NUM_THREADS=1 as the CLI sets it. Usage:
+best of ``--repeat`` (wall clock of the whole process, so imports, the rheological fit and the wind are in), with
+OPENBLAS_NUM_THREADS=1 as the CLI sets it. Usage:
 
     python benchmarks/td_full_bridge.py [--baseline-python PATH] [--repeat 3]
 
@@ -56,7 +56,7 @@ def command_times(python, repeat) -> dict:
 def stages() -> list:
     """Where the time of one process goes: imports, case, fit, preparation, then each of three seeds by stage."""
     bare = wall(sys.executable, ["-c", "pass"], 3, script=False)
-    rows = [("imports of a td run (numpy, scipy, numba, buffet), fresh interpreter",
+    rows = [("imports of a td run (numpy, scipy, buffet), fresh interpreter",
              wall(sys.executable, ["-c", "import buffet.analysis.td"], 3, script=False) - bare)]
     warnings.simplefilter("ignore")  # the derivative tables held beyond their V* range, reported by aero
     start = time.perf_counter()
