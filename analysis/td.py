@@ -26,7 +26,7 @@ from buffet.timedomain import (
 from buffet.timedomain.histories import MemoryBudgetError
 from buffet.timedomain.simulation import DivergedRecordError, GrowingResponseError, seed_bytes
 from buffet.timedomain.simulation import modal_force_lines as _modal_force_lines
-from buffet.wind.amplitudes import LineAmplitudes, default_period
+from buffet.wind.amplitudes import DEFAULT_INDEXING, LineAmplitudes, default_period
 
 #: The TD record over the Welch segment length (Hann segments overlapping by half: 15 averaged). Measured on step 1.1a at 15 m/s, the integral of the Welch PSD
 #: departs from the record's variance by +10, +6, +3 and 0 % for 2, 4, 8 and 16 segments (narrow-band response, few
@@ -150,11 +150,13 @@ def modal_force_lines(prepared: Simulation, lines: LineAmplitudes) -> np.ndarray
     return _modal_force_lines(prepared, lines.frequency, lines.amplitude)
 
 
-def wind(config: Configuration, U: float, seed: int, *, hdf5_path=None,
-         memory_budget_bytes: int = 2 * 2**30) -> WindHistories:
-    """The turbulence histories of one seed at the wind nodes at U [m/s] over the settings' record (the lines of
-    :func:`buffet.analysis.fd.td_lines`, by the FFT form of Deodatis); streamed to ``hdf5_path`` when given."""
+def wind(config: Configuration, U: float, seed: int, *, hdf5_path=None, memory_budget_bytes: int = 2 * 2**30,
+         indexing: str = DEFAULT_INDEXING) -> WindHistories:
+    """The turbulence histories of one seed at the wind nodes at U [m/s] over the settings' record; streamed to
+    ``hdf5_path`` when given. Double-indexed (default): the lines of :func:`buffet.analysis.fd.td_lines`, by the
+    FFT form of Deodatis. ``indexing="single"``: every factor column on every line (``wind.amplitudes``), period
+    the settings' ``td_period_s`` or else the record."""
     settings = config.settings
     return generate_wind(fd.td_field(config, U), settings.td_duration_s, settings.td_dt_s, settings.td_cutoff_Hz,
-                         int(seed), period=settings.td_period_s, hdf5_path=hdf5_path,
+                         int(seed), period=settings.td_period_s, indexing=indexing, hdf5_path=hdf5_path,
                          memory_budget_bytes=memory_budget_bytes)

@@ -95,14 +95,23 @@ def _time_domain(subparsers) -> None:
         subparsers, "wind", "td:wind", "generate the case's turbulence field (Shinozuka-Deodatis) and check it",
         "Generate the turbulence of the case's wind grid at mean speed U [m/s] by the double-indexed "
         "Shinozuka-Deodatis method (the same lines as the FD solver's, each interval's factor columns on its lines "
-        "in an order drawn from the seed; the FFT form of Deodatis, two processes per transform, on all cores). "
-        "Prints the "
+        "in an order drawn from the seed; the FFT form of Deodatis, two processes per transform, on all cores), or "
+        "with --indexing single by the classical single-indexed spectral representation (Shinozuka 1972, Veers "
+        "1988: every factor column on every line 1 / T0 apart, each with its own phase). Prints the "
         "generation time [s] and, per component, the model's standard deviation I U [m/s], the part of it below the "
         "cut-off frequency, and the sample standard deviation [m/s] (averaged over the points).")
     add_case(wind)
     add_speeds(wind, one=True)
     add_time_domain(wind, seeds=False)
     wind.add_argument("--seed", required=True, metavar="S", help="seed (integer >= 0)")
+    wind.add_argument("--indexing", choices=("double", "single"), default="double",
+                      help="double (default): each line carries one column of the factor of the cross-spectral "
+                      "matrix, the period T0 the largest block of correlated processes times the record (ergodic "
+                      "cross-correlation over T0; the lines the FD and the time domain use); single: every line "
+                      "carries every column with its own phase, T0 the record unless --period is given (any T0 >= "
+                      "the record), lines 1 / T0 apart; a Davenport line of points costs O(points) per line, about "
+                      "ten times less than double (each record's statistics vary from seed to seed as a measured "
+                      "record's do)")
     add_output(wind, metavar="FILE.h5", help="write the histories [m/s] to this HDF5 file, streamed in chunks and "
                "not kept in memory (needed when the record exceeds the memory budget); written under a temporary "
                "name and renamed when complete", replaceable=True)

@@ -47,7 +47,8 @@ def add_time_domain(parser, *, seeds: bool = True) -> None:
     group.add_argument("--dt", metavar="DT", help="time step [s], at most 1 / (2 cutoff)")
     group.add_argument("--cutoff", metavar="FC", help="highest turbulence frequency [Hz]")
     group.add_argument("--period", metavar="T0", help="period of the turbulence lines [s], at least the record "
-                       "(default: the largest block of correlated processes times the record)")
+                       "(default: the largest block of correlated processes times the record; the record itself "
+                       "where the lines are single-indexed, buffet wind --indexing single)")
 
 
 def add_executor(parser) -> None:

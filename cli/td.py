@@ -60,10 +60,10 @@ def wind(args) -> int:
             require_free_space(args.output, n_samples * n_processes * BYTES_PER_SAMPLE, "-o")
             with replacing(args.output) as temporary:
                 histories = td.wind(config, speed, seed, hdf5_path=temporary,
-                                    memory_budget_bytes=int(budget * 2**20))
+                                    memory_budget_bytes=int(budget * 2**20), indexing=args.indexing)
                 require_finite({"the histories": histories.sample_std}, f"{case.name} at U = {speed:g} m/s")
         else:
-            histories = td.wind(config, speed, seed, memory_budget_bytes=int(budget * 2**20))
+            histories = td.wind(config, speed, seed, memory_budget_bytes=int(budget * 2**20), indexing=args.indexing)
     except td.MemoryBudgetError as error:  # raised before any work
         raise _wind_memory_error(error, case, settings, budget) from error
     n_p = histories.n_points
@@ -75,14 +75,16 @@ def wind(args) -> int:
                             "sample_std_m_s": float(histories.sample_std[columns].mean())}
     written = None if args.output is None else str(args.output)
     report = {"case": case.name, "speed_m_s": speed, "seed": seed, "points": n_p, "samples": int(histories.time.size),
-              "dt_s": settings.td_dt_s, "cutoff_Hz": settings.td_cutoff_Hz,
+              "dt_s": settings.td_dt_s, "cutoff_Hz": settings.td_cutoff_Hz, "indexing": histories.indexing,
+              "period_s": histories.period_s,
               "generation_time_s": histories.generation_time_s, "components": components, "file": written}
     if args.json:
         json.dump(report, sys.stdout, indent=1)
         print()
         return 0
     print(f"{case.name}: {n_p} points, {histories.time.size} samples of {settings.td_dt_s:g} s, seed {seed}, "
-          f"generated in {histories.generation_time_s:.2f} s" + (f", written to {written}" if written else ""))
+          f"{histories.indexing}-indexed (period {histories.period_s:g} s), generated in "
+          f"{histories.generation_time_s:.2f} s" + (f", written to {written}" if written else ""))
     print(f"{'component':>9}  {'target std [m/s]':>16}  {'below cut-off':>13}  {'sample std [m/s]':>16}")
     for name, row in components.items():
         print(f"{name:>9}  {row['target_std_m_s']:16.4f}  {row['band_target_std_m_s']:13.4f}  "

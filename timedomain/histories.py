@@ -33,8 +33,8 @@ import h5py
 import numpy as np
 import scipy.fft
 
-from buffet.wind.amplitudes import (DEFAULT_COLUMN_ORDER, DEFAULT_FACTOR_AT, DEFAULT_MAX_BYTES, LINE_ROUNDING,
-                                    default_period, draw_lines, warn_semi_definite_blocks)
+from buffet.wind.amplitudes import (DEFAULT_INDEXING, DEFAULT_MAX_BYTES, LINE_ROUNDING, default_period, draw_lines,
+                                    indexing_settings, warn_semi_definite_blocks)
 from buffet.wind.field import WindField
 
 DEFAULT_THREADS = os.cpu_count() or 1
@@ -89,7 +89,7 @@ def _whole_steps(name, value, dt):
     return int(round(steps))
 
 
-def time_grid(duration, dt, cutoff_Hz, period=None, *, field=None) -> TimeGrid:
+def time_grid(duration, dt, cutoff_Hz, period=None, *, field=None, indexing=DEFAULT_INDEXING) -> TimeGrid:
     """Validate a simulation's sampling.
 
     Parameters
@@ -103,9 +103,11 @@ def time_grid(duration, dt, cutoff_Hz, period=None, *, field=None) -> TimeGrid:
     period : float or None [s]
         Period T0 of the simulated process (the spacing of the lines is 1 / T0), at least the duration (a longer
         duration would repeat the record, so it is an error). When None, ``field`` must be given and the period is
-        :func:`wind.amplitudes.default_period` (``n_max duration``).
+        :func:`wind.amplitudes.default_period` (``n_max duration`` double-indexed, ``duration`` single-indexed).
     field : wind.field.WindField or None
         The field whose default period is used when ``period`` is None.
+    indexing : str
+        ``"double"`` (default) or ``"single"``: which default period.
     """
     for name, value, unit in (("duration", duration, "s"), ("dt", dt, "s"), ("cutoff_Hz", cutoff_Hz, "Hz")):
         if isinstance(value, bool) or np.ndim(value) != 0 or not np.isfinite(value) or value <= 0:
@@ -114,7 +116,7 @@ def time_grid(duration, dt, cutoff_Hz, period=None, *, field=None) -> TimeGrid:
         if field is None:
             raise ValueError("period: expected the period T0 [s] or the wind field whose default period "
                              "(n_max duration, wind.amplitudes.default_period) applies; got neither")
-        period = default_period(field, duration)
+        period = default_period(field, duration, indexing)
     if isinstance(period, bool) or np.ndim(period) != 0 or not np.isfinite(period) or period <= 0:
         raise ValueError(f"period: expected a finite number > 0 [s], got {period!r}")
     if dt > (1.0 + 1e-12) / (2.0 * cutoff_Hz):
@@ -289,6 +291,40 @@ class _IntervalTransform:
         return z.real[:, np.newaxis].copy()
 
 
+class _LineTransform:
+    """Histories of pairs of processes from their lines at ``f_k = k / T0``, k = 1..K, each given as (1, K)
+    complex (single-indexed amplitudes): the two rows of one (2, P / 2 + 1) spectrum, inverse real FFTs of length
+    ``P`` along their contiguous axis (:func:`lines_to_histories`'s sum, the Nyquist line kept by its real part).
+    The same call interface as :class:`_IntervalTransform`; one buffer per thread (:meth:`copy`)."""
+
+    def __init__(self, n_lines, n_period, n_samples, workers=None):
+        if 2 * n_lines > n_period:
+            raise ValueError(f"{n_lines} lines need at least {2 * n_lines} samples per period (Nyquist); got "
+                             f"n_period = {n_period}")
+        if not 0 < n_samples <= n_period:
+            raise ValueError(f"n_samples: expected 1..{n_period}, got {n_samples}")
+        self.n_lines, self.n_period, self.n_samples, self.workers = n_lines, n_period, n_samples, workers
+        self.buffer = np.zeros((2, n_period // 2 + 1), dtype=complex)  # zero outside lines 1..K
+
+    def copy(self):
+        """The same transform with a buffer of its own."""
+        twin = copy.copy(self)
+        twin.buffer = np.zeros_like(self.buffer)
+        return twin
+
+    def __call__(self, first, second=None):
+        """Histories (n_samples, 1 or 2) of the lines ``first`` and ``second`` (each (1, K) complex)."""
+        K, P = self.n_lines, self.n_period
+        spectrum = self.buffer[: 1 if second is None else 2]
+        for row, lines in enumerate((first, second)[: spectrum.shape[0]]):
+            spectrum[row, 1 : K + 1] = lines[0]
+        if 2 * K == P:  # as lines_to_histories: Re(a) (-1)^n needs 2 Re(a) on the Nyquist bin
+            spectrum[:, K] = 2.0 * spectrum[:, K].real
+        histories = scipy.fft.irfft(spectrum, n=P, axis=1, workers=self.workers)[:, : self.n_samples].T
+        histories *= P / 2.0
+        return histories
+
+
 @dataclass(frozen=True)
 class WindHistories:
     """Turbulence histories of a wind field (the mean speed not included).
@@ -314,6 +350,10 @@ class WindHistories:
     seed : int
     generation_time_s : float [s]
         Wall time of the line amplitudes and the inverse FFTs (and the HDF5 writes, when streamed).
+    period_s : float [s]
+        Period T0 of the simulated process (line spacing 1 / T0); the record is its first part.
+    indexing : str
+        ``"double"`` or ``"single"`` (:mod:`wind.amplitudes`).
     """
 
     time: np.ndarray
@@ -327,6 +367,8 @@ class WindHistories:
     sample_std: np.ndarray
     seed: int
     generation_time_s: float
+    period_s: float
+    indexing: str
 
     def __post_init__(self):
         n = len(self.components) * self.points.shape[0]
@@ -370,12 +412,13 @@ def check_line_variance(amplitude, band_target_std, tolerance=LINE_VARIANCE_TOLE
     return _check_line_std(line_std, band_target_std, tolerance, stacklevel + 1)
 
 
-def _check_line_std(line_std, band_target_std, tolerance=LINE_VARIANCE_TOLERANCE, stacklevel=3):
+def _check_line_std(line_std, band_target_std, tolerance=LINE_VARIANCE_TOLERANCE, stacklevel=3, step="n_b / T0"):
     deviation = line_std / band_target_std - 1.0
     worst = int(np.argmax(np.abs(deviation)))
     if abs(deviation[worst]) > tolerance:
+        indexing = "single" if step == "1 / T0" else "double"
         warnings.warn(f"the line amplitudes carry a standard deviation {100 * deviation[worst]:+.1f} % off the "
-                      f"band-limited target at process {worst} (the frequency step of double indexing, n_b / T0, "
+                      f"band-limited target at process {worst} (the frequency step of {indexing} indexing, {step}, "
                       "is too coarse for the spectra); use a longer period", RuntimeWarning, stacklevel=stacklevel)
     return deviation
 
@@ -386,15 +429,19 @@ def band_limited_std(field: WindField, cutoff_Hz, n_frequencies=4000) -> np.ndar
     Trapezoidal rule on a grid dense at low frequency (the spectra are finite at 0 and decay as a power law).
     """
     f = np.concatenate([[0.0], np.geomspace(cutoff_Hz * 1e-7, cutoff_Hz, n_frequencies)])
-    spectra = field.point_spectra(f)  # (n_f, n_c, n_p)
-    variance = np.trapezoid(spectra, f, axis=0)
+    half_steps = 0.5 * np.diff(f)
+    weights = np.concatenate([half_steps, [0.0]]) + np.concatenate([[0.0], half_steps])  # the rule's weights
+    # one weighted sum in the spectra's own memory order (frequency fastest), no copy
+    variance = np.einsum("f,fcp->cp", weights, field.point_spectra(f))
     return np.sqrt(variance).reshape(-1)
 
 
-def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=None, factor_at=DEFAULT_FACTOR_AT,
-                  column_order=DEFAULT_COLUMN_ORDER, hdf5_path=None, memory_budget_bytes=DEFAULT_MEMORY_BUDGET_BYTES,
-                  workers=None, threads=DEFAULT_THREADS) -> WindHistories:
-    """Turbulence histories of every process of ``field`` (Shinozuka-Deodatis, double indexing; Deodatis 1996).
+def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=None, factor_at=None,
+                  column_order=None, indexing=DEFAULT_INDEXING, hdf5_path=None,
+                  memory_budget_bytes=DEFAULT_MEMORY_BUDGET_BYTES, workers=None,
+                  threads=DEFAULT_THREADS) -> WindHistories:
+    """Turbulence histories of every process of ``field`` (Shinozuka-Deodatis spectral representation: double
+    indexing, Deodatis 1996, by default; single indexing, Shinozuka 1972 / Veers 1988, on request).
 
     Parameters
     ----------
@@ -410,12 +457,19 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
         Seed of :func:`wind.amplitudes.draw_lines`; the same seed gives the same record whatever the chunking, and
         the lines of :func:`wind.amplitudes.line_amplitudes` with the same arguments.
     period : float or None [s]
-        Period T0 of the process (line spacing 1 / T0), at least the duration; ``n_max duration`` by default
-        (:func:`wind.amplitudes.default_period`).
-    factor_at : str
-        ``"interval"`` or ``"line"``: where the cross-spectral matrix is factorised (:mod:`wind.amplitudes`).
-    column_order : str
-        ``"drawn"`` or ``"natural"``: which factor column each line of an interval carries (:mod:`wind.amplitudes`).
+        Period T0 of the process (line spacing 1 / T0), at least the duration; by default
+        (:func:`wind.amplitudes.default_period`) ``n_max duration`` double-indexed, ``duration`` single-indexed.
+    factor_at : str or None
+        ``"interval"`` (default) or ``"line"``: where the cross-spectral matrix is factorised
+        (:mod:`wind.amplitudes`). Double indexing only (refused with ``indexing="single"``).
+    column_order : str or None
+        ``"drawn"`` (default) or ``"natural"``: which factor column each line of an interval carries
+        (:mod:`wind.amplitudes`). Double indexing only (refused with ``indexing="single"``).
+    indexing : str
+        ``"double"`` (default) or ``"single"``: every line carries one column of the factor over outer intervals
+        (ergodic in the cross-correlation over T0, lines ``1 / T0 = 1 / (n_max duration)`` apart), or every column
+        on every line (lines ``1 / T0`` apart, ``T0 = duration`` by default; a chain block costs O(n_b) per line,
+        then one FFT of length ``T0 / dt`` per pair of processes). :mod:`wind.amplitudes` says what each gives.
     hdf5_path : str or None
         Write the record to this HDF5 file (group :data:`HDF5_GROUP`), chunk by chunk, and do not keep it in memory
         (:attr:`WindHistories.values` is None): the memory is then that of a chunk, whatever the size of the
@@ -435,8 +489,15 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
     Returns
     -------
     WindHistories
+
+    Warns
+    -----
+    RuntimeWarning
+        When the variance the lines carry (its expectation over the phases with single indexing, whose lines carry
+        a random share of it) misses the band-limited target by more than :data:`LINE_VARIANCE_TOLERANCE`.
     """
-    grid = time_grid(duration, dt, cutoff_Hz, period, field=field)
+    factor_at, column_order = indexing_settings(indexing, factor_at, column_order)
+    grid = time_grid(duration, dt, cutoff_Hz, period, field=field, indexing=indexing)
     if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
         raise ValueError(f"threads: expected an integer >= 1, got {threads!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
@@ -445,33 +506,42 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
         raise ValueError(f"memory_budget_bytes: expected a size > 0 [bytes], got {memory_budget_bytes!r}")
     start = time.perf_counter()
     n, K = field.n_processes, _line_count(cutoff_Hz, grid.period)
-    plans = [_block_plan(len(b), K, grid, threads) for b in field.blocks()]
-    least, record_bytes = _memory(plans, grid, n)
+    plans, draw_bytes = _plans(field, K, grid, threads, indexing)
+    least, record_bytes = _memory(plans, grid, n, draw_bytes)
     _check_memory(least, record_bytes, memory_budget_bytes, hdf5_path is not None)  # before any allocation
     draw = draw_lines(field, grid.duration, cutoff_Hz, seed, period=grid.period, factor_at=factor_at,
-                      column_order=column_order)
+                      column_order=column_order, indexing=indexing)
     in_memory = hdf5_path is None
-    available = memory_budget_bytes - DEFAULT_MAX_BYTES - (record_bytes if in_memory else 0)
+    available = memory_budget_bytes - DEFAULT_MAX_BYTES - draw_bytes - (record_bytes if in_memory else 0)
     values = np.empty((grid.n_samples, n)) if in_memory else None
     line_std = np.empty(n)
     sample_std = np.empty(n)
     fallbacks, evaluated = [], []
-    with _record_writer(hdf5_path, field, grid, seed) as write:
+
+    def keep(columns, histories):
+        _keep(columns, histories, sample_std, values, write)
+
+    with _record_writer(hdf5_path, field, grid, seed, indexing) as write:
+        if indexing == "single":
+            # the expectation over the phases of the lines' variance, df sum_k S_jj(f_k): what the line spacing
+            # gives (one realisation's lines carry a random share of it, as a record of the process does)
+            line_std[:] = np.sqrt(field.point_spectra(draw.frequency).reshape(K, n).sum(axis=0) / grid.period)
         for b, processes in enumerate(draw.blocks):
             processes = np.asarray(processes)
             plan = plans[b]
             n_b = processes.size
             room = available - plan.fixed_bytes
+            if indexing == "single":
+                fallbacks.append(_single_block(draw, b, processes, plan, room, grid, keep, threads))
+                evaluated.append(draw.frequency)
+                continue
             chain_rows = draw.chain_rows(b) if plan.interval_form else None
             if chain_rows is not None:
                 transform = _IntervalTransform(n_b, plan.n_intervals, grid.n_period, grid.n_samples, None,
                                                draw.unit_phasors(b)[:, 0, :].T)
                 chunk = max(plan.smallest_chunk, room // plan.bytes_per_process)
-                _stream_chain(chain_rows, processes, draw.interval_width[b], transform,
-                              chunk - chunk % plan.smallest_chunk,
-                              lambda columns, histories: _keep(columns, histories, line_std, sample_std, values,
-                                                               write),
-                              line_std, threads)
+                _stream_pairs(_with_line_std(chain_rows, processes, draw.interval_width[b], line_std), processes,
+                              transform, chunk - chunk % plan.smallest_chunk, keep, threads)
                 del transform, chain_rows
                 fallbacks.append(np.zeros(plan.n_intervals, dtype=bool))
                 evaluated.append(draw.frequency[0] * (np.arange(plan.n_intervals) * n_b + 0.5 * (n_b + 1)))
@@ -508,44 +578,54 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
                     in_line_order = in_line_order.reshape(-1, columns.size)[:K]
                     histories = lines_to_histories(in_line_order, grid.n_period, grid.n_samples, workers=workers)
                     del in_line_order
-                _keep(columns, histories, line_std, sample_std, values, write)
+                keep(columns, histories)
                 del W, histories
             del transform, factor
             fallbacks.append(fallback)
             evaluated.append(f)
     warn_semi_definite_blocks(fallbacks, evaluated)
     band_target_std = band_limited_std(field, cutoff_Hz)
-    _check_line_std(line_std, band_target_std)
+    _check_line_std(line_std, band_target_std, step="1 / T0" if indexing == "single" else "n_b / T0")
     elapsed = time.perf_counter() - start
     return WindHistories(grid.time, tuple(field.turbulence.components), np.array(field.points),
                          np.array(field.mean_speed), values, None if hdf5_path is None else str(hdf5_path),
-                         field.sigma.reshape(-1), band_target_std, sample_std, int(seed), elapsed)
+                         field.sigma.reshape(-1), band_target_std, sample_std, int(seed), elapsed, grid.period,
+                         indexing)
 
 
-def _keep(columns, histories, line_std, sample_std, values, write):
+def _keep(columns, histories, sample_std, values, write):
     """Statistics of a chunk's histories (n_t, len(columns)), copied into the record and written to the file in
     runs of consecutive processes."""
     sample_std[columns] = _column_std(histories)
     if values is not None:
         values[:, columns] = histories
-    order = np.argsort(columns, kind="stable")
-    columns, histories = columns[order], histories[:, order]
+    if np.any(columns[1:] < columns[:-1]):
+        order = np.argsort(columns, kind="stable")
+        columns, histories = columns[order], histories[:, order]
     for run in np.split(np.arange(columns.size), np.flatnonzero(np.diff(columns) != 1) + 1):
         write(columns[run], histories[:, run] if run.size < columns.size else histories)
 
 
-def _stream_chain(rows, processes, interval_width, transform, chunk, keep, line_std, threads):
-    """Histories of a chain block from its factor rows in chain order (:meth:`wind.amplitudes.LineDraw.chain_rows`,
-    each (n_b, N)), two consecutive rows of the chain at a time, handed to ``keep(columns, histories)`` ``chunk``
-    processes at a time: the factor is never held whole. Pairs are transformed on ``threads`` threads, each with
-    its own buffer; every pair by the same operations, so the threads change no sample."""
+def _with_line_std(rows, processes, interval_width, line_std):
+    """The chain's factor rows ``(j, row)`` passed on, each row's line std written into ``line_std`` on the way
+    (``sum_k |a_kj|^2 / 2`` with ``|a_kj|^2 = 2 df_b |W_lj m|^2``)."""
+    for j, row in rows:
+        line_std[processes[j]] = np.sqrt(interval_width * np.einsum("ml,ml->", row, row))
+        yield j, row
+
+
+def _stream_pairs(rows, processes, transform, chunk, keep, threads):
+    """Histories of a block from its lines, one process at a time (``(j, row)``, j the position in the block: a
+    chain's factor rows in chain order, :meth:`wind.amplitudes.LineDraw.chain_rows`, each (n_b, N); or
+    single-indexed amplitudes (1, K)), two consecutive rows at a time, handed to ``keep(columns, histories)``
+    ``chunk`` processes at a time: the lines are never held whole. Pairs are transformed on ``threads`` threads,
+    each with its own buffer; every pair by the same operations, so the threads change no sample."""
     histories = np.empty((transform.n_samples, min(chunk, processes.size)))
     columns = np.empty(histories.shape[1], dtype=int)
     filled = 0
     waiting = None
     with _PairPool(transform, threads) as pool:
         for position, (j, row) in enumerate(rows):
-            line_std[processes[j]] = np.sqrt(interval_width * np.einsum("ml,ml->", row, row))
             last = position == processes.size - 1
             if waiting is None and not last:
                 waiting = (j, row)
@@ -606,13 +686,23 @@ class _PairPool:
         self.pending.clear()
 
 
-def generation_memory(field, duration, dt, cutoff_Hz, *, period=None, threads=DEFAULT_THREADS):
+def generation_memory(field, duration, dt, cutoff_Hz, *, period=None, threads=DEFAULT_THREADS,
+                      indexing=DEFAULT_INDEXING):
     """Memory of :func:`generate_wind` before any work [bytes]: ``(least, record)``, the working memory of its
-    smallest chunk of processes (factor rows, FFT buffers and twiddles of the largest block) and the record
-    ``8 n n_t`` kept in memory when it is not streamed. Arguments as for :func:`generate_wind`."""
-    grid = time_grid(duration, dt, cutoff_Hz, period, field=field)
-    return _memory([_block_plan(len(b), _line_count(cutoff_Hz, grid.period), grid, threads) for b in field.blocks()],
-                   grid, field.n_processes)
+    smallest chunk of processes (factor rows or lines, FFT buffers and twiddles of the largest block, and with
+    single indexing the phases of every line and column) and the record ``8 n n_t`` kept in memory when it is not
+    streamed. Arguments as for :func:`generate_wind`."""
+    grid = time_grid(duration, dt, cutoff_Hz, period, field=field, indexing=indexing)
+    plans, draw_bytes = _plans(field, _line_count(cutoff_Hz, grid.period), grid, threads, indexing)
+    return _memory(plans, grid, field.n_processes, draw_bytes)
+
+
+def _plans(field, K, grid, threads, indexing):
+    """The memory plan of each block and the bytes of the draw held throughout (the single-indexed phases, (K, n)
+    float64; the double-indexed draw is K per block, left in the margin of DEFAULT_MAX_BYTES)."""
+    if indexing == "single":
+        return [_single_plan(len(b), K, grid, threads) for b in field.blocks()], 8 * K * field.n_processes
+    return [_block_plan(len(b), K, grid, threads) for b in field.blocks()], 0
 
 
 def _line_count(cutoff_Hz, period):
@@ -631,10 +721,10 @@ class MemoryBudgetError(ValueError):
         self.budget_bytes, self.streamed = budget_bytes, streamed
 
 
-def _memory(plans, grid, n):
-    least = DEFAULT_MAX_BYTES + max(plan.fixed_bytes + plan.smallest_chunk * (plan.factor_bytes_per_row
-                                                                             + plan.bytes_per_process)
-                                    for plan in plans)
+def _memory(plans, grid, n, draw_bytes=0):
+    least = DEFAULT_MAX_BYTES + draw_bytes + max(plan.fixed_bytes + plan.smallest_chunk * (plan.factor_bytes_per_row
+                                                                                          + plan.bytes_per_process)
+                                                 for plan in plans)
     return least, 8 * grid.n_samples * n
 
 
@@ -689,8 +779,64 @@ def _block_plan(n_b, n_lines, grid, threads=1) -> _BlockPlan:
                       8 * n_b * n_intervals, work + out)
 
 
+def _unit_phasors(draw, block, threads):
+    """``draw.unit_phasors(block)`` with its lines split among ``threads`` threads (the trigonometric functions
+    release the GIL and cost most of a chain block's lines); element by element the same numbers."""
+    if threads == 1:
+        return draw.unit_phasors(block)
+    bounds = np.linspace(0, draw.frequency.size, threads + 1).astype(int)
+    with concurrent.futures.ThreadPoolExecutor(threads) as executor:
+        parts = executor.map(lambda i: draw.unit_phasors(block, slice(bounds[i], bounds[i + 1])), range(threads))
+        return np.concatenate(list(parts))
+
+
+def _single_plan(n_b, n_lines, grid, threads=1) -> _BlockPlan:
+    """Memory of one single-indexed block: fixed (per thread the spectrum of a pair, its transform and the lines of
+    the pairs waiting, :class:`_PairPool`; the block's unit phasors (K, n_b) complex), and per process its lines
+    (K complex: a dense block's amplitudes, kept for the block when they fit) and its history with its copy into
+    the record or the file."""
+    fixed = threads * (2 * 16 * (grid.n_period // 2 + 1) + 2 * 8 * grid.n_period + 4 * 2 * 16 * n_lines) \
+        + 16 * n_lines * n_b
+    return _BlockPlan(True, n_lines, 2 if n_b > 1 else 1, fixed, 16 * n_lines, 2 * 8 * grid.n_samples)
+
+
+def _single_block(draw, b, processes, plan, room, grid, keep, threads):
+    """Histories of one block of a single-indexed draw (:class:`wind.amplitudes.SingleLineDraw`), handed to
+    ``keep``; returns where the factorisation needed the eigen-decomposition, per line. Each process's lines
+    ``(1, K)`` go to :class:`_LineTransform` (one inverse real FFT of length ``P = T0 / dt``, two per call): a
+    chain's as its recurrence gives them, a dense block's from its amplitudes, computed once for the block when
+    they fit ``room`` and per chunk of processes otherwise (the factorisation repeated)."""
+    n_b, K = processes.size, draw.frequency.size
+    transform = _LineTransform(K, grid.n_period, grid.n_samples)
+    chain = draw.chain_lines(b, _unit_phasors(draw, b, threads)) if draw.field.markov_chain(b) is not None else None
+    if chain is not None:
+        chunk = max(plan.smallest_chunk, room // (plan.factor_bytes_per_row + plan.bytes_per_process))
+        _stream_pairs(((j, values[np.newaxis]) for j, values in chain), processes, transform,
+                      chunk - chunk % plan.smallest_chunk, keep, threads)
+        return np.zeros(K, dtype=bool)
+    whole = plan.factor_bytes_per_row * n_b + plan.smallest_chunk * plan.bytes_per_process <= room
+    if whole:
+        chunk = (room - plan.factor_bytes_per_row * n_b) // plan.bytes_per_process
+    else:
+        chunk = room // (plan.factor_bytes_per_row + plan.bytes_per_process)
+    chunk = max(plan.smallest_chunk, chunk - chunk % plan.smallest_chunk)  # whole pairs
+    fallback = np.zeros(K, dtype=bool)
+
+    def lines():
+        amplitude = None
+        for first in range(0, n_b, chunk):
+            rows = slice(first, min(n_b, first + chunk))
+            if amplitude is None or not whole:
+                amplitude, fallback[:], _ = draw.block_lines(b, None if whole else rows)
+            part = amplitude[:, rows] if whole else amplitude
+            for r, j in enumerate(range(rows.start, rows.stop)):
+                yield j, part[:, r][np.newaxis]
+    _stream_pairs(lines(), processes, transform, chunk, keep, threads)
+    return fallback
+
+
 @contextlib.contextmanager
-def _record_writer(path, field, grid, seed):
+def _record_writer(path, field, grid, seed, indexing=DEFAULT_INDEXING):
     """Yields ``write(columns, histories)`` putting the histories (n_t, len(columns)) of processes ``columns``
     (increasing) into the HDF5 file at ``path``, one dataset per component; a no-op when ``path`` is None."""
     if path is None:
@@ -703,6 +849,7 @@ def _record_writer(path, field, grid, seed):
         group.attrs["dt_s"] = grid.dt
         group.attrs["period_s"] = grid.period
         group.attrs["cutoff_Hz"] = grid.cutoff_Hz
+        group.attrs["indexing"] = indexing
         time_set = group.create_dataset("time", data=grid.time)
         time_set.attrs["units"] = "s"
         points = group.create_dataset("points", data=np.asarray(field.points))

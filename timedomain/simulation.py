@@ -585,7 +585,8 @@ def _run_on_lines(simulation, lines, seed, keep_wind, jit, timings) -> TimeDomai
                              np.array(simulation.field.points), np.array(simulation.field.mean_speed),
                              record, None, simulation.field.sigma.reshape(-1),
                              simulation.band_target_std, record.std(axis=0), seed,
-                             timings.get("wind_lines_s", 0.0) + timings["wind_histories_s"])
+                             timings.get("wind_lines_s", 0.0) + timings["wind_histories_s"], grid_t.period,
+                             lines.indexing)
     if simulation.nonlinear:
         modal = _run_nonlinear(simulation, values, timings, jit)
     else:

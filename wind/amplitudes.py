@@ -1,4 +1,5 @@
-"""Shinozuka-Deodatis complex line amplitudes: the one random input of turbulence for both solvers.
+"""Shinozuka-Deodatis complex line amplitudes: the one random input of turbulence for both solvers (double
+indexing, the default), and the single-indexed spectral representation for wind fields alone.
 
 Deodatis (1996), "Simulation of ergodic multivariate stochastic processes", J. Eng. Mech. 122(8), 778-787, with
 the double-indexed frequencies, written as one-sided complex lines per Hz (docs/methods.md; thesis section 2.3.2).
@@ -55,6 +56,33 @@ interval; elsewhere the Cholesky factorisation of the block's matrix (:func:`win
 Different blocks draw independent phases. The phases are drawn first, ``(n_blocks, K)`` at once, then the column
 permutations of every interval of every block, so a realisation does not depend on how it is evaluated (chunks of
 frequencies, of processes, one block at a time).
+
+Single indexing (``indexing="single"``, :class:`SingleLineDraw`): the classical spectral representation (Shinozuka
+& Jan 1972, Veers 1988; Shinozuka & Deodatis 1991 section 4), every column of the factor on every line, each with a
+phase of its own::
+
+    amplitude[k, j] = sqrt(2 / T0) sum_m conj(L_jm(f_k)) exp(i phi_km),     phi_km ~ U(0, 2 pi) independent
+
+with the factor at the line's own frequency. Over the phases ``E[conj(a_ki) a_kj] = (2 / T0) S_ij(f_k)`` on every
+line, so the lines can be ``1 / T0`` apart with ``T0`` the record itself (the default period of single indexing,
+:func:`default_period`; any ``T0 >= duration`` may be given): ``n_max`` times fewer lines than double indexing's
+default. Where the block is a Markov chain the factor is never formed: ``L xi`` is the forward recurrence of
+:meth:`wind.markov.MarkovChain.applied` (``c_0 = xi_0``, ``c_p = rho_{p-1} c_{p-1} + s_p xi_p`` in chain order,
+times the root spectra), O(n_b) per line against the O(n_b^2) of the factor's rows per interval that double
+indexing transforms, and each process's history is one FFT of the period; elsewhere (towers, coupled u-w,
+varying speed) a Cholesky factorisation per line, batched in chunks of lines.
+
+What single indexing does not give, and why double indexing is the default (Deodatis 1996): the columns of a line
+share its frequency, so their cross terms do not average out over the period: one realisation's variance of every
+process but the factor's first, and its cross-correlations, are random over the period, equal to the target only in
+expectation over the phases (not ergodic in correlation; each line's energy varies less than a Gaussian record's
+periodogram, so a record's std varies at most as a measured record's does), where double
+indexing's are the target over ``T0`` for every seed (each line one column at its own frequency). And its lines are
+``1 / T`` apart, against ``1 / (n_max T)``: a response whose resonance is narrower than ``1 / T`` (2 zeta f = 3e-4
+Hz for step 2a's lateral mode at 15 m/s against 1 / 600 s) sees a few lines and, in the periodic steady state of the
+time domain, their spacing. Single indexing is for wind fields alone (``buffet wind --indexing single``): the
+time-domain solvers keep the double-indexed lines. ``factor_at`` and ``column_order`` say how an outer interval's
+lines share the factor's columns, and are refused with single indexing.
 """
 
 from dataclasses import dataclass
@@ -76,6 +104,12 @@ column m on the interval's line m (Deodatis's assignment)."""
 
 DEFAULT_COLUMN_ORDER = "drawn"
 
+INDEXINGS = ("double", "single")
+"""How the lines carry the factor's columns: one column per line over outer intervals (Deodatis 1996, the
+default), or every column on every line (Shinozuka 1972, Veers 1988); module docstring."""
+
+DEFAULT_INDEXING = "double"
+
 DEFAULT_MAX_BYTES = 32 * 2**20
 """Default bound on the working memory of the chunked factorisation [bytes]: small chunks stay in cache (measured
 on 201 points x 2 blocks x 3000 lines: 6.8 s with 16 MiB, 8.7 s with 256 MiB, on a loaded machine)."""
@@ -92,19 +126,54 @@ LINE_ROUNDING = 1e-9
 """Absorbs rounding in f_max * T0 when it is meant to be an integer (5 Hz x 600 s = 3000 lines)."""
 
 
-def default_period(field, duration):
-    """Default period ``T0 = n_max duration`` [s]: the largest block's outer interval is ``1 / duration``.
+def default_period(field, duration, indexing=DEFAULT_INDEXING):
+    """Default period [s]: ``T0 = n_max duration`` with double indexing (the largest block's outer interval is
+    ``1 / duration``), the record itself, ``T0 = duration``, with single indexing (every line ``1 / duration``
+    apart carries every column).
 
     Parameters
     ----------
     field : WindField
     duration : float
         Record length [s], > 0.
+    indexing : str
+        ``"double"`` (default) or ``"single"``.
     """
     if not isinstance(field, WindField):
         raise ValueError(f"field must be a WindField; got {type(field).__name__}")
     duration = float(_checks.positive("duration", duration))
+    if _check_indexing(indexing) == "single":
+        return duration
     return max(len(b) for b in field.blocks()) * duration
+
+
+def _check_indexing(indexing):
+    if indexing not in INDEXINGS:
+        raise ValueError(f"indexing must be one of {INDEXINGS}; got {indexing!r}")
+    return indexing
+
+
+def indexing_settings(indexing, factor_at=None, column_order=None):
+    """``(factor_at, column_order)`` of an indexing, validated: the double-indexed defaults where None; both None
+    with single indexing, which refuses them (they say which frequency and which line of an outer interval each
+    column of the factor gets, and a single-indexed line carries every column, factorised at its own frequency).
+
+    Parameters
+    ----------
+    indexing : str
+        ``"double"`` or ``"single"`` (:data:`INDEXINGS`).
+    factor_at, column_order : str or None
+        As for :func:`draw_lines`.
+    """
+    if _check_indexing(indexing) == "single":
+        given = [f"{name}={value!r}" for name, value in (("factor_at", factor_at), ("column_order", column_order))
+                 if value is not None]
+        if given:
+            raise ValueError(f"{', '.join(given)}: applies to indexing='double' only (a single-indexed line carries "
+                             "every column of the factor, evaluated at its own frequency); leave it unset")
+        return None, None
+    factor_at = _check_factor_at(DEFAULT_FACTOR_AT if factor_at is None else factor_at)
+    return factor_at, _check_column_order(DEFAULT_COLUMN_ORDER if column_order is None else column_order, factor_at)
 
 
 def _check_factor_at(factor_at):
@@ -149,11 +218,15 @@ class LineAmplitudes:
     blocks : tuple of tuple of int
         Process indices of each independent block.
     interval_width : tuple of float
-        Outer interval width ``n_b / period`` of each block [Hz].
-    factor_at : str
-        ``"interval"`` or ``"line"`` (module docstring).
-    column_order : str
-        ``"drawn"`` or ``"natural"``: how the lines of an interval took the factor's columns (module docstring).
+        Outer interval width ``n_b / period`` of each block [Hz]; ``1 / period`` with single indexing (each line
+        carries every column).
+    factor_at : str or None
+        ``"interval"`` or ``"line"`` (module docstring); None with single indexing.
+    column_order : str or None
+        ``"drawn"`` or ``"natural"``: how the lines of an interval took the factor's columns (module docstring);
+        None with single indexing.
+    indexing : str
+        ``"double"`` (default) or ``"single"`` (module docstring).
     """
 
     frequency: np.ndarray
@@ -162,13 +235,17 @@ class LineAmplitudes:
     duration: float
     blocks: tuple
     interval_width: tuple
-    factor_at: str
-    column_order: str = DEFAULT_COLUMN_ORDER
+    factor_at: str | None
+    column_order: str | None = DEFAULT_COLUMN_ORDER
+    indexing: str = DEFAULT_INDEXING
 
     def __post_init__(self):
         duration, period = _check_period(self.duration, self.period)
-        _check_factor_at(self.factor_at)
-        _check_column_order(self.column_order, self.factor_at)
+        if _check_indexing(self.indexing) == "single":
+            indexing_settings("single", self.factor_at, self.column_order)
+        else:
+            _check_factor_at(self.factor_at)
+            _check_column_order(self.column_order, self.factor_at)
         frequency = _checks.float_array("frequency", self.frequency, ndim=1)
         K = frequency.size
         if not np.allclose(frequency, np.arange(1, K + 1) / period, rtol=1e-12, atol=0):
@@ -181,9 +258,10 @@ class LineAmplitudes:
         if covered != list(range(amplitude.shape[1])):
             raise ValueError(f"blocks must partition the {amplitude.shape[1]} processes; got {blocks!r}")
         width = tuple(float(w) for w in self.interval_width)
-        expected = tuple(len(b) / period for b in blocks)
+        expected = tuple((1 if self.indexing == "single" else len(b)) / period for b in blocks)
         if len(width) != len(blocks) or not np.allclose(width, expected, rtol=1e-12):
-            raise ValueError(f"interval_width must be n_b / period per block = {expected}; got {width}")
+            raise ValueError(f"interval_width must be {'1' if self.indexing == 'single' else 'n_b'} / period per "
+                             f"block = {expected} ({self.indexing} indexing); got {width}")
         amplitude = np.array(amplitude, dtype=complex)
         for name, value in (("frequency", frequency), ("amplitude", amplitude)):
             value.setflags(write=False)
@@ -200,7 +278,9 @@ class LineAmplitudes:
         the factor with one phase shared by all processes, so the phases cancel and
         ``S_est = sum_m L_im conj(L_jm)`` whichever line carries which column: the target at the interval's mean
         frequency exactly with ``factor_at="interval"``, to within its variation over the interval with
-        ``"line"``. Lines after the last complete interval are left out.
+        ``"line"``. Lines after the last complete interval are left out. Double indexing only: a single-indexed
+        line carries every column, each with its own phase, so one realisation estimates nothing exactly (the
+        expectation over the phases is the target).
 
         Parameters
         ----------
@@ -215,6 +295,9 @@ class LineAmplitudes:
             [m^2/s^2/Hz], processes in the block's order.
         """
         _check_block(block, self.blocks)
+        if self.indexing == "single":
+            raise ValueError("spectral_estimate: single-indexed lines give no exact one-realisation estimate (every "
+                             "column on every line with its own phase); average conj(a_i) a_j / (2 df) over seeds")
         processes = self.blocks[block]
         n_b = len(processes)
         intervals = self.frequency.size // n_b
@@ -397,16 +480,162 @@ class LineDraw:
     def amplitudes(self, max_bytes=DEFAULT_MAX_BYTES):
         """Every line amplitude, :class:`LineAmplitudes` (takes ``16 K n`` bytes); one
         :class:`wind.decomposition.SemiDefiniteWarning` when some matrices were only semi-definite."""
-        amplitude = np.empty((self.frequency.size, self.field.n_processes), dtype=complex)
-        fallbacks, evaluated = [], []
-        for b, processes in enumerate(self.blocks):
-            amplitude[:, processes], fallback, f = self.block_lines(b, max_bytes=max_bytes)
-            fallbacks.append(fallback)
-            evaluated.append(f)
-        warn_semi_definite_blocks(fallbacks, evaluated)
-        return LineAmplitudes(frequency=self.frequency, amplitude=amplitude, period=self.period,
+        return LineAmplitudes(frequency=self.frequency, amplitude=_every_line(self, max_bytes), period=self.period,
                               duration=self.duration, blocks=self.blocks, interval_width=self.interval_width,
                               factor_at=self.factor_at, column_order=self.column_order)
+
+
+@dataclass(frozen=True)
+class SingleLineDraw:
+    """One single-indexed realisation before its amplitudes are evaluated (Shinozuka 1972, Veers 1988; module
+    docstring): the line grid and one phase per line and factor column.
+
+    Built by :func:`draw_lines` with ``indexing="single"``. Line ``k`` (at ``f_k = k / T0``) carries every column
+    of the factor ``L(f_k)`` of the block's cross-spectral matrix, each with its own phase::
+
+        amplitude[k, j] = sqrt(2 / T0) sum_m conj(L_jm(f_k)) exp(i phi_km)
+
+    :meth:`block_lines` evaluates the amplitudes of a block, or of some of its processes, bit for bit the columns
+    of :meth:`amplitudes` (the realisation does not depend on the chunking).
+
+    Parameters
+    ----------
+    field : WindField
+    duration, period : float
+        Record length and period T0 [s], duration <= period.
+    frequency : numpy.ndarray, shape (K,)
+        Line frequencies ``k / period`` [Hz].
+    phases : numpy.ndarray, shape (K, n)
+        ``phi_km`` [rad]: column ``i = blocks[b][m]`` holds the phases of column m of block b's factor (chain
+        column m, the m-th point of the chain, for a Markov-chain block; the Cholesky factor's column m in the
+        block's order elsewhere).
+    """
+
+    field: WindField
+    duration: float
+    period: float
+    frequency: np.ndarray
+    phases: np.ndarray
+
+    def __post_init__(self):
+        if not isinstance(self.field, WindField):
+            raise ValueError(f"field must be a WindField; got {type(self.field).__name__}")
+        duration, period = _check_period(self.duration, self.period)
+        frequency = _checks.float_array("frequency", self.frequency, ndim=1)
+        if frequency.size < 1 or not np.allclose(frequency, np.arange(1, frequency.size + 1) / period, rtol=1e-12,
+                                                 atol=0):
+            raise ValueError(f"frequency must be k / period for k = 1..K, K >= 1, with period {period!r} s")
+        phases = _checks.float_array("phases", self.phases, shape=(frequency.size, self.field.n_processes))
+        for name, value in (("frequency", frequency), ("phases", phases)):
+            value = np.array(value)
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "duration", duration)
+        object.__setattr__(self, "period", period)
+
+    indexing = "single"
+
+    @property
+    def blocks(self):
+        return self.field.blocks()
+
+    def unit_phasors(self, block, lines=slice(None)):
+        """``sqrt(2 / T0) exp(i phi_km)`` of a block's factor columns at the ``lines`` wanted, (n_lines, n_b)
+        complex: the factor applied to these is the amplitudes."""
+        _check_block(block, self.blocks)
+        phases = np.take(self.phases[lines], self.blocks[block], axis=1)
+        phasor = np.empty(phases.shape, dtype=complex)
+        np.cos(phases, out=phasor.real)  # a third of the time of np.exp(1j * phases)
+        np.sin(phases, out=phasor.imag)
+        phasor *= np.sqrt(2.0 / self.period)
+        return phasor
+
+    def chain_lines(self, block, phasor=None):
+        """The amplitudes of a Markov-chain block one process at a time in chain order, by the forward recurrence
+        of :meth:`wind.field.WindField.chain_applied` over all lines at once: yields ``(j, amplitude)``, j the
+        position in the block and ``amplitude`` (K,) complex a new array, bit for bit the columns of
+        :meth:`block_lines`. None when the block is not a chain. ``phasor``: the block's :meth:`unit_phasors`,
+        when already formed."""
+        _check_block(block, self.blocks)
+        if self.field.markov_chain(block) is None:
+            return None
+        phasor = self.unit_phasors(block) if phasor is None else phasor
+        return self.field.chain_applied(self.frequency, block, phasor)
+
+    def block_lines(self, block, rows=None, max_bytes=DEFAULT_MAX_BYTES):
+        """Line amplitudes of one block (or of some of its processes), without the semi-definite warning.
+
+        Where the block is a Markov chain, the closed-form factor applied to the phasors (:meth:`chain_lines`,
+        O(n_b) per line); elsewhere a Cholesky factorisation per line (:func:`wind.decomposition.factorise`),
+        batched ``max_bytes // (4 * 8 n_b^2)`` lines at a time, applied to the phasors of all the block's
+        processes whatever ``rows`` is (so each process gets the same operations in any chunk).
+
+        Parameters
+        ----------
+        block : int
+            Index into :attr:`blocks`.
+        rows : slice, sequence of int or None
+            Positions within the block of the processes wanted (all when None).
+        max_bytes : int
+            Bound on the working memory of the factorisation [bytes].
+
+        Returns
+        -------
+        amplitude : numpy.ndarray, complex, shape (K, n_rows)
+        fallback : numpy.ndarray, bool, shape (K,)
+            Where the factorisation needed the eigen-decomposition.
+        evaluated : numpy.ndarray, shape (K,)
+            The frequencies factorised [Hz]: the lines.
+        """
+        _check_block(block, self.blocks)
+        max_bytes = int(_checks.positive("max_bytes", max_bytes))
+        n_b = len(self.blocks[block])
+        rows = np.arange(n_b)[slice(None) if rows is None else rows]
+        K = self.frequency.size
+        amplitude = np.empty((K, rows.size), dtype=complex)
+        fallback = np.zeros(K, dtype=bool)
+        chain = self.chain_lines(block)
+        if chain is not None:
+            wanted = {int(j): r for r, j in enumerate(rows)}
+            for j, values in chain:
+                if j in wanted:
+                    amplitude[:, wanted[j]] = values
+            return amplitude, fallback, self.frequency
+        processes = self.blocks[block]
+        chunk = max(1, max_bytes // (_WORK_ARRAYS * 8 * n_b * n_b))
+        for start in range(0, K, chunk):
+            part = slice(start, min(start + chunk, K))
+            L, fallback[part] = factorise_quietly(self.field._cospectral_matrix(self.frequency[part], processes),
+                                                  self.frequency[part], check_hermitian=False)
+            phasor = self.unit_phasors(block, part)[:, :, np.newaxis]
+            if np.iscomplexobj(L):
+                applied = np.conj(L) @ phasor
+            else:  # a real factor on the real and imaginary parts: no complex copy of L
+                applied = L @ np.concatenate([phasor.real, phasor.imag], axis=2)
+                applied = applied[:, :, :1] + 1j * applied[:, :, 1:]
+            amplitude[part] = applied[:, rows, 0]
+        return amplitude, fallback, self.frequency
+
+    def amplitudes(self, max_bytes=DEFAULT_MAX_BYTES):
+        """Every line amplitude, :class:`LineAmplitudes` with ``indexing="single"`` (takes ``16 K n`` bytes); one
+        :class:`wind.decomposition.SemiDefiniteWarning` when some matrices were only semi-definite."""
+        return LineAmplitudes(frequency=self.frequency, amplitude=_every_line(self, max_bytes), period=self.period,
+                              duration=self.duration, blocks=self.blocks,
+                              interval_width=tuple(1.0 / self.period for _ in self.blocks), factor_at=None,
+                              column_order=None, indexing="single")
+
+
+def _every_line(draw, max_bytes):
+    """The amplitudes (K, n) of every block of a draw (``block_lines`` of :class:`LineDraw` or
+    :class:`SingleLineDraw`), with the one semi-definite warning."""
+    amplitude = np.empty((draw.frequency.size, draw.field.n_processes), dtype=complex)
+    fallbacks, evaluated = [], []
+    for b, processes in enumerate(draw.blocks):
+        amplitude[:, processes], fallback, f = draw.block_lines(b, max_bytes=max_bytes)
+        fallbacks.append(fallback)
+        evaluated.append(f)
+    warn_semi_definite_blocks(fallbacks, evaluated)
+    return amplitude
 
 
 def _checked_columns(columns, column_order, blocks, K):
@@ -440,9 +669,10 @@ def warn_semi_definite_blocks(fallbacks, evaluated):
     warn_semi_definite(fallback, frequency)
 
 
-def draw_lines(field, duration, f_max, seed, *, period=None, factor_at=DEFAULT_FACTOR_AT,
-               column_order=DEFAULT_COLUMN_ORDER):
-    """The line grid and phases of one realisation (:class:`LineDraw`), amplitudes not yet evaluated.
+def draw_lines(field, duration, f_max, seed, *, period=None, factor_at=None, column_order=None,
+               indexing=DEFAULT_INDEXING):
+    """The line grid and phases of one realisation (:class:`LineDraw`, or :class:`SingleLineDraw` with
+    ``indexing="single"``), amplitudes not yet evaluated.
 
     Parameters
     ----------
@@ -451,32 +681,42 @@ def draw_lines(field, duration, f_max, seed, *, period=None, factor_at=DEFAULT_F
     duration : float
         Record length [s], > 0.
     f_max : float
-        Highest frequency simulated [Hz]; K = floor(f_max T0) lines (at least the largest block size).
+        Highest frequency simulated [Hz]; K = floor(f_max T0) lines (double indexing: at least the largest block
+        size; single indexing: at least one).
     seed : int or None
-        Seed of ``numpy.random.default_rng``; the phases ``(n_blocks, K)`` are drawn at once, then (``"drawn"``)
-        the column permutations of every interval, block by block.
+        Seed of ``numpy.random.default_rng``. Double indexing: the phases ``(n_blocks, K)`` are drawn at once, then
+        (``"drawn"``) the column permutations of every interval, block by block. Single indexing: the phases
+        ``(K, n)`` at once (one per line and factor column).
     period : float or None
-        T0 [s], at least ``duration``; :func:`default_period` (``n_max duration``) when None.
-    factor_at : str
-        ``"interval"`` (default) or ``"line"``: see the module docstring (cost and accuracy measured there).
-    column_order : str
+        T0 [s], at least ``duration``; :func:`default_period` (``n_max duration`` double-indexed, ``duration``
+        single-indexed) when None.
+    factor_at : str or None
+        ``"interval"`` (default, :data:`DEFAULT_FACTOR_AT`) or ``"line"``: see the module docstring (cost and
+        accuracy measured there). Double indexing only (refused with ``"single"``).
+    column_order : str or None
         ``"drawn"`` (default, :data:`DEFAULT_COLUMN_ORDER`) or ``"natural"`` (module docstring); ``"line"``
-        needs ``"natural"``.
+        needs ``"natural"``. Double indexing only (refused with ``"single"``).
+    indexing : str
+        ``"double"`` (default, :data:`DEFAULT_INDEXING`) or ``"single"`` (module docstring: cost, and what each
+        gives).
     """
     if not isinstance(field, WindField):
         raise ValueError(f"field must be a WindField; got {type(field).__name__}")
     duration = float(_checks.positive("duration", duration))
-    period = default_period(field, duration) if period is None else period
+    factor_at, column_order = indexing_settings(indexing, factor_at, column_order)
+    period = default_period(field, duration, indexing) if period is None else period
     duration, period = _check_period(duration, period)
     f_max = float(_checks.positive("f_max", f_max))
-    _check_factor_at(factor_at)
-    _check_column_order(column_order, factor_at)
     K = int(np.floor(f_max * period + LINE_ROUNDING))
-    largest = max(len(b) for b in field.blocks())
+    largest = 1 if indexing == "single" else max(len(b) for b in field.blocks())
     if K < largest:
-        raise ValueError(f"f_max * period = {f_max * period:g} gives K = {K} lines, fewer than the {largest} "
-                         "processes of a block: raise f_max or the period")
+        raise ValueError(f"f_max * period = {f_max * period:g} gives K = {K} lines, fewer than "
+                         + ("one" if indexing == "single" else f"the {largest} processes of a block")
+                         + ": raise f_max or the period")
     rng = np.random.default_rng(seed)
+    if indexing == "single":
+        return SingleLineDraw(field=field, duration=duration, period=period, frequency=np.arange(1, K + 1) / period,
+                              phases=rng.uniform(0.0, 2.0 * np.pi, size=(K, field.n_processes)))
     phases = rng.uniform(0.0, 2.0 * np.pi, size=(len(field.blocks()), K))
     columns = None
     if column_order == "drawn":
@@ -486,8 +726,8 @@ def draw_lines(field, duration, f_max, seed, *, period=None, factor_at=DEFAULT_F
                     phases=phases, factor_at=factor_at, column_order=column_order, columns=columns)
 
 
-def line_amplitudes(field, duration, f_max, seed, *, period=None, factor_at=DEFAULT_FACTOR_AT,
-                    column_order=DEFAULT_COLUMN_ORDER, max_bytes=DEFAULT_MAX_BYTES):
+def line_amplitudes(field, duration, f_max, seed, *, period=None, factor_at=None, column_order=None,
+                    indexing=DEFAULT_INDEXING, max_bytes=DEFAULT_MAX_BYTES):
     """Draw the line amplitudes of one realisation of a wind field.
 
     Parameters
@@ -499,16 +739,20 @@ def line_amplitudes(field, duration, f_max, seed, *, period=None, factor_at=DEFA
     f_max : float
         Highest frequency simulated [Hz]; K = floor(f_max T0) lines (at least the largest block size).
     seed : int or None
-        Seed of ``numpy.random.default_rng``: the phases are drawn first, ``(n_blocks, K)`` at once, so the result
-        does not depend on ``max_bytes``.
+        Seed of ``numpy.random.default_rng``: the phases are drawn first, at once (:func:`draw_lines`), so the
+        result does not depend on ``max_bytes``.
     period : float or None
-        T0 [s], at least ``duration`` (an error otherwise); :func:`default_period`, ``n_max duration``, when None,
-        so that every block's outer interval ``n_b / T0`` is at most ``1 / duration``.
-    factor_at : str
+        T0 [s], at least ``duration`` (an error otherwise); :func:`default_period` when None: ``n_max duration``
+        double-indexed, so that every block's outer interval ``n_b / T0`` is at most ``1 / duration``; the
+        record, ``duration``, single-indexed.
+    factor_at : str or None
         ``"interval"`` (default; one factorisation per outer interval) or ``"line"`` (one per line, Deodatis
-        exactly): see the module docstring for the measured cost and accuracy.
-    column_order : str
+        exactly): see the module docstring for the measured cost and accuracy. Double indexing only.
+    column_order : str or None
         ``"drawn"`` (default) or ``"natural"``: which column each line of an interval carries (module docstring).
+        Double indexing only.
+    indexing : str
+        ``"double"`` (default) or ``"single"`` (module docstring).
     max_bytes : int
         Bound on the working memory of the factorisation [bytes]: frequencies are processed in chunks of
         ``max_bytes // (4 * 8 * n_b^2)`` (about four float64 n_b x n_b arrays per frequency). The result itself
@@ -524,8 +768,8 @@ def line_amplitudes(field, duration, f_max, seed, *, period=None, factor_at=DEFA
         Once, when some of the matrices were only semi-definite.
     """
     max_bytes = int(_checks.positive("max_bytes", max_bytes))
-    return draw_lines(field, duration, f_max, seed, period=period, factor_at=factor_at,
-                      column_order=column_order).amplitudes(max_bytes)
+    return draw_lines(field, duration, f_max, seed, period=period, factor_at=factor_at, column_order=column_order,
+                      indexing=indexing).amplitudes(max_bytes)
 
 
 def dense_factor(cross_spectrum, rows=None):

@@ -294,10 +294,32 @@ class WindField:
         """The rows of :meth:`chain_factor` one at a time in chain order, ``(j, row)`` with j the position in the
         block and ``row`` (n_b, n_f) a new array with the columns first (``row[m, k] = chain_factor(f)[k, j, m]``),
         bit for bit (memory: one row, not the n_b x n_b factor). Arguments as for :meth:`chain_factor`."""
+        return self._chain_steps(f, block, lambda chain, f: chain.rows(f, columns))
+
+    def chain_applied(self, f, block, xi):
+        """``chain_factor(f) xi`` at each frequency, one process at a time in chain order, by the forward
+        recurrence of :meth:`wind.markov.MarkovChain.applied` times the root spectra: yields ``(j, values)``, j the
+        position in the block and ``values`` (n_f,) a new array, ``sum_m chain_factor(f)[:, j, m] xi[:, m]`` to
+        rounding without the factor (O(n_b) per frequency).
+
+        Parameters
+        ----------
+        f : array_like, shape (n_f,)
+            Frequency [Hz], >= 0.
+        block : int
+            Index into :meth:`blocks`, a block whose :meth:`markov_chain` is not None.
+        xi : (n_f, n_b) array
+            Column m multiplies the factor's column m (the m-th point of the chain).
+        """
+        return self._chain_steps(f, block, lambda chain, f: chain.applied(f, xi))
+
+    def _chain_steps(self, f, block, steps):
+        """A recurrence of the block's chain, ``steps(chain, f)`` yielding ``(p, values)`` in chain order with the
+        frequency last, as ``(j, values * g_j)``: j the position in the block, times its root spectrum."""
         chain, root = self._chain_and_root(f, block)
-        for p, row in chain.rows(self._frequencies(f), columns):
+        for p, values in steps(chain, self._frequencies(f)):
             j = int(chain.order[p])
-            yield j, row * root[:, j]
+            yield j, values * root[:, j]
 
     def _chain_and_root(self, f, block):
         chain = self.markov_chain(block)

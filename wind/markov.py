@@ -160,6 +160,36 @@ class MarkovChain:
                 state[where[:, p], every] = s[p]
             yield p, state
 
+    def applied(self, f, xi):
+        """``F xi`` at each frequency, one point after the other in chain order, by the forward recurrence
+        ``c_0 = xi_0``, ``c_p = rho_{p-1} c_{p-1} + s_p xi_p`` (each point is its predecessor times the link factor
+        plus its own innovation): yields ``(p, c_p)``, ``c_p`` (n_f,) the value at the p-th point of the chain
+        (``order[p]``), the recurrence's state, overwritten by the next step (copy it to keep it). Two
+        multiply-adds per point and frequency; memory: one point's values. This is the single-indexed spectral
+        representation's ``H xi`` (Shinozuka 1972, Veers 1988) with the closed-form factor of the module docstring.
+
+        Parameters
+        ----------
+        f : (n_f,) array [Hz]
+        xi : (n_f, n) array, real or complex
+            Column m multiplies chain column m (the m-th point of the chain), e.g. unit phasors ``exp(i phi)``.
+        """
+        f = _checks.nonnegative("f", f)
+        if f.ndim != 1:
+            raise ValueError(f"f must have shape (n_f,); got shape {f.shape}")
+        xi = np.asarray(xi)
+        if xi.shape != (f.size, self.n_points):
+            raise ValueError(f"xi must have shape ({f.size}, {self.n_points}); got shape {xi.shape}")
+        inverse, rho, scale = self._distinct_links(f)
+        state = np.array(xi[:, 0], dtype=np.result_type(xi, float))
+        yield 0, state
+        innovation = np.empty_like(state)
+        for p in range(1, self.n_points):
+            state *= rho[inverse[p - 1]]
+            np.multiply(scale[inverse[p - 1]], xi[:, p], out=innovation)
+            state += innovation
+            yield p, state
+
     def transpose_product(self, f, V, weights=None, *, overwrite=False) -> np.ndarray:
         """``F^T diag(weights) V`` at each frequency, by the backward recurrence of the module docstring.
 

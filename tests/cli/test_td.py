@@ -168,3 +168,36 @@ def test_td_loads_neither_scipy_signal_nor_scipy_stats():
     loaded = run.stderr.split()
     assert run.returncode == 0 and "scipy.fft" in loaded
     assert not [name for name in loaded if name.startswith(("scipy.signal", "scipy.stats"))]
+
+
+def test_wind_indexing_single_is_accepted_and_documented(capsys):
+    """--indexing single: period the record by default, or --period (any T0 >= the record); the report says which;
+    the command's choices are the generator's; --help names both and the default period."""
+    from buffet.wind.amplitudes import INDEXINGS
+
+    base = ["wind", "iabse-1.1a", "--speed", "30", "--duration", "300", "--dt", "0.25", "--seed", "2", "--json"]
+    assert main(base + ["--indexing", "single"]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["indexing"] == "single" and report["period_s"] == 300.0
+    row = report["components"]["w"]
+    assert row["sample_std_m_s"] == pytest.approx(row["band_target_std_m_s"], rel=0.1)
+    assert main(base + ["--indexing", "single", "--period", "450"]) == 0
+    assert json.loads(capsys.readouterr().out)["period_s"] == 450.0
+    assert main(base) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["indexing"] == "double" and report["period_s"] == 300.0  # one process: n_max = 1
+    with pytest.raises(SystemExit):
+        main(["wind", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "{double,single}" in text and "T0 the record unless --period is given" in text
+    parser_choices = set(text.split("--indexing {")[1].split("}")[0].split(","))
+    assert parser_choices == set(INDEXINGS)
+
+
+def test_wind_indexing_refuses_other_values_and_a_short_period(capsys):
+    base = ["wind", "iabse-1.1a", "--speed", "30", "--duration", "300", "--dt", "0.25", "--seed", "2"]
+    with pytest.raises(SystemExit):
+        main(base + ["--indexing", "triple"])
+    assert "--indexing" in capsys.readouterr().err
+    assert main(base + ["--indexing", "single", "--period", "200"]) == 1
+    assert "--period: expected at least --duration = 300 s" in capsys.readouterr().err

@@ -1,6 +1,9 @@
 """Wind histories from the Shinozuka-Deodatis lines: the FFT forms against the direct sum, the checks, the
 statistics of the IABSE step 2a field against the targets of :mod:`wind` (tolerances from the estimators'
-variance, fixed seeds), and the independence of the record from the chunking."""
+variance, fixed seeds), and the independence of the record from the chunking; double-indexed (the default) and
+single-indexed."""
+import warnings
+
 import h5py
 import numpy as np
 import pytest
@@ -12,7 +15,8 @@ from buffet.wind.amplitudes import default_period, line_amplitudes
 from buffet.wind.field import Turbulence, WindField
 
 import buffet.timedomain.histories as histories_module
-from buffet.timedomain.histories import generate_wind, interval_histories, lines_to_histories, time_grid
+from buffet.timedomain.histories import (generate_wind, generation_memory, interval_histories, lines_to_histories,
+                                         time_grid)
 
 U = 30.0
 
@@ -220,3 +224,93 @@ def test_histories_are_the_lines_of_wind_line_amplitudes(period):
     scale = np.abs(wind.values).max()
     np.testing.assert_allclose(wind.values, lines_to_histories(lines.amplitude, n_period, 200), rtol=0,
                                atol=1e-12 * scale)
+
+
+# Single indexing (generate_wind(indexing="single")): the histories are the lines of
+# wind.line_amplitudes(indexing="single") summed; the step 2a std within its sampling error; the same samples
+# whatever the chunking and the threads; the line-variance check; the double-indexed settings refused.
+@pytest.mark.parametrize("speed", [30.0, np.linspace(27.0, 33.0, 5)], ids=["chain", "dense"])
+@pytest.mark.parametrize("period", [None, 130.0])
+def test_histories_are_the_single_indexed_lines(speed, period):
+    """One inverse FFT of the period per process of the lines of wind.line_amplitudes with the same arguments:
+    the record is the first 100 s of the period (the record itself by default, or 130 s, no multiple of the block
+    size, which single indexing does not need). Lines 1 / 100 or 1 / 130 Hz apart miss the part of u's spectrum
+    below half a step (S(0) = 4 sigma^2 L / U with L / U = 6.7 s): more than 5 % of the std, so it warns."""
+    field = WindField(line_of_points(5, 30.0), speed, turbulence())
+    with pytest.warns(RuntimeWarning, match="frequency step of single indexing"):
+        wind = generate_wind(field, duration=100.0, dt=0.5, cutoff_Hz=1.0, seed=8, period=period, indexing="single")
+    lines = line_amplitudes(field, 100.0, 1.0, 8, period=period, indexing="single")
+    assert wind.indexing == "single" and wind.period_s == lines.period == (period or 100.0)
+    n_period = int(round(lines.period / 0.5))
+    np.testing.assert_allclose(wind.values, lines_to_histories(lines.amplitude, n_period, 200), rtol=0,
+                               atol=1e-12 * np.abs(wind.values).max())
+
+
+def test_step_2a_sample_std_matches_the_target_within_its_sampling_error():
+    """The step 2a field as the benchmark runs it (71 deck nodes, u and w, 45 m/s, 600 s at dt 0.1 s to 5 Hz,
+    T0 = 600 s, 3000 lines). A record of length T of a Gaussian process has a sample variance of variance
+    (1 / T) int_0^fc G(f)^2 df (G one-sided; Bendat & Piersol), so the relative standard error of its std is half
+    the square root of that over sigma^2; a single-indexed record varies at most that much (each line's energy
+    |sum_m w_m xi_m|^2, sum w_m^2 = 1, has variance 1 - sum w_m^4 <= 1, the exponential periodogram's), so 4 of
+    those bound every point. No line-variance warning: the lines' expected variance df sum_k S_jj(f_k) is within
+    5 % of the target."""
+    field = load_case("iabse-2a").wind_field(45.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        wind = generate_wind(field, duration=600.0, dt=0.1, cutoff_Hz=5.0, seed=1, indexing="single")
+    assert wind.period_s == 600.0 and wind.values.shape == (6000, 142)
+    f = np.linspace(0.0, 5.0, 50001)
+    spectra = field.point_spectra(f).reshape(f.size, -1)
+    relative_error = 0.5 * np.sqrt(np.trapezoid(spectra**2, f, axis=0) / 600.0) / wind.band_target_std**2
+    assert np.all(relative_error < 0.1)
+    np.testing.assert_allclose(wind.sample_std, wind.values.std(axis=0), rtol=1e-12)
+    deviation = wind.sample_std / wind.band_target_std - 1.0
+    assert np.all(np.abs(deviation) < 4.0 * relative_error), np.abs(deviation / relative_error).max()
+
+
+@pytest.mark.parametrize("speed", [30.0, np.linspace(27.0, 33.0, 5)], ids=["chain", "dense"])
+def test_the_same_seed_gives_the_same_field_whatever_the_chunking_and_threads(tmp_path, speed):
+    """Everything at once on two threads, then one pair of processes per chunk on one thread (a dense block's
+    amplitudes recomputed for each chunk), streamed to HDF5: the same samples bit for bit; another seed others."""
+    field = WindField(line_of_points(5, 30.0), speed, turbulence())
+    assert (field.markov_chain(0) is not None) == (np.ndim(speed) == 0)
+    arguments = dict(duration=200.0, dt=0.25, cutoff_Hz=1.0, indexing="single")
+    reference = generate_wind(field, seed=3, threads=2, **arguments)
+    plans, draw_bytes = histories_module._plans(field, 200, time_grid(200.0, 0.25, 1.0, 200.0), 1, "single")
+    plan = plans[0]
+    least = histories_module.DEFAULT_MAX_BYTES + draw_bytes + plan.fixed_bytes + 2 * (plan.factor_bytes_per_row
+                                                                                      + plan.bytes_per_process)
+    assert generation_memory(field, 200.0, 0.25, 1.0, threads=1, indexing="single") == (least,
+                                                                                        reference.values.nbytes)
+    streamed = generate_wind(field, seed=3, threads=1, memory_budget_bytes=least, hdf5_path=tmp_path / "wind.h5",
+                             **arguments)
+    assert streamed.values is None
+    with h5py.File(tmp_path / "wind.h5", "r") as file:
+        assert file["wind"].attrs["indexing"] == "single" and file["wind"].attrs["period_s"] == 200.0
+        for name in ("u", "w"):
+            np.testing.assert_array_equal(file[f"wind/{name}"][...], reference.component(name))
+    np.testing.assert_array_equal(streamed.sample_std, reference.sample_std)
+    np.testing.assert_array_equal(generate_wind(field, seed=3, threads=1, **arguments).values, reference.values)
+    assert not np.any(generate_wind(field, seed=4, **arguments).values == reference.values)
+    with pytest.raises(ValueError, match="the smallest chunk of processes needs"):
+        generate_wind(field, seed=3, threads=1, memory_budget_bytes=least - 1, hdf5_path=tmp_path / "x.h5",
+                      **arguments)
+
+
+def test_a_period_too_short_for_the_spectra_warns_naming_single_indexing():
+    """u with L = 200 m at 30 m/s over 20 s: the lines 1 / 20 Hz apart start at 0.05 Hz and miss the spectrum's
+    low-frequency plateau (S(0) = 4 sigma^2 L / U), far more than 5 % of the variance."""
+    field = WindField(line_of_points(2, 30.0), 30.0, turbulence(("u",)))
+    with pytest.warns(RuntimeWarning, match="frequency step of single indexing, 1 / T0"):
+        generate_wind(field, duration=20.0, dt=0.5, cutoff_Hz=1.0, seed=1, indexing="single")
+
+
+def test_the_settings_of_double_indexing_are_refused_before_any_work():
+    field = WindField(line_of_points(3, 30.0), 30.0, turbulence())
+    for settings in ({"factor_at": "line"}, {"column_order": "natural"}):
+        with pytest.raises(ValueError, match="applies to indexing='double' only"):
+            generate_wind(field, duration=100.0, dt=0.5, cutoff_Hz=1.0, seed=1, indexing="single", **settings)
+    with pytest.raises(ValueError, match="indexing must be one of"):
+        generate_wind(field, duration=100.0, dt=0.5, cutoff_Hz=1.0, seed=1, indexing="Single")
+    double = generate_wind(field, duration=100.0, dt=0.5, cutoff_Hz=1.0, seed=1)
+    assert double.indexing == "double" and double.period_s == 300.0
