@@ -14,6 +14,11 @@ On the grid ``t_p = p dt`` (``P = T0 / dt`` samples per period) the sum is evalu
 - :func:`lines_to_histories`, one inverse real FFT of length ``P`` per process (any lines on the ``1 / T0`` grid:
   used for modal forces, and for a block whose size does not divide ``P``).
 
+With ``indexing="single"`` (:mod:`wind.amplitudes`: every column on every line, ``T0`` the record by default, for
+wind fields alone; the time-domain solvers keep double indexing) the lines of each process, from the chain's
+forward recurrence or a Cholesky factorisation per line, go two processes at a time through inverse real FFTs of
+length ``P`` (the sum of :func:`lines_to_histories`), on the same threads and with the same streaming.
+
 Checks (clear errors): the time step may not exceed the Nyquist limit ``1 / (2 f_cutoff)`` (at the limit the last
 line sits on the Nyquist bin, where only its cosine part is seen on the grid), the duration may not exceed the
 period, T0 must be a whole number of steps. The generator works one block at a time and, within it, on chunks of
