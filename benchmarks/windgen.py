@@ -1,16 +1,21 @@
-"""Wind-field generation: buffet (Shinozuka-Deodatis lines, FFT form of Deodatis) against pyconturb 2.7.4.
+"""Wind-field generation: buffet (Shinozuka-Deodatis lines) against pyconturb 2.7.4.
 
 1. The anchor's run: the IABSE step 2a field (71 deck nodes, u and w, von Karman spectra, Davenport coherence
    C_u = 10, C_w = 6.5) at U = 45 m/s, 600 s at dt = 0.1 s, every frequency up to 5 Hz (Nyquist, as pyconturb
-   simulates). buffet's `timedomain.generate_wind` with its defaults (period n_max x 600 s, factor per outer
-   interval, drawn column order, the chain factor of Davenport's coherence along the deck, threads = cores), best
-   of 3 in this process; pyconturb's `gen_turb` on the same points, spectra and coherence (0 at f = 0), seed 1, at
-   the best of its documented chunkings nf_chunk 16, 64, 256 (the anchor's settings). Ratio printed with the
-   statistics of both: every point's std against the band-limited target, in units of one record's sampling error.
+   simulates). buffet's `timedomain.generate_wind`, best of 3 in this process at threads = cores and at 1 thread,
+   twice: (a) single-indexed (`indexing="single"`: the lines pyconturb simulates, T0 = 600 s, 3000 lines to 5 Hz,
+   every factor column on every line, the chain factor applied to the phasors by its O(n) recurrence), (b) with its
+   defaults (double-indexed, period n_max x 600 s, factor per outer interval, drawn column order, the chain factor's
+   rows, FFT form of Deodatis); pyconturb's `gen_turb` on the same points, spectra and coherence (0 at f = 0), seed
+   1, at the best of its documented chunkings nf_chunk 16, 64, 256 (the anchor's settings). Ratios printed with the
+   statistics of all three: every point's std against the band-limited target, in units of one record's sampling
+   error. Then the command as a user runs it, `buffet wind iabse-2a --speed 45 --duration 600 --dt 0.1 --seed 1`
+   with and without `--indexing single` (wall time of the whole process, best of --command-repeat, beside
+   `buffet --help`).
 2. Scaling: deck lines of 71, 201, 500, 1000, 2000 points on the step 2a deck, u and w, 600 s at dt = 0.25 s up to
-   2 Hz (Nyquist), each run in a child process (wall time and peak resident memory); buffet streams to HDF5 (the
-   memory of a chunk), pyconturb at its best chunking of part 1 and only up to --pyconturb-max-points (and a
-   --timeout per run).
+   2 Hz (Nyquist), each run in a child process (wall time and peak resident memory); buffet double-indexed (its
+   default) and single-indexed, streamed to HDF5 (the memory of a chunk), pyconturb at its best chunking of part 1
+   and only up to --pyconturb-max-points (and a --timeout per run).
 3. A field with no line structure: the 71 deck points and two towers of 20 points each (x = -812 and 812 m, z
    from 10 to 200 m), decay along x and z (C_z = C_x): buffet factorises it dense (Cholesky per interval).
 
@@ -24,6 +29,7 @@ import os
 import platform
 import re
 import resource
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -96,13 +102,13 @@ def run_pyconturb(python, field, dt, chunks, timeout=None):
     return json.loads(output.stdout)
 
 
-def child(name, dt, threads):
+def child(name, dt, threads, indexing):
     """One buffet run in this (child) process, streamed to HDF5: prints JSON time, peak memory and stds."""
     field = field_of(name)
     with tempfile.TemporaryDirectory() as folder:
         start = time.perf_counter()
-        wind = generate_wind(field, DURATION, dt, 0.5 / dt, seed=1, hdf5_path=os.path.join(folder, "wind.h5"),
-                             threads=threads)
+        generate_wind(field, DURATION, dt, 0.5 / dt, seed=1, hdf5_path=os.path.join(folder, "wind.h5"),
+                      threads=threads, indexing=indexing)
         elapsed = time.perf_counter() - start
     usage = resource.getrusage(resource.RUSAGE_SELF)
     with open("/proc/self/status") as status:  # VmHWM: this process's own peak (ru_maxrss carries the parent's)
@@ -112,10 +118,11 @@ def child(name, dt, threads):
                       "chain": [field.markov_chain(b) is not None for b in range(len(field.blocks()))]}))
 
 
-def run_child(name, dt, threads, timeout=None):
+def run_child(name, dt, threads, timeout=None, indexing="double"):
     try:
         output = subprocess.run([sys.executable, __file__, "--child", str(name), "--dt", str(dt), "--threads",
-                                 str(threads)], capture_output=True, text=True, timeout=timeout)
+                                 str(threads), "--indexing", indexing], capture_output=True, text=True,
+                                timeout=timeout)
     except subprocess.TimeoutExpired:
         return None
     if output.returncode:
@@ -130,46 +137,80 @@ def header():
             f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
 
 
-def anchor_run(python):
+INDEXINGS = (("single", "buffet single-indexed (T0 = 600 s, 3000 lines)"),
+             ("double", "buffet default, double-indexed (T0 = 71 x 600 s)"))
+
+
+def anchor_run(python, command_repeat):
     field, cutoff = deck_line(71), 0.5 / ANCHOR_DT
-    times = {}
-    for threads in (DEFAULT_THREADS, 1):
-        best = None
-        for _ in range(3):
-            wind = generate_wind(field, DURATION, ANCHOR_DT, cutoff, seed=1, threads=threads)
-            best = wind.generation_time_s if best is None else min(best, wind.generation_time_s)
-        times[threads] = best
+    times, winds = {}, {}
+    for indexing, _ in INDEXINGS:
+        for threads in (DEFAULT_THREADS, 1):
+            best = None
+            for _ in range(3):
+                wind = generate_wind(field, DURATION, ANCHOR_DT, cutoff, seed=1, threads=threads, indexing=indexing)
+                best = wind.generation_time_s if best is None else min(best, wind.generation_time_s)
+            times[indexing, threads] = best
+        winds[indexing] = wind
+    load = os.getloadavg()[0]
     theirs = run_pyconturb(python, field, ANCHOR_DT, ANCHOR_CHUNKS)
-    print(f"1. step 2a, 71 points x (u, w), U = {U} m/s, {DURATION} s at dt = {ANCHOR_DT} s, to {cutoff} Hz")
-    print(f"   buffet best of 3: {times[DEFAULT_THREADS]:.3f} s ({DEFAULT_THREADS} threads), {times[1]:.3f} s "
-          f"(1 thread)")
-    print(f"   pyconturb 2.7.4: best {theirs['best_time_s']:.2f} s at nf_chunk {theirs['best_chunk']} "
-          f"(all: {', '.join(f'{k}: {v:.2f} s' for k, v in theirs['times_s'].items())})")
-    print(f"   ratio pyconturb best / buffet: {theirs['best_time_s'] / times[DEFAULT_THREADS]:.1f} "
-          f"({DEFAULT_THREADS} threads), {theirs['best_time_s'] / times[1]:.1f} (1 thread)")
-    error = sampling_error(field, wind.band_target_std, cutoff)
+    print(f"1. step 2a, 71 points x (u, w), U = {U} m/s, {DURATION} s at dt = {ANCHOR_DT} s, to {cutoff} Hz "
+          f"(load {load:.2f} after buffet, {os.getloadavg()[0]:.2f} after pyconturb)")
+    print(f"   pyconturb 2.7.4: best {theirs['best_time_s']:.3f} s at nf_chunk {theirs['best_chunk']} "
+          f"(all: {', '.join(f'{k}: {v:.3f} s' for k, v in theirs['times_s'].items())})")
+    for indexing, label in INDEXINGS:
+        ours = {threads: times[indexing, threads] for threads in (DEFAULT_THREADS, 1)}
+        print(f"   {label}, best of 3: {ours[DEFAULT_THREADS]:.3f} s ({DEFAULT_THREADS} threads), {ours[1]:.3f} s "
+              f"(1 thread); pyconturb best / buffet: {theirs['best_time_s'] / ours[DEFAULT_THREADS]:.1f} "
+              f"({DEFAULT_THREADS} threads), {theirs['best_time_s'] / ours[1]:.1f} (1 thread)")
+    reference = winds["double"]
+    error = sampling_error(field, reference.band_target_std, cutoff)
     n_p = field.n_points
-    for c, component in enumerate(wind.components):
+    for c, component in enumerate(reference.components):
         columns = slice(c * n_p, (c + 1) * n_p)
-        target, sigma_err = wind.band_target_std[columns], error[columns]
+        target, sigma_err = reference.band_target_std[columns], error[columns]
         print(f"   {component}: target std below {cutoff:g} Hz {target.mean():.3f} m/s (model "
               f"{field.sigma[c].mean():.3f}); sampling error of one record {100 * sigma_err.mean():.1f} %")
-        for label, std in (("buffet", wind.sample_std[columns]),
+        for label, std in (("single", winds["single"].sample_std[columns]),
+                           ("double", reference.sample_std[columns]),
                            ("pyconturb", np.asarray(theirs[f"sample_std_{component}"]))):
             z = (std / target - 1.0) / sigma_err
             print(f"      {label:9s} mean {std.mean():.3f} m/s ({100 * (std.mean() / target.mean() - 1):+.1f} %), "
                   f"per point {std.min():.3f} to {std.max():.3f}; deviation / sampling error: mean {z.mean():+.2f}, "
                   f"largest |.| {np.abs(z).max():.2f}")
+    commands(command_repeat)
     return theirs["best_chunk"]
+
+
+def commands(repeat):
+    """The command as a user runs it: wall time of the whole process (imports and the case included), best of
+    ``repeat``, with and without --indexing single, beside the start-up of `buffet --help`."""
+    executable = shutil.which("buffet", path=os.path.dirname(sys.executable)) or shutil.which("buffet")
+    wind = [executable, "wind", "iabse-2a", "--speed", str(U), "--duration", str(DURATION), "--dt", str(ANCHOR_DT),
+            "--seed", "1"]
+    rows = (("buffet --help", [executable, "--help"]), ("buffet wind ... --indexing single", wind + ["--indexing",
+                                                                                                    "single"]),
+            ("buffet wind ... (double, the default)", wind))
+    print(f"   the command, `buffet wind iabse-2a --speed {U:g} --duration {DURATION:g} --dt {ANCHOR_DT:g} --seed 1`, "
+          f"wall time best of {repeat} (median):")
+    for label, argv in rows:
+        walls = []
+        for _ in range(repeat):
+            start = time.perf_counter()
+            subprocess.run(argv, check=True, capture_output=True)
+            walls.append(time.perf_counter() - start)
+        print(f"      {label:40s} {min(walls):.3f} s ({np.median(walls):.3f} s); load {os.getloadavg()[0]:.2f}")
 
 
 def scaling(python, sizes, chunk, max_points, timeout):
     print(f"2. deck lines, u and w, {DURATION} s at dt = {SCALING_DT} s to {0.5 / SCALING_DT} Hz; buffet streamed "
           f"to HDF5 ({DEFAULT_THREADS} threads), pyconturb at nf_chunk {chunk} up to {max_points} points, "
           f"timeout {timeout} s")
-    print("   | points | buffet time | buffet CPU | buffet peak | pyconturb time | pyconturb peak | ratio | load |")
+    print("   | points | buffet time | buffet CPU | buffet peak | pyconturb time | pyconturb peak | ratio | "
+          "buffet single time | single peak | ratio pyconturb / single | load |")
     for n in sizes:
         ours = run_child(n, SCALING_DT, DEFAULT_THREADS)
+        single = run_child(n, SCALING_DT, DEFAULT_THREADS, indexing="single")
         theirs = run_pyconturb(python, deck_line(n), SCALING_DT, [chunk], timeout) if n <= max_points else None
         load = os.getloadavg()[0]
         if theirs is None:
@@ -178,8 +219,10 @@ def scaling(python, sizes, chunk, max_points, timeout):
         else:
             their_cells = (f"{theirs['best_time_s']:.2f} s", f"{theirs['peak_rss_MiB']:.0f} MiB",
                            f"{theirs['best_time_s'] / ours['time_s']:.1f}")
+        single_ratio = "" if theirs is None else f"{theirs['best_time_s'] / single['time_s']:.1f}"
         print(f"   | {n} | {ours['time_s']:.2f} s | {ours['cpu_s']:.2f} s | {ours['peak_rss_MiB']:.0f} MiB | "
-              f"{' | '.join(their_cells)} | {load:.2f} |", flush=True)
+              f"{' | '.join(their_cells)} | {single['time_s']:.3f} s | {single['peak_rss_MiB']:.0f} MiB | "
+              f"{single_ratio} | {load:.2f} |", flush=True)
 
 
 def towers(python, chunk):
@@ -201,14 +244,17 @@ def main():
                         help="largest field pyconturb is run on in the scaling table")
     parser.add_argument("--timeout", type=float, default=600.0, help="seconds allowed to each pyconturb run")
     parser.add_argument("--parts", default="1,2,3", help="parts to run (1 anchor, 2 scaling, 3 towers)")
+    parser.add_argument("--command-repeat", type=int, default=5,
+                        help="runs of each `buffet wind` command in part 1 (the best and the median printed)")
     parser.add_argument("--pyconturb-chunk", type=int,
                         help="nf_chunk of parts 2 and 3 when part 1 (which finds pyconturb's best) is not run")
     parser.add_argument("--child", help=argparse.SUPPRESS)
     parser.add_argument("--dt", type=float, help=argparse.SUPPRESS)
     parser.add_argument("--threads", type=int, help=argparse.SUPPRESS)
+    parser.add_argument("--indexing", default="double", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.child is not None:
-        child(args.child, args.dt, args.threads)
+        child(args.child, args.dt, args.threads, args.indexing)
         return
     if args.pyconturb_python is None:
         parser.error("--pyconturb-python PATH is required (the python of the venv with pyconturb 2.7.4)")
@@ -216,7 +262,7 @@ def main():
     print(header())
     if 1 not in parts and args.pyconturb_chunk is None:
         parser.error("--pyconturb-chunk is required without part 1 (give pyconturb's best nf_chunk of part 1)")
-    chunk = anchor_run(args.pyconturb_python) if 1 in parts else args.pyconturb_chunk
+    chunk = anchor_run(args.pyconturb_python, args.command_repeat) if 1 in parts else args.pyconturb_chunk
     if 2 in parts:
         scaling(args.pyconturb_python, [int(n) for n in args.points.split(",")], chunk, args.pyconturb_max_points,
                 args.timeout)

@@ -221,6 +221,9 @@ class _IntervalTransform:
     buffer holds line ``k`` at ``[m, l]`` and its mirror ``P - k`` at ``[n_b - 2 - m, M - 1 - l]`` (``m < n_b - 1``)
     or ``[n_b - 1, M - 2 - l]`` (``m = n_b - 1``)."""
 
+    group = 2
+    """Processes per call: two real histories in one complex transform."""
+
     def __init__(self, n_b, n_intervals, n_period, n_samples, workers, phasor=None):
         if n_period % n_b:
             raise ValueError(f"n_period = {n_period} is not a multiple of the {n_b} columns of an interval")
@@ -296,11 +299,19 @@ class _IntervalTransform:
         return z.real[:, np.newaxis].copy()
 
 
+SINGLE_GROUP = 16
+"""Processes per call of the single-indexed inverse FFTs (:class:`_LineTransform`): enough work per task (16 FFTs
+of the period) that handing it to a thread costs little beside it; the rows of one (16, P / 2 + 1) spectrum."""
+
+
 class _LineTransform:
-    """Histories of pairs of processes from their lines at ``f_k = k / T0``, k = 1..K, each given as (1, K)
-    complex (single-indexed amplitudes): the two rows of one (2, P / 2 + 1) spectrum, inverse real FFTs of length
-    ``P`` along their contiguous axis (:func:`lines_to_histories`'s sum, the Nyquist line kept by its real part).
-    The same call interface as :class:`_IntervalTransform`; one buffer per thread (:meth:`copy`)."""
+    """Histories of groups of up to :data:`SINGLE_GROUP` processes from their lines at ``f_k = k / T0``,
+    k = 1..K, each given as (1, K) complex (single-indexed amplitudes): the rows of one spectrum, inverse real FFTs
+    of length ``P`` along their contiguous axis (:func:`lines_to_histories`'s sum, the Nyquist line kept by its real
+    part). The call interface of :class:`_IntervalTransform` (``group`` processes per call); one buffer per thread
+    (:meth:`copy`)."""
+
+    group = SINGLE_GROUP
 
     def __init__(self, n_lines, n_period, n_samples, workers=None):
         if 2 * n_lines > n_period:
@@ -309,7 +320,7 @@ class _LineTransform:
         if not 0 < n_samples <= n_period:
             raise ValueError(f"n_samples: expected 1..{n_period}, got {n_samples}")
         self.n_lines, self.n_period, self.n_samples, self.workers = n_lines, n_period, n_samples, workers
-        self.buffer = np.zeros((2, n_period // 2 + 1), dtype=complex)  # zero outside lines 1..K
+        self.buffer = np.zeros((self.group, n_period // 2 + 1), dtype=complex)  # zero outside lines 1..K
 
     def copy(self):
         """The same transform with a buffer of its own."""
@@ -317,12 +328,12 @@ class _LineTransform:
         twin.buffer = np.zeros_like(self.buffer)
         return twin
 
-    def __call__(self, first, second=None):
-        """Histories (n_samples, 1 or 2) of the lines ``first`` and ``second`` (each (1, K) complex)."""
+    def __call__(self, *lines):
+        """Histories (n_samples, len(lines)) of up to :attr:`group` processes' lines (each (1, K) complex)."""
         K, P = self.n_lines, self.n_period
-        spectrum = self.buffer[: 1 if second is None else 2]
-        for row, lines in enumerate((first, second)[: spectrum.shape[0]]):
-            spectrum[row, 1 : K + 1] = lines[0]
+        spectrum = self.buffer[: len(lines)]
+        for row, values in enumerate(lines):
+            spectrum[row, 1 : K + 1] = values[0]
         if 2 * K == P:  # as lines_to_histories: Re(a) (-1)^n needs 2 Re(a) on the Nyquist bin
             spectrum[:, K] = 2.0 * spectrum[:, K].real
         histories = scipy.fft.irfft(spectrum, n=P, axis=1, workers=self.workers)[:, : self.n_samples].T
@@ -545,7 +556,7 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
                 transform = _IntervalTransform(n_b, plan.n_intervals, grid.n_period, grid.n_samples, None,
                                                draw.unit_phasors(b)[:, 0, :].T)
                 chunk = max(plan.smallest_chunk, room // plan.bytes_per_process)
-                _stream_pairs(_with_line_std(chain_rows, processes, draw.interval_width[b], line_std), processes,
+                _stream_groups(_with_line_std(chain_rows, processes, draw.interval_width[b], line_std), processes,
                               transform, chunk - chunk % plan.smallest_chunk, keep, threads)
                 del transform, chain_rows
                 fallbacks.append(np.zeros(plan.n_intervals, dtype=bool))
@@ -619,33 +630,31 @@ def _with_line_std(rows, processes, interval_width, line_std):
         yield j, row
 
 
-def _stream_pairs(rows, processes, transform, chunk, keep, threads):
+def _stream_groups(rows, processes, transform, chunk, keep, threads):
     """Histories of a block from its lines, one process at a time (``(j, row)``, j the position in the block: a
     chain's factor rows in chain order, :meth:`wind.amplitudes.LineDraw.chain_rows`, each (n_b, N); or
-    single-indexed amplitudes (1, K)), two consecutive rows at a time, handed to ``keep(columns, histories)``
-    ``chunk`` processes at a time: the lines are never held whole. Pairs are transformed on ``threads`` threads,
-    each with its own buffer; every pair by the same operations, so the threads change no sample."""
+    single-indexed amplitudes (1, K)), ``transform.group`` consecutive rows at a time (the last group of the block
+    possibly fewer), handed to ``keep(columns, histories)`` ``chunk`` processes at a time (a multiple of the group):
+    the lines are never held whole. Groups are transformed on ``threads`` threads, each with its own buffer; every
+    group is the same processes by the same operations whatever the chunk, so neither changes a sample."""
+    group = transform.group
     histories = np.empty((transform.n_samples, min(chunk, processes.size)))
     columns = np.empty(histories.shape[1], dtype=int)
     filled = 0
-    waiting = None
+    waiting = []
     with _PairPool(transform, threads) as pool:
         for position, (j, row) in enumerate(rows):
+            waiting.append((j, row))
             last = position == processes.size - 1
-            if waiting is None and not last:
-                waiting = (j, row)
+            if len(waiting) < group and not last:
                 continue
-            if waiting is None:  # the last of an odd number alone
-                pool.submit(histories[:, filled:filled + 1], row)
-                columns[filled] = processes[j]
-                filled += 1
-            else:
-                pool.submit(histories[:, filled:filled + 2], waiting[1], row)
-                columns[filled:filled + 2] = processes[[waiting[0], j]]
-                filled += 2
-                waiting = None
+            width = len(waiting)
+            pool.submit(histories[:, filled:filled + width], *(lines for _, lines in waiting))
+            columns[filled:filled + width] = processes[[j for j, _ in waiting]]
+            filled += width
+            waiting = []
             remaining = processes.size - 1 - position
-            if last or filled + min(2, remaining) > histories.shape[1]:
+            if last or filled + min(group, remaining) > histories.shape[1]:
                 pool.wait()
                 keep(columns[:filled].copy(), histories[:, :filled])
                 filled = 0
@@ -796,13 +805,14 @@ def _unit_phasors(draw, block, threads):
 
 
 def _single_plan(n_b, n_lines, grid, threads=1) -> _BlockPlan:
-    """Memory of one single-indexed block: fixed (per thread the spectrum of a pair, its transform and the lines of
-    the pairs waiting, :class:`_PairPool`; the block's unit phasors (K, n_b) complex), and per process its lines
+    """Memory of one single-indexed block: fixed (per thread the spectrum of a group, its transform and the lines
+    of the groups waiting, :class:`_PairPool`; the block's unit phasors (K, n_b) complex), and per process its lines
     (K complex: a dense block's amplitudes, kept for the block when they fit) and its history with its copy into
-    the record or the file."""
-    fixed = threads * (2 * 16 * (grid.n_period // 2 + 1) + 2 * 8 * grid.n_period + 4 * 2 * 16 * n_lines) \
+    the record or the file. Processes go in whole groups of :data:`SINGLE_GROUP`."""
+    group = SINGLE_GROUP
+    fixed = threads * group * (16 * (grid.n_period // 2 + 1) + 8 * grid.n_period + 2 * 16 * n_lines) \
         + 16 * n_lines * n_b
-    return _BlockPlan(True, n_lines, 2 if n_b > 1 else 1, fixed, 16 * n_lines, 2 * 8 * grid.n_samples)
+    return _BlockPlan(True, n_lines, group if n_b > 1 else 1, fixed, 16 * n_lines, 2 * 8 * grid.n_samples)
 
 
 def _single_block(draw, b, processes, plan, room, grid, keep, threads):
@@ -816,7 +826,7 @@ def _single_block(draw, b, processes, plan, room, grid, keep, threads):
     chain = draw.chain_lines(b, _unit_phasors(draw, b, threads)) if draw.field.markov_chain(b) is not None else None
     if chain is not None:
         chunk = max(plan.smallest_chunk, room // (plan.factor_bytes_per_row + plan.bytes_per_process))
-        _stream_pairs(((j, values[np.newaxis]) for j, values in chain), processes, transform,
+        _stream_groups(((j, values[np.newaxis]) for j, values in chain), processes, transform,
                       chunk - chunk % plan.smallest_chunk, keep, threads)
         return np.zeros(K, dtype=bool)
     whole = plan.factor_bytes_per_row * n_b + plan.smallest_chunk * plan.bytes_per_process <= room
@@ -824,7 +834,7 @@ def _single_block(draw, b, processes, plan, room, grid, keep, threads):
         chunk = (room - plan.factor_bytes_per_row * n_b) // plan.bytes_per_process
     else:
         chunk = room // (plan.factor_bytes_per_row + plan.bytes_per_process)
-    chunk = max(plan.smallest_chunk, chunk - chunk % plan.smallest_chunk)  # whole pairs
+    chunk = max(plan.smallest_chunk, chunk - chunk % plan.smallest_chunk)  # whole groups
     fallback = np.zeros(K, dtype=bool)
 
     def lines():
@@ -836,7 +846,7 @@ def _single_block(draw, b, processes, plan, room, grid, keep, threads):
             part = amplitude[:, rows] if whole else amplitude
             for r, j in enumerate(range(rows.start, rows.stop)):
                 yield j, part[:, r][np.newaxis]
-    _stream_pairs(lines(), processes, transform, chunk, keep, threads)
+    _stream_groups(lines(), processes, transform, chunk, keep, threads)
     return fallback
 
 

@@ -268,23 +268,33 @@ def test_step_2a_sample_std_matches_the_target_within_its_sampling_error():
     assert np.all(np.abs(deviation) < 4.0 * relative_error), np.abs(deviation / relative_error).max()
 
 
-@pytest.mark.parametrize("speed", [30.0, np.linspace(27.0, 33.0, 5)], ids=["chain", "dense"])
+@pytest.mark.parametrize("speed", [30.0, np.linspace(27.0, 33.0, 37)], ids=["chain", "dense"])
 def test_the_same_seed_gives_the_same_field_whatever_the_chunking_and_threads(tmp_path, speed):
-    """Everything at once on two threads, then one pair of processes per chunk on one thread (a dense block's
-    amplitudes recomputed for each chunk), streamed to HDF5: the same samples bit for bit; another seed others."""
-    field = WindField(line_of_points(5, 30.0), speed, turbulence())
+    """Everything at once on two threads, then one group of 16 processes per chunk on one thread (37 per block: two
+    groups and one of 5; a dense block's amplitudes recomputed for each chunk), streamed to HDF5: the same samples
+    bit for bit; another seed others."""
+    field = WindField(line_of_points(37, 30.0), speed, turbulence())
     assert (field.markov_chain(0) is not None) == (np.ndim(speed) == 0)
     arguments = dict(duration=200.0, dt=0.25, cutoff_Hz=1.0, indexing="single")
     reference = generate_wind(field, seed=3, threads=2, **arguments)
     plans, draw_bytes = histories_module._plans(field, 200, time_grid(200.0, 0.25, 1.0, 200.0), 1, "single")
     plan = plans[0]
-    least = histories_module.DEFAULT_MAX_BYTES + draw_bytes + plan.fixed_bytes + 2 * (plan.factor_bytes_per_row
-                                                                                      + plan.bytes_per_process)
+    assert plan.smallest_chunk == histories_module.SINGLE_GROUP == 16
+    least = histories_module.DEFAULT_MAX_BYTES + draw_bytes + plan.fixed_bytes + 16 * (plan.factor_bytes_per_row
+                                                                                       + plan.bytes_per_process)
+    chunks = []
+    keep = histories_module._keep
+
+    def spy(columns, histories, *rest):
+        chunks.append(columns.size)
+        return keep(columns, histories, *rest)
     assert generation_memory(field, 200.0, 0.25, 1.0, threads=1, indexing="single") == (least,
                                                                                         reference.values.nbytes)
-    streamed = generate_wind(field, seed=3, threads=1, memory_budget_bytes=least, hdf5_path=tmp_path / "wind.h5",
-                             **arguments)
-    assert streamed.values is None
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(histories_module, "_keep", spy)
+        streamed = generate_wind(field, seed=3, threads=1, memory_budget_bytes=least,
+                                 hdf5_path=tmp_path / "wind.h5", **arguments)
+    assert streamed.values is None and chunks == [16, 16, 5, 16, 16, 5]
     with h5py.File(tmp_path / "wind.h5", "r") as file:
         assert file["wind"].attrs["indexing"] == "single" and file["wind"].attrs["period_s"] == 200.0
         for name in ("u", "w"):
