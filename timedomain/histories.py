@@ -500,7 +500,8 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
     threads : int
         Threads transforming pairs of processes concurrently in the FFT form (:data:`DEFAULT_THREADS`, the
         machine's cores, by default); each holds an FFT buffer of its own (``16 T0 / dt`` bytes, counted in the
-        memory budget). The samples do not depend on it.
+        memory budget). Single-indexed: the threads of scipy.fft over each group of 16 processes' FFTs, and the
+        phasors' trigonometric functions split among them. The samples do not depend on it.
 
     Returns
     -------
@@ -805,8 +806,8 @@ def _unit_phasors(draw, block, threads):
 
 
 def _single_plan(n_b, n_lines, grid, threads=1) -> _BlockPlan:
-    """Memory of one single-indexed block: fixed (per thread the spectrum of a group, its transform and the lines
-    of the groups waiting, :class:`_PairPool`; the block's unit phasors (K, n_b) complex), and per process its lines
+    """Memory of one single-indexed block: fixed (the spectrum of a group, its transform and the lines of the
+    groups waiting, counted per thread; the block's unit phasors (K, n_b) complex), and per process its lines
     (K complex: a dense block's amplitudes, kept for the block when they fit) and its history with its copy into
     the record or the file. Processes go in whole groups of :data:`SINGLE_GROUP`."""
     group = SINGLE_GROUP
@@ -818,16 +819,20 @@ def _single_plan(n_b, n_lines, grid, threads=1) -> _BlockPlan:
 def _single_block(draw, b, processes, plan, room, grid, keep, threads):
     """Histories of one block of a single-indexed draw (:class:`wind.amplitudes.SingleLineDraw`), handed to
     ``keep``; returns where the factorisation needed the eigen-decomposition, per line. Each process's lines
-    ``(1, K)`` go to :class:`_LineTransform` (one inverse real FFT of length ``P = T0 / dt``, two per call): a
-    chain's as its recurrence gives them, a dense block's from its amplitudes, computed once for the block when
-    they fit ``room`` and per chunk of processes otherwise (the factorisation repeated)."""
+    ``(1, K)`` go to :class:`_LineTransform` (one inverse real FFT of length ``P = T0 / dt`` each, a group of
+    :data:`SINGLE_GROUP` per call, on ``threads`` threads of scipy.fft): a chain's as its recurrence gives them, a
+    dense block's from its amplitudes, computed once for the block when they fit ``room`` and per chunk of
+    processes otherwise (the factorisation repeated)."""
     n_b, K = processes.size, draw.frequency.size
-    transform = _LineTransform(K, grid.n_period, grid.n_samples)
+    # the threads inside scipy.fft (a group's transforms split among them, no GIL): with Python threads handing
+    # out groups, the recurrence's many short numpy calls and the hand-overs contend for the GIL (measured 83 ms
+    # against 50 ms on one thread for step 2a on the shared machine)
+    transform = _LineTransform(K, grid.n_period, grid.n_samples, workers=threads)
     chain = draw.chain_lines(b, _unit_phasors(draw, b, threads)) if draw.field.markov_chain(b) is not None else None
     if chain is not None:
         chunk = max(plan.smallest_chunk, room // (plan.factor_bytes_per_row + plan.bytes_per_process))
         _stream_groups(((j, values[np.newaxis]) for j, values in chain), processes, transform,
-                      chunk - chunk % plan.smallest_chunk, keep, threads)
+                       chunk - chunk % plan.smallest_chunk, keep, 1)
         return np.zeros(K, dtype=bool)
     whole = plan.factor_bytes_per_row * n_b + plan.smallest_chunk * plan.bytes_per_process <= room
     if whole:
@@ -846,7 +851,7 @@ def _single_block(draw, b, processes, plan, room, grid, keep, threads):
             part = amplitude[:, rows] if whole else amplitude
             for r, j in enumerate(range(rows.start, rows.stop)):
                 yield j, part[:, r][np.newaxis]
-    _stream_groups(lines(), processes, transform, chunk, keep, threads)
+    _stream_groups(lines(), processes, transform, chunk, keep, 1)
     return fallback
 
 
