@@ -17,7 +17,8 @@
    default) and single-indexed, streamed to HDF5 (the memory of a chunk), pyconturb at its best chunking of part 1
    and only up to --pyconturb-max-points (and a --timeout per run).
 3. A field with no line structure: the 71 deck points and two towers of 20 points each (x = -812 and 812 m, z
-   from 10 to 200 m), decay along x and z (C_z = C_x): buffet factorises it dense (Cholesky per interval).
+   from 10 to 200 m), decay along x and z (C_z = C_x): buffet factorises it dense (Cholesky per interval;
+   single-indexed, per line).
 
 Usage (see benchmarks/README.md):
 
@@ -228,12 +229,14 @@ def scaling(python, sizes, chunk, max_points, timeout):
 def towers(python, chunk):
     field = deck_and_towers()
     ours = run_child("towers", SCALING_DT, DEFAULT_THREADS)
+    single = run_child("towers", SCALING_DT, DEFAULT_THREADS, indexing="single")
     theirs = run_pyconturb(python, field, SCALING_DT, [chunk])
     print(f"3. deck and two towers, {field.n_points} points x (u, w), no line structure (chains: {ours['chain']}), "
           f"{DURATION} s at dt = {SCALING_DT} s: buffet {ours['time_s']:.2f} s (CPU {ours['cpu_s']:.2f} s, peak "
-          f"{ours['peak_rss_MiB']:.0f} MiB), pyconturb {theirs['best_time_s']:.2f} s (peak "
-          f"{theirs['peak_rss_MiB']:.0f} MiB), ratio {theirs['best_time_s'] / ours['time_s']:.1f}; load "
-          f"{os.getloadavg()[0]:.2f}")
+          f"{ours['peak_rss_MiB']:.0f} MiB), buffet single-indexed (a Cholesky per line) {single['time_s']:.3f} s "
+          f"(peak {single['peak_rss_MiB']:.0f} MiB), pyconturb {theirs['best_time_s']:.2f} s (peak "
+          f"{theirs['peak_rss_MiB']:.0f} MiB), ratios {theirs['best_time_s'] / ours['time_s']:.1f} (double) and "
+          f"{theirs['best_time_s'] / single['time_s']:.1f} (single); load {os.getloadavg()[0]:.2f}")
 
 
 def main():

@@ -662,8 +662,9 @@ def _stream_groups(rows, processes, transform, chunk, keep, threads):
 
 
 class _PairPool:
-    """Runs ``transform(first[, second])`` into ``out`` on ``threads`` threads (in the caller's thread for one),
-    each thread with its own copy of the transform's buffer; at most two pairs per thread wait."""
+    """Runs ``transform(*lines)`` (a group of processes, :func:`_stream_groups`) into ``out`` on ``threads``
+    threads (in the caller's thread for one), each thread with its own copy of the transform's buffer; at most two
+    groups per thread wait."""
 
     def __init__(self, transform, threads):
         self.threads = int(threads)
