@@ -16,8 +16,8 @@ On the grid ``t_p = p dt`` (``P = T0 / dt`` samples per period) the sum is evalu
 
 With ``indexing="single"`` (:mod:`wind.amplitudes`: every column on every line, ``T0`` the record by default, for
 wind fields alone; the time-domain solvers keep double indexing) the lines of each process, from the chain's
-forward recurrence or a Cholesky factorisation per line, go two processes at a time through inverse real FFTs of
-length ``P`` (the sum of :func:`lines_to_histories`), on the same threads and with the same streaming.
+forward recurrence or a Cholesky factorisation per line, go sixteen processes per call through inverse real FFTs of
+length ``P`` (the sum of :func:`lines_to_histories`), with the same streaming.
 
 Checks (clear errors): the time step may not exceed the Nyquist limit ``1 / (2 f_cutoff)`` (at the limit the last
 line sits on the Nyquist bin, where only its cosine part is seen on the grid), the duration may not exceed the
@@ -428,11 +428,12 @@ def check_line_variance(amplitude, band_target_std, tolerance=LINE_VARIANCE_TOLE
     return _check_line_std(line_std, band_target_std, tolerance, stacklevel + 1)
 
 
-def _check_line_std(line_std, band_target_std, tolerance=LINE_VARIANCE_TOLERANCE, stacklevel=3, step="n_b / T0"):
+def _check_line_std(line_std, band_target_std, tolerance=LINE_VARIANCE_TOLERANCE, stacklevel=3,
+                    indexing=DEFAULT_INDEXING):
     deviation = line_std / band_target_std - 1.0
     worst = int(np.argmax(np.abs(deviation)))
     if abs(deviation[worst]) > tolerance:
-        indexing = "single" if step == "1 / T0" else "double"
+        step = "1 / T0" if indexing == "single" else "n_b / T0"
         warnings.warn(f"the line amplitudes carry a standard deviation {100 * deviation[worst]:+.1f} % off the "
                       f"band-limited target at process {worst} (the frequency step of {indexing} indexing, {step}, "
                       "is too coarse for the spectra); use a longer period", RuntimeWarning, stacklevel=stacklevel)
@@ -457,7 +458,7 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
                   memory_budget_bytes=DEFAULT_MEMORY_BUDGET_BYTES, workers=None,
                   threads=DEFAULT_THREADS) -> WindHistories:
     """Turbulence histories of every process of ``field`` (Shinozuka-Deodatis spectral representation: double
-    indexing, Deodatis 1996, by default; single indexing, Shinozuka 1972 / Veers 1988, on request).
+    indexing, Deodatis 1996, by default; single indexing, Shinozuka & Jan 1972 / Veers 1988, on request).
 
     Parameters
     ----------
@@ -485,7 +486,7 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
         ``"double"`` (default) or ``"single"``: every line carries one column of the factor over outer intervals
         (ergodic in the cross-correlation over T0, lines ``1 / T0 = 1 / (n_max duration)`` apart), or every column
         on every line (lines ``1 / T0`` apart, ``T0 = duration`` by default; a chain block costs O(n_b) per line,
-        then one FFT of length ``T0 / dt`` per pair of processes). :mod:`wind.amplitudes` says what each gives.
+        then one inverse real FFT of length ``T0 / dt`` per process). :mod:`wind.amplitudes` says what each gives.
     hdf5_path : str or None
         Write the record to this HDF5 file (group :data:`HDF5_GROUP`), chunk by chunk, and do not keep it in memory
         (:attr:`WindHistories.values` is None): the memory is then that of a chunk, whatever the size of the
@@ -602,7 +603,7 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
             evaluated.append(f)
     warn_semi_definite_blocks(fallbacks, evaluated)
     band_target_std = band_limited_std(field, cutoff_Hz)
-    _check_line_std(line_std, band_target_std, step="1 / T0" if indexing == "single" else "n_b / T0")
+    _check_line_std(line_std, band_target_std, indexing=indexing)
     elapsed = time.perf_counter() - start
     return WindHistories(grid.time, tuple(field.turbulence.components), np.array(field.points),
                          np.array(field.mean_speed), values, None if hdf5_path is None else str(hdf5_path),

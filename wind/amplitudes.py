@@ -68,9 +68,9 @@ line, so the lines can be ``1 / T0`` apart with ``T0`` the record itself (the de
 :func:`default_period`; any ``T0 >= duration`` may be given): ``n_max`` times fewer lines than double indexing's
 default. Where the block is a Markov chain the factor is never formed: ``L xi`` is the forward recurrence of
 :meth:`wind.markov.MarkovChain.applied` (``c_0 = xi_0``, ``c_p = rho_{p-1} c_{p-1} + s_p xi_p`` in chain order,
-times the root spectra), O(n_b) per line against the O(n_b^2) of the factor's rows per interval that double
-indexing transforms, and each process's history is one FFT of the period; elsewhere (towers, coupled u-w,
-varying speed) a Cholesky factorisation per line, batched in chunks of lines.
+times the root spectra), O(n_b) per line on ``n_max`` times fewer lines, and each process's history is one FFT of
+the period (double-indexed, ``n_b / 2`` FFTs of length ``T0 / (n_b dt)`` per process); elsewhere (towers, coupled
+u-w, varying speed) a Cholesky factorisation per line, batched in chunks of lines.
 
 What single indexing does not give, and why double indexing is the default (Deodatis 1996): the columns of a line
 share its frequency, so their cross terms do not average out over the period: one realisation's variance of every
@@ -106,7 +106,7 @@ DEFAULT_COLUMN_ORDER = "drawn"
 
 INDEXINGS = ("double", "single")
 """How the lines carry the factor's columns: one column per line over outer intervals (Deodatis 1996, the
-default), or every column on every line (Shinozuka 1972, Veers 1988); module docstring."""
+default), or every column on every line (Shinozuka & Jan 1972, Veers 1988); module docstring."""
 
 DEFAULT_INDEXING = "double"
 
@@ -487,7 +487,7 @@ class LineDraw:
 
 @dataclass(frozen=True)
 class SingleLineDraw:
-    """One single-indexed realisation before its amplitudes are evaluated (Shinozuka 1972, Veers 1988; module
+    """One single-indexed realisation before its amplitudes are evaluated (Shinozuka & Jan 1972, Veers 1988; module
     docstring): the line grid and one phase per line and factor column.
 
     Built by :func:`draw_lines` with ``indexing="single"``. Line ``k`` (at ``f_k = k / T0``) carries every column

@@ -166,7 +166,8 @@ class MarkovChain:
         plus its own innovation): yields ``(p, c_p)``, ``c_p`` (n_f,) the value at the p-th point of the chain
         (``order[p]``), the recurrence's state, overwritten by the next step (copy it to keep it). Two
         multiply-adds per point and frequency; memory: one point's values. This is the single-indexed spectral
-        representation's ``H xi`` (Shinozuka 1972, Veers 1988) with the closed-form factor of the module docstring.
+        representation's ``H xi`` (Shinozuka & Jan 1972, Veers 1988) with the closed-form factor of the module
+        docstring.
 
         Parameters
         ----------
