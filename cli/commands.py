@@ -109,9 +109,9 @@ def _time_domain(subparsers) -> None:
                       "matrix, the period T0 the largest block of correlated processes times the record (ergodic "
                       "cross-correlation over T0; the lines the FD and the time domain use); single: every line "
                       "carries every column with its own phase, T0 the record unless --period is given (any T0 >= "
-                      "the record), lines 1 / T0 apart; a Davenport line of points costs O(points) per line, about "
-                      "ten times less than double (each record's statistics vary from seed to seed as a measured "
-                      "record's do)")
+                      "the record), lines 1 / T0 apart; a Davenport line of points costs O(points) per line, for "
+                      "step 2a about a tenth of double's time (not ergodic in correlation: a period's variances and "
+                      "cross-correlations equal the target only on average over seeds)")
     add_output(wind, metavar="FILE.h5", help="write the histories [m/s] to this HDF5 file, streamed in chunks and "
                "not kept in memory (needed when the record exceeds the memory budget); written under a temporary "
                "name and renamed when complete", replaceable=True)
