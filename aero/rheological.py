@@ -40,6 +40,7 @@ from typing import Mapping
 import numpy as np
 
 from buffet.structure._lazy import lazy_module
+from buffet.aero._rational_lstsq import entry_designs, lag_basis_derivative, residual_jacobian, solve_entries
 from buffet.aero.deck import section_matrices
 from buffet.aero.derivatives import DerivativeTable
 from buffet.aero.interpolation import ExtrapolationWarning
@@ -380,27 +381,23 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
     extra = modal_weight * bump.sum(axis=1)[:, None] if np.ndim(modal_weight) == 0 else bump @ weight_of_mode
     base_weights = np.where(inside, 1.0, TAIL_WEIGHT) * np.sqrt(1.0 + extra) / \
         (np.abs(factors) * scale)
-    column_of = {name: i for i, name in enumerate(POLIMI_NAMES)}
-    entries = []
-    for row in range(3):
-        for col in range(3):
-            pair = [column_of[name] for name, (r, c, part) in sorted(DERIVATIVE_ENTRIES.items(),
-                                                                    key=lambda item: item[1][2] != "real")
-                    if (r, c) == (row, col)]
-            entries.append((row, col, pair[0], pair[1]))  # (row, column, real part's column, imaginary part's)
+    # Per entry of Qn (row-major), the columns of the derivative in its real part and of the one in its imaginary part.
+    column_of = {(row, col, part): i for i, (row, col, part) in enumerate(DERIVATIVE_ENTRIES[name]
+                                                                          for name in POLIMI_NAMES)}
+    real_columns = [column_of[row, col, "real"] for row in range(3) for col in range(3)]
+    imag_columns = [column_of[row, col, "imag"] for row in range(3) for col in range(3)]
+    # The diagonal added masses are bounded by 0: A2 adds -q B^p (B/U)^2 A2 = -(rho/2) B^(p+2) A2 to the mass,
+    # independent of U; a negative diagonal (Theodorsen's apparent masses) keeps the effective mass of the state
+    # space positive definite where a free fit of noisy tables makes it indefinite. The couplings stay free
+    # (aeroelastic_system checks the result).
+    bounded = np.array([row == col for row in range(3) for col in range(3)])
 
     def solve(lags, weights):
-        real, imag = rational_basis(K, lags)
-        coefficients = np.zeros((lags.size + 3, 3, 3))
-        residuals = []
-        for row, col, re_column, im_column in entries:
-            w_re, w_im = weights[:, re_column], weights[:, im_column]
-            design = np.vstack([real * w_re[:, None], imag * w_im[:, None]])
-            target = np.concatenate([parts[:, re_column] * w_re, parts[:, im_column] * w_im])
-            solution = _added_mass_constrained_lstsq(design, target, diagonal=row == col)
-            coefficients[:, row, col] = solution
-            residuals.append(design @ solution - target)
-        return coefficients, np.concatenate(residuals)
+        w_real, w_imag = weights[:, real_columns], weights[:, imag_columns]
+        design = entry_designs(*rational_basis(K, lags), w_real, w_imag)
+        target = np.concatenate([(parts[:, real_columns] * w_real).T, (parts[:, imag_columns] * w_imag).T], axis=1)
+        solution = solve_entries(design, target, bounded)
+        return solution.coefficients.T.reshape(lags.size + 3, 3, 3), solution
 
     log_low = np.log(K_low / LAG_BOUND_FACTOR)
     log_high = np.log(K_high * LAG_BOUND_FACTOR)
@@ -411,19 +408,40 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
         # the penalty residual.
         return np.exp(x[0] + np.concatenate([[0.0], np.cumsum(x[1:])]))
 
-    def cost(x, weights):
-        residual = solve(lags_of(x), weights)[1]
-        overshoot = max(0.0, x[0] + x[1:].sum() - log_high)
-        return np.append(residual, 1e3 * overshoot * np.linalg.norm(residual))
-
     def optimise(starts, weights, max_nfev):
         bounds = (np.concatenate([[log_low], np.full(n_lags - 1, min_gap)]),
                   np.concatenate([[log_high], np.full(n_lags - 1, log_high - log_low)]))
+        latest = {}
+
+        def solved(x):
+            # least_squares asks for the residuals and then the Jacobian at the same x: one solve serves both.
+            key = x.tobytes()
+            if key not in latest:
+                latest.clear()
+                latest[key] = solve(lags_of(x), weights)[1]
+            return latest[key]
+
+        def cost(x):
+            residual = solved(x).residuals.ravel()
+            overshoot = max(0.0, x[0] + x[1:].sum() - log_high)
+            return np.append(residual, 1e3 * overshoot * np.linalg.norm(residual))
+
+        def jacobian(x):
+            solution = solved(x)
+            by_lag = residual_jacobian(solution, entry_designs(*lag_basis_derivative(K, lags_of(x)),
+                                                               weights[:, real_columns], weights[:, imag_columns]))
+            by_x = np.cumsum(by_lag[:, ::-1], axis=1)[:, ::-1]  # ln d_j = x_0 + x_1 + ... + x_j
+            residual = solution.residuals.ravel()
+            norm = np.linalg.norm(residual)
+            overshoot = x[0] + x[1:].sum() - log_high
+            penalty = 1e3 * (norm + overshoot * (residual @ by_x) / norm) if overshoot > 0 else np.zeros(n_lags)
+            return np.vstack([by_x, penalty])
+
         best = None
         for start in starts:
             start = np.clip(start, bounds[0] + 1e-9, bounds[1] - 1e-9)
-            result = optimize.least_squares(cost, start, bounds=bounds, args=(weights,), max_nfev=max_nfev,
-                                                  xtol=1e-6, ftol=1e-6)
+            result = optimize.least_squares(cost, start, jac=jacobian, bounds=bounds, max_nfev=max_nfev,
+                                            xtol=1e-6, ftol=1e-6)
             if best is None or result.cost < best.cost:
                 best = result
         return best.x
@@ -436,7 +454,7 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
     if n_lags == 0 or not refine:
         lags = np.exp(np.linspace(np.log(K_low), np.log(K_high), n_lags)) if n_lags > 1 else \
             np.full(n_lags, np.sqrt(K_low * K_high))
-        coefficients, _ = solve(lags, base_weights)
+        coefficients = solve(lags, base_weights)[0]
     else:
         gap = max(min_gap, (span - 2 * np.log(LAG_BOUND_FACTOR)) / max(n_lags - 1, 1))
         starts = [np.concatenate([[log_low + offset * np.log(LAG_BOUND_FACTOR)], np.full(n_lags - 1, gap * stretch)])
@@ -449,7 +467,7 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
             weights = weights * np.sqrt(1.0 + error / np.maximum(error.max(axis=0, keepdims=True), 1e-300))
             x = optimise([x], weights, 10 * n_lags)
         lags = lags_of(x)
-        coefficients, _ = solve(lags, weights)
+        coefficients = solve(lags, weights)[0]
     error = np.where(inside, errors_of(coefficients, lags), 0.0)
     errors = {name: float(error[:, i].max()) for i, name in enumerate(POLIMI_NAMES)}
     any_angle = angle_free(deck.derivatives)
@@ -473,25 +491,6 @@ def angle_free(derivatives) -> bool:
     if isinstance(derivatives, DerivativeTable):
         return derivatives.alpha is None
     return isinstance(derivatives, TheodorsenFlatPlate)
-
-
-def _added_mass_constrained_lstsq(design, target, diagonal):
-    """Least squares with the added mass (column 2, A2) <= 0 on a diagonal entry.
-
-    A2 adds ``-q B^p (B/U)^2 A2 = -(rho/2) B^(p+2) A2`` to the mass, independent of U: a negative diagonal
-    (Theodorsen's apparent masses) keeps the effective mass of the state space positive definite where a free fit
-    of noisy tables makes it indefinite; the off-diagonal couplings stay free (aeroelastic_system checks the
-    result). With one bounded unknown the bounded optimum is the free one or, when that violates the bound, the
-    optimum with A2 = 0.
-    """
-    solution, *_ = np.linalg.lstsq(design, target, rcond=None)
-    if not diagonal or solution[2] <= 0.0:
-        return solution
-    free = np.ones(design.shape[1], dtype=bool)
-    free[2] = False
-    solution = np.zeros(design.shape[1])
-    solution[free], *_ = np.linalg.lstsq(design[:, free], target, rcond=None)
-    return solution
 
 
 def _modal_errors(model, deck, alpha, modal, ranges, scale, held_tables):
