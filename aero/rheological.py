@@ -39,7 +39,7 @@ from typing import Mapping
 
 import numpy as np
 
-from buffet.aero._levenberg_marquardt import constrained_least_squares
+from buffet.structure._lazy import lazy_module
 from buffet.aero._rational_lstsq import entry_designs, lag_basis_derivative, residual_jacobian, solve_entries
 from buffet.aero.deck import section_matrices
 from buffet.aero.derivatives import DerivativeTable
@@ -55,6 +55,8 @@ from buffet.aero.rational import (
     rational_basis,
 )
 from buffet.aero.theodorsen import TheodorsenFlatPlate
+
+optimize = lazy_module("scipy.optimize")
 
 DEFAULT_N_LAGS = 6
 """Lag terms unless asked otherwise (benchmarks/README.md: the errors with 2 to 6 lags on the step 2a and 1.1c
@@ -402,44 +404,44 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
     min_gap = np.log(MIN_LAG_RATIO)
 
     def lags_of(x):
-        # x = (ln d_1, gaps): gaps >= ln MIN_LAG_RATIO keep the lags apart.
+        # x = (ln d_1, gaps); gaps >= ln MIN_LAG_RATIO keep the lags apart, the top one is held below the bound by
+        # the penalty residual.
         return np.exp(x[0] + np.concatenate([[0.0], np.cumsum(x[1:])]))
 
-    # The constraints on x: ln d_1 >= log_low, every gap >= min_gap, ln d_n = x_0 + x_1 + ... <= log_high.
-    constraints = np.vstack([-np.eye(n_lags), np.ones((1, n_lags))])
-    limits = np.concatenate([[-log_low], np.full(n_lags - 1, -min_gap), [log_high]])
-
-    def feasible(start):
-        # Within the constraints; where the top lag is above its bound the gaps shrink towards min_gap in proportion
-        # (the first lag and the spread's shape kept). With every gap at its minimum the top lag is at most
-        # log_low + (n_lags - 1) ln MIN_LAG_RATIO, below log_high.
-        start = np.maximum(start, -limits[:-1])
-        excess = start.sum() - log_high
-        if excess > 0:
-            slack = start[1:] - min_gap
-            start[1:] -= slack * (excess / slack.sum())
-        return start
-
     def optimise(starts, weights, max_nfev):
+        bounds = (np.concatenate([[log_low], np.full(n_lags - 1, min_gap)]),
+                  np.concatenate([[log_high], np.full(n_lags - 1, log_high - log_low)]))
         latest = {}
 
         def solved(x):
-            # The residuals and then the Jacobian are asked for at the same x: one solve serves both.
+            # least_squares asks for the residuals and then the Jacobian at the same x: one solve serves both.
             key = x.tobytes()
             if key not in latest:
                 latest.clear()
                 latest[key] = solve(lags_of(x), weights)[1]
             return latest[key]
 
+        def cost(x):
+            residual = solved(x).residuals.ravel()
+            overshoot = max(0.0, x[0] + x[1:].sum() - log_high)
+            return np.append(residual, 1e3 * overshoot * np.linalg.norm(residual))
+
         def jacobian(x):
-            by_lag = residual_jacobian(solved(x), entry_designs(*lag_basis_derivative(K, lags_of(x)),
-                                                                weights[:, real_columns], weights[:, imag_columns]))
-            return np.cumsum(by_lag[:, ::-1], axis=1)[:, ::-1]  # ln d_j = x_0 + x_1 + ... + x_j
+            solution = solved(x)
+            by_lag = residual_jacobian(solution, entry_designs(*lag_basis_derivative(K, lags_of(x)),
+                                                               weights[:, real_columns], weights[:, imag_columns]))
+            by_x = np.cumsum(by_lag[:, ::-1], axis=1)[:, ::-1]  # ln d_j = x_0 + x_1 + ... + x_j
+            residual = solution.residuals.ravel()
+            norm = np.linalg.norm(residual)
+            overshoot = x[0] + x[1:].sum() - log_high
+            penalty = 1e3 * (norm + overshoot * (residual @ by_x) / norm) if overshoot > 0 else np.zeros(n_lags)
+            return np.vstack([by_x, penalty])
 
         best = None
         for start in starts:
-            result = constrained_least_squares(lambda x: solved(x).residuals.ravel(), jacobian, feasible(start),
-                                               constraints, limits, max_nfev=max_nfev, xtol=1e-6, ftol=1e-6)
+            start = np.clip(start, bounds[0] + 1e-9, bounds[1] - 1e-9)
+            result = optimize.least_squares(cost, start, jac=jacobian, bounds=bounds, max_nfev=max_nfev,
+                                            xtol=1e-6, ftol=1e-6)
             if best is None or result.cost < best.cost:
                 best = result
         return best.x

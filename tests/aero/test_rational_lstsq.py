@@ -3,7 +3,6 @@ recovered, and the variable-projection Jacobian against finite differences."""
 import numpy as np
 import pytest
 
-from buffet.aero._levenberg_marquardt import constrained_least_squares
 from buffet.aero._rational_lstsq import MASS, entry_designs, lag_basis_derivative, residual_jacobian, solve_entries
 from buffet.aero.rational import rational_basis
 
@@ -92,27 +91,3 @@ def test_basis_derivative_equals_finite_differences():
     up, down = rational_basis(K, LAGS * np.exp(h)), rational_basis(K, LAGS * np.exp(-h))
     np.testing.assert_allclose(real, (up[0] - down[0])[:, 3:] / (2 * h), rtol=0, atol=1e-8)
     np.testing.assert_allclose(imag, (up[1] - down[1])[:, 3:] / (2 * h), rtol=0, atol=1e-8)
-
-
-def test_constrained_least_squares_linear_problem_on_its_constraint():
-    """A linear problem whose unconstrained optimum violates x_1 + x_2 <= 1: the optimum on the line, in closed
-    form (equality-constrained least squares)."""
-    rng = np.random.default_rng(5)
-    A = rng.normal(size=(30, 2))
-    b = A @ [2.0, 1.0] + 0.1 * rng.normal(size=30)
-    assert np.linalg.lstsq(A, b, rcond=None)[0].sum() > 1
-    # On x_2 = 1 - x_1: min |(a_1 - a_2) x_1 - (b - a_2)|.
-    x1 = np.linalg.lstsq((A[:, 0] - A[:, 1])[:, None], b - A[:, 1], rcond=None)[0][0]
-    result = constrained_least_squares(lambda x: A @ x - b, lambda x: A, np.zeros(2), np.ones((1, 2)), [1.0],
-                                       max_nfev=50, xtol=1e-12, ftol=0.0)
-    np.testing.assert_allclose(result.x, [x1, 1 - x1], rtol=0, atol=1e-9)
-
-
-def test_constrained_least_squares_rosenbrock():
-    """Rosenbrock's valley as residuals (10 (x_2 - x_1^2), 1 - x_1): minimum (1, 1), inside the bounds."""
-    result = constrained_least_squares(lambda x: np.array([10 * (x[1] - x[0] ** 2), 1 - x[0]]),
-                                       lambda x: np.array([[-20 * x[0], 10.0], [-1.0, 0.0]]), [-1.2, 1.0],
-                                       np.vstack([np.eye(2), -np.eye(2)]), [2.0, 2.0, 2.0, 2.0], max_nfev=200,
-                                       xtol=1e-12, ftol=1e-15)
-    np.testing.assert_allclose(result.x, [1.0, 1.0], rtol=0, atol=1e-8)
-    assert result.cost < 1e-20
