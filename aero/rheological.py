@@ -717,34 +717,27 @@ def modal_departure(fit: RheologicalFit, deck, model, grid, fit_range: FitRange,
     relative = np.full((n_u, n_m, len(POLIMI_NAMES)), np.nan)
     effect = np.full_like(relative, np.nan)
     v_star = fit_range.modal_reduced_velocity
-    shapes = grid.shapes
-    for u, speed in enumerate(fit_range.speeds_m_s):
-        for m in range(n_m):
-            f = fit_range.frequency_Hz[u, m]
-            if not np.isfinite(f):
-                continue
-            node_v = speed * factor / (f * deck.B)
-            target, fitted, relative_nodes = _departure(fit.derivatives, deck.derivatives, node_v, fit.alpha,
-                                                        fit.scale)
-            relative[u, m] = relative_nodes[np.argmin(np.abs(node_v - v_star[u, m]))]
-            K = 2.0 * np.pi / node_v
-            scale = dynamic_scale(speed * factor[:, None, None], deck.B, deck.air_density)  # (n_w, 3, 3)
-            # Q of the table and, per derivative, of its departure alone, per unit length (n_w, 3, 3).
-            q_table = np.zeros((grid.n_points, 3, 3), dtype=complex)
-            phi = shapes[:, :, m]
-            delta = np.zeros((grid.n_points, len(POLIMI_NAMES)), dtype=complex)
-            for i, name in enumerate(POLIMI_NAMES):
-                row, col, part = DERIVATIVE_ENTRIES[name]
-                unit = 1.0 if part == "real" else 1j
-                weight = grid.weights * scale[:, row, col] * phi[:, row] * phi[:, col] * unit
-                q_table[:, row, col] += unit * target[:, i] * derivative_factors(K)[:, i] * scale[:, row, col]
-                delta[:, i] = weight * (fitted[:, i] - target[:, i]) * derivative_factors(K)[:, i]
-            omega = 2.0 * np.pi * f
-            modal_q = np.einsum("i,ir,irc,ic->", grid.weights, phi, q_table, phi)
-            stiffness = model.modal_stiffness[m]
-            damping = abs(omega * model.modal_damping[m] - modal_q.imag)
-            change = -delta.sum(axis=0)  # dZ = -phi^T dQ phi
-            effect[u, m] = 0.5 * (np.abs(change.real) / stiffness + np.abs(change.imag) / damping)
+    # Every (speed, mode) with a frequency at once: P pairs, n_w nodes, 18 derivatives.
+    u, m = np.nonzero(np.isfinite(fit_range.frequency_Hz))
+    speed, f = fit_range.speeds_m_s[u], fit_range.frequency_Hz[u, m]
+    node_v = speed[:, None] * factor[None] / (f[:, None] * deck.B)  # (P, n_w)
+    target, fitted, relative_nodes = (values.reshape(*node_v.shape, -1) for values in _departure(
+        fit.derivatives, deck.derivatives, node_v.ravel(), fit.alpha, fit.scale))
+    nearest = np.argmin(np.abs(node_v - v_star[u, m][:, None]), axis=1)
+    relative[u, m] = relative_nodes[np.arange(u.size), nearest]
+    rows, cols, unit = (np.array(values) for values in zip(*(
+        (row, col, 1.0 if part == "real" else 1j) for row, col, part in (DERIVATIVE_ENTRIES[name]
+                                                                        for name in POLIMI_NAMES))))
+    scale = dynamic_scale((speed[:, None] * factor[None])[:, :, None, None], deck.B, deck.air_density)
+    phi = np.moveaxis(grid.shapes[:, :, m], 2, 0)  # (P, n_w, 3)
+    # Per derivative, its term of the modal impedance phi^T Q phi per unit value, node by node (P, n_w, 18).
+    weight = (grid.weights[None, :, None] * scale[:, :, rows, cols] * phi[:, :, rows] * phi[:, :, cols] * unit *
+              derivative_factors(2.0 * np.pi / node_v.ravel()).reshape(*node_v.shape, -1))
+    modal_q = np.sum(weight * target, axis=(1, 2))
+    damping = np.abs(2.0 * np.pi * f * model.modal_damping[m] - modal_q.imag)
+    change = -np.sum(weight * (fitted - target), axis=1)  # dZ = -phi^T dQ phi, (P, 18)
+    effect[u, m] = 0.5 * (np.abs(change.real) / model.modal_stiffness[m][:, None] +
+                          np.abs(change.imag) / damping[:, None])
     return ModalDeparture(fit_range, relative, effect)
 
 

@@ -16,7 +16,8 @@ from buffet.cases import load_case
 from buffet.freqdomain import frequency_response, modal_aero_matrices
 from buffet.timedomain.aeroelastic import aeroelastic_system
 from buffet.aero.rheological import (FitAccuracyError, FitAccuracyWarning, OutsideMeasuredRangeWarning,
-                                     derivative_departure, fit_for_run, fit_rheological, run_fit_range)
+                                     derivative_departure, fit_for_run, fit_rheological, modal_departure,
+                                     run_fit_range)
 
 
 class _Unit:
@@ -118,3 +119,61 @@ def test_run_fit_follows_the_held_tables_and_names_what_it_misses():
     assert run.departure.relative_error.shape == (2, 3, 18)
     with pytest.raises(FitAccuracyError, match="p5"):
         fit_for_run(case.deck, case.model, case.grid, fit_range, n_lags=4, policy="refuse")
+
+
+class _OneReplaced:
+    """The table's derivatives with one of them (column ``index``) taken from ``other``."""
+
+    def __init__(self, table, other, index):
+        self.table, self.other, self.index = table, other, index
+
+    def values(self, reduced_velocity, alpha=0.0):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ExtrapolationWarning)
+            values = np.array(self.table.values(reduced_velocity, alpha))
+        values[:, self.index] = self.other.values(reduced_velocity, alpha)[:, self.index]
+        return values
+
+
+def test_modal_departure_is_each_derivatives_change_of_the_modal_impedance():
+    """Step 2a at 45 m/s with a mean speed varying along the deck: at each mode the response effect of a
+    derivative is built, independently, from section_matrices on the table and on the table with that one
+    derivative replaced by the fit's, node by node (dZ = -sum_n w_n phi_n^T dQ_n phi_n), and the relative error
+    from the two derivative models at the modal V*."""
+    case = load_case("iabse-2a")
+    factor = np.linspace(0.8, 1.2, case.grid.n_points)
+    fit_range = run_fit_range((45.0,), case.model.frequency_Hz, case.deck.B)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FitAccuracyWarning)
+        warnings.simplefilter("ignore", OutsideMeasuredRangeWarning)
+        fit = fit_for_run(case.deck, case.model, case.grid, fit_range, n_lags=3).fit
+    departure = modal_departure(fit, case.deck, case.model, case.grid, fit_range, speed_factor=factor)
+    weights, shapes = case.grid.weights, case.grid.shapes
+    for m in (0, 11):
+        f = case.model.frequency_Hz[m]
+        node_speed = 45.0 * factor
+
+        def modal_transfer(derivatives):
+            deck = dataclasses.replace(case.deck, derivatives=derivatives)
+            total = 0.0
+            for n, U in enumerate(node_speed):
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", ExtrapolationWarning)
+                    matrices = section_matrices(deck, U, np.array([f]))
+                Q = -(matrices.K_aero[0] + 2j * np.pi * f * matrices.R_aero[0])
+                total += weights[n] * shapes[n, :, m] @ Q @ shapes[n, :, m]
+            return total
+
+        table = modal_transfer(case.deck.derivatives)
+        damping = abs(2 * np.pi * f * case.model.modal_damping[m] - table.imag)
+        for i in range(len(POLIMI_NAMES)):
+            change = -(modal_transfer(_OneReplaced(case.deck.derivatives, fit.derivatives, i)) - table)
+            expected = 0.5 * (abs(change.real) / case.model.modal_stiffness[m] + abs(change.imag) / damping)
+            assert departure.response_effect[0, m, i] == pytest.approx(expected, rel=1e-9, abs=1e-15)
+        v_star = 45.0 * factor / (f * case.deck.B)
+        nearest = v_star[np.argmin(np.abs(v_star - fit_range.modal_reduced_velocity[0, m]))]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ExtrapolationWarning)
+            target = case.deck.derivatives.values([nearest])[0]
+        np.testing.assert_allclose(departure.relative_error[0, m],
+                                   np.abs(fit.derivatives.values([nearest])[0] - target) / fit.scale, rtol=1e-12)
