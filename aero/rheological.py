@@ -437,9 +437,12 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
             penalty = 1e3 * (norm + overshoot * (residual @ by_x) / norm) if overshoot > 0 else np.zeros(n_lags)
             return np.vstack([by_x, penalty])
 
-        best = None
+        best, tried = None, []
         for start in starts:
             start = np.clip(start, bounds[0] + 1e-9, bounds[1] - 1e-9)
+            if any(np.array_equal(start, other) for other in tried):
+                continue  # two starts the bounds made one: the same path to the same result
+            tried.append(start)
             result = optimize.least_squares(cost, start, jac=jacobian, bounds=bounds, max_nfev=max_nfev,
                                             xtol=1e-6, ftol=1e-6)
             if best is None or result.cost < best.cost:
