@@ -29,7 +29,8 @@ values keeps the extrapolation tame. For fixed lags the A's follow from linear l
 imaginary rows); the lags are found by nonlinear least squares on their logarithms (so they stay positive), kept
 within a factor :data:`LAG_BOUND_FACTOR` of the fitted K range and at least a ratio :data:`MIN_LAG_RATIO` apart (two
 coalescing lags make a double pole out of two huge cancelling terms), the A's eliminated at every step (variable
-projection), from a few deterministic starts; a few Lawson reweightings then lower the largest errors.
+projection, with the exact Jacobian: :mod:`aero._rational_lstsq`), from a few deterministic starts; a few Lawson
+reweightings then lower the largest errors.
 """
 import dataclasses
 import warnings
@@ -433,8 +434,10 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
             by_x = np.cumsum(by_lag[:, ::-1], axis=1)[:, ::-1]  # ln d_j = x_0 + x_1 + ... + x_j
             residual = solution.residuals.ravel()
             norm = np.linalg.norm(residual)
+            # The penalty 1e3 max(0, o) |r|, o = ln d_n - log_high growing by 1 with every x_k.
             overshoot = x[0] + x[1:].sum() - log_high
-            penalty = 1e3 * (norm + overshoot * (residual @ by_x) / norm) if overshoot > 0 else np.zeros(n_lags)
+            penalty = 1e3 * (norm + overshoot * (residual @ by_x) / norm) if overshoot > 0 and norm > 0 else \
+                np.zeros(n_lags)
             return np.vstack([by_x, penalty])
 
         best, tried = None, []

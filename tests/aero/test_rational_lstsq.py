@@ -3,6 +3,7 @@ recovered, and the variable-projection Jacobian against finite differences."""
 import numpy as np
 import pytest
 
+from buffet.aero import rheological
 from buffet.aero._rational_lstsq import MASS, entry_designs, lag_basis_derivative, residual_jacobian, solve_entries
 from buffet.aero.rational import rational_basis
 
@@ -91,3 +92,26 @@ def test_basis_derivative_equals_finite_differences():
     up, down = rational_basis(K, LAGS * np.exp(h)), rational_basis(K, LAGS * np.exp(-h))
     np.testing.assert_allclose(real, (up[0] - down[0])[:, 3:] / (2 * h), rtol=0, atol=1e-8)
     np.testing.assert_allclose(imag, (up[1] - down[1])[:, 3:] / (2 * h), rtol=0, atol=1e-8)
+
+
+def test_fit_jacobian_equals_finite_differences_of_its_residuals(theodorsen_deck, monkeypatch):
+    """The Jacobian the fit hands to least_squares, in its own unknowns (ln d_1 and the log-gaps) and with the
+    penalty row that holds the top lag below its bound, against central differences of the residuals it hands over:
+    at the first start (penalty inactive) and past the bound (active)."""
+    captured = []
+    real = rheological.optimize.least_squares
+
+    def capture(fun, x0, jac, bounds, **kwargs):
+        captured.append((fun, jac, np.array(x0), bounds))
+        return real(fun, x0, jac=jac, bounds=bounds, **kwargs)
+
+    monkeypatch.setattr(rheological.optimize, "least_squares", capture)
+    rheological.fit_rheological(theodorsen_deck, 30.0, (1.0, 30.0), n_lags=3)
+    fun, jac, x0, (lower, upper) = captured[0]
+    over = x0.copy()
+    over[-1] += upper[0] - x0.sum() + 0.05  # ln d_n = sum(x) past log_high = upper[0]
+    for x in (x0, over):
+        h = 1e-6
+        numeric = np.column_stack([(fun(x + h * e) - fun(x - h * e)) / (2 * h) for e in np.eye(x.size)])
+        np.testing.assert_allclose(jac(x), numeric, rtol=0, atol=1e-6 * np.abs(numeric).max())
+    assert np.abs(jac(over)[-1]).max() > 0 and not np.any(jac(x0)[-1])
