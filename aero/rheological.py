@@ -29,7 +29,8 @@ values keeps the extrapolation tame. For fixed lags the A's follow from linear l
 imaginary rows); the lags are found by nonlinear least squares on their logarithms (so they stay positive), kept
 within a factor :data:`LAG_BOUND_FACTOR` of the fitted K range and at least a ratio :data:`MIN_LAG_RATIO` apart (two
 coalescing lags make a double pole out of two huge cancelling terms), the A's eliminated at every step (variable
-projection), from a few deterministic starts; a few Lawson reweightings then lower the largest errors.
+projection, with the exact Jacobian: :mod:`aero._rational_lstsq`), from a few deterministic starts; a few Lawson
+reweightings then lower the largest errors.
 """
 import dataclasses
 import warnings
@@ -40,6 +41,7 @@ from typing import Mapping
 import numpy as np
 
 from buffet.structure._lazy import lazy_module
+from buffet.aero._rational_lstsq import entry_designs, lag_basis_derivative, residual_jacobian, solve_entries
 from buffet.aero.deck import section_matrices
 from buffet.aero.derivatives import DerivativeTable
 from buffet.aero.interpolation import ExtrapolationWarning
@@ -380,27 +382,23 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
     extra = modal_weight * bump.sum(axis=1)[:, None] if np.ndim(modal_weight) == 0 else bump @ weight_of_mode
     base_weights = np.where(inside, 1.0, TAIL_WEIGHT) * np.sqrt(1.0 + extra) / \
         (np.abs(factors) * scale)
-    column_of = {name: i for i, name in enumerate(POLIMI_NAMES)}
-    entries = []
-    for row in range(3):
-        for col in range(3):
-            pair = [column_of[name] for name, (r, c, part) in sorted(DERIVATIVE_ENTRIES.items(),
-                                                                    key=lambda item: item[1][2] != "real")
-                    if (r, c) == (row, col)]
-            entries.append((row, col, pair[0], pair[1]))  # (row, column, real part's column, imaginary part's)
+    # Per entry of Qn (row-major), the columns of the derivative in its real part and of the one in its imaginary part.
+    column_of = {(row, col, part): i for i, (row, col, part) in enumerate(DERIVATIVE_ENTRIES[name]
+                                                                          for name in POLIMI_NAMES)}
+    real_columns = [column_of[row, col, "real"] for row in range(3) for col in range(3)]
+    imag_columns = [column_of[row, col, "imag"] for row in range(3) for col in range(3)]
+    # The diagonal added masses are bounded by 0: A2 adds -q B^p (B/U)^2 A2 = -(rho/2) B^(p+2) A2 to the mass,
+    # independent of U; a negative diagonal (Theodorsen's apparent masses) keeps the effective mass of the state
+    # space positive definite where a free fit of noisy tables makes it indefinite. The couplings stay free
+    # (aeroelastic_system checks the result).
+    bounded = np.array([row == col for row in range(3) for col in range(3)])
 
     def solve(lags, weights):
-        real, imag = rational_basis(K, lags)
-        coefficients = np.zeros((lags.size + 3, 3, 3))
-        residuals = []
-        for row, col, re_column, im_column in entries:
-            w_re, w_im = weights[:, re_column], weights[:, im_column]
-            design = np.vstack([real * w_re[:, None], imag * w_im[:, None]])
-            target = np.concatenate([parts[:, re_column] * w_re, parts[:, im_column] * w_im])
-            solution = _added_mass_constrained_lstsq(design, target, diagonal=row == col)
-            coefficients[:, row, col] = solution
-            residuals.append(design @ solution - target)
-        return coefficients, np.concatenate(residuals)
+        w_real, w_imag = weights[:, real_columns], weights[:, imag_columns]
+        design = entry_designs(*rational_basis(K, lags), w_real, w_imag)
+        target = np.concatenate([(parts[:, real_columns] * w_real).T, (parts[:, imag_columns] * w_imag).T], axis=1)
+        solution = solve_entries(design, target, bounded)
+        return solution.coefficients.T.reshape(lags.size + 3, 3, 3), solution
 
     log_low = np.log(K_low / LAG_BOUND_FACTOR)
     log_high = np.log(K_high * LAG_BOUND_FACTOR)
@@ -411,19 +409,45 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
         # the penalty residual.
         return np.exp(x[0] + np.concatenate([[0.0], np.cumsum(x[1:])]))
 
-    def cost(x, weights):
-        residual = solve(lags_of(x), weights)[1]
-        overshoot = max(0.0, x[0] + x[1:].sum() - log_high)
-        return np.append(residual, 1e3 * overshoot * np.linalg.norm(residual))
-
     def optimise(starts, weights, max_nfev):
         bounds = (np.concatenate([[log_low], np.full(n_lags - 1, min_gap)]),
                   np.concatenate([[log_high], np.full(n_lags - 1, log_high - log_low)]))
-        best = None
+        latest = {}
+
+        def solved(x):
+            # least_squares asks for the residuals and then the Jacobian at the same x: one solve serves both.
+            key = x.tobytes()
+            if key not in latest:
+                latest.clear()
+                latest[key] = solve(lags_of(x), weights)[1]
+            return latest[key]
+
+        def cost(x):
+            residual = solved(x).residuals.ravel()
+            overshoot = max(0.0, x[0] + x[1:].sum() - log_high)
+            return np.append(residual, 1e3 * overshoot * np.linalg.norm(residual))
+
+        def jacobian(x):
+            solution = solved(x)
+            by_lag = residual_jacobian(solution, entry_designs(*lag_basis_derivative(K, lags_of(x)),
+                                                               weights[:, real_columns], weights[:, imag_columns]))
+            by_x = np.cumsum(by_lag[:, ::-1], axis=1)[:, ::-1]  # ln d_j = x_0 + x_1 + ... + x_j
+            residual = solution.residuals.ravel()
+            norm = np.linalg.norm(residual)
+            # The penalty 1e3 max(0, o) |r|, o = ln d_n - log_high growing by 1 with every x_k.
+            overshoot = x[0] + x[1:].sum() - log_high
+            penalty = 1e3 * (norm + overshoot * (residual @ by_x) / norm) if overshoot > 0 and norm > 0 else \
+                np.zeros(n_lags)
+            return np.vstack([by_x, penalty])
+
+        best, tried = None, []
         for start in starts:
             start = np.clip(start, bounds[0] + 1e-9, bounds[1] - 1e-9)
-            result = optimize.least_squares(cost, start, bounds=bounds, args=(weights,), max_nfev=max_nfev,
-                                                  xtol=1e-6, ftol=1e-6)
+            if any(np.array_equal(start, other) for other in tried):
+                continue  # two starts the bounds made one: the same path to the same result
+            tried.append(start)
+            result = optimize.least_squares(cost, start, jac=jacobian, bounds=bounds, max_nfev=max_nfev,
+                                            xtol=1e-6, ftol=1e-6)
             if best is None or result.cost < best.cost:
                 best = result
         return best.x
@@ -436,7 +460,7 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
     if n_lags == 0 or not refine:
         lags = np.exp(np.linspace(np.log(K_low), np.log(K_high), n_lags)) if n_lags > 1 else \
             np.full(n_lags, np.sqrt(K_low * K_high))
-        coefficients, _ = solve(lags, base_weights)
+        coefficients = solve(lags, base_weights)[0]
     else:
         gap = max(min_gap, (span - 2 * np.log(LAG_BOUND_FACTOR)) / max(n_lags - 1, 1))
         starts = [np.concatenate([[log_low + offset * np.log(LAG_BOUND_FACTOR)], np.full(n_lags - 1, gap * stretch)])
@@ -449,7 +473,7 @@ def fit_rheological(deck, U, reduced_velocity_range=None, *, n_lags=DEFAULT_N_LA
             weights = weights * np.sqrt(1.0 + error / np.maximum(error.max(axis=0, keepdims=True), 1e-300))
             x = optimise([x], weights, 10 * n_lags)
         lags = lags_of(x)
-        coefficients, _ = solve(lags, weights)
+        coefficients = solve(lags, weights)[0]
     error = np.where(inside, errors_of(coefficients, lags), 0.0)
     errors = {name: float(error[:, i].max()) for i, name in enumerate(POLIMI_NAMES)}
     any_angle = angle_free(deck.derivatives)
@@ -473,25 +497,6 @@ def angle_free(derivatives) -> bool:
     if isinstance(derivatives, DerivativeTable):
         return derivatives.alpha is None
     return isinstance(derivatives, TheodorsenFlatPlate)
-
-
-def _added_mass_constrained_lstsq(design, target, diagonal):
-    """Least squares with the added mass (column 2, A2) <= 0 on a diagonal entry.
-
-    A2 adds ``-q B^p (B/U)^2 A2 = -(rho/2) B^(p+2) A2`` to the mass, independent of U: a negative diagonal
-    (Theodorsen's apparent masses) keeps the effective mass of the state space positive definite where a free fit
-    of noisy tables makes it indefinite; the off-diagonal couplings stay free (aeroelastic_system checks the
-    result). With one bounded unknown the bounded optimum is the free one or, when that violates the bound, the
-    optimum with A2 = 0.
-    """
-    solution, *_ = np.linalg.lstsq(design, target, rcond=None)
-    if not diagonal or solution[2] <= 0.0:
-        return solution
-    free = np.ones(design.shape[1], dtype=bool)
-    free[2] = False
-    solution = np.zeros(design.shape[1])
-    solution[free], *_ = np.linalg.lstsq(design[:, free], target, rcond=None)
-    return solution
 
 
 def _modal_errors(model, deck, alpha, modal, ranges, scale, held_tables):
@@ -718,34 +723,27 @@ def modal_departure(fit: RheologicalFit, deck, model, grid, fit_range: FitRange,
     relative = np.full((n_u, n_m, len(POLIMI_NAMES)), np.nan)
     effect = np.full_like(relative, np.nan)
     v_star = fit_range.modal_reduced_velocity
-    shapes = grid.shapes
-    for u, speed in enumerate(fit_range.speeds_m_s):
-        for m in range(n_m):
-            f = fit_range.frequency_Hz[u, m]
-            if not np.isfinite(f):
-                continue
-            node_v = speed * factor / (f * deck.B)
-            target, fitted, relative_nodes = _departure(fit.derivatives, deck.derivatives, node_v, fit.alpha,
-                                                        fit.scale)
-            relative[u, m] = relative_nodes[np.argmin(np.abs(node_v - v_star[u, m]))]
-            K = 2.0 * np.pi / node_v
-            scale = dynamic_scale(speed * factor[:, None, None], deck.B, deck.air_density)  # (n_w, 3, 3)
-            # Q of the table and, per derivative, of its departure alone, per unit length (n_w, 3, 3).
-            q_table = np.zeros((grid.n_points, 3, 3), dtype=complex)
-            phi = shapes[:, :, m]
-            delta = np.zeros((grid.n_points, len(POLIMI_NAMES)), dtype=complex)
-            for i, name in enumerate(POLIMI_NAMES):
-                row, col, part = DERIVATIVE_ENTRIES[name]
-                unit = 1.0 if part == "real" else 1j
-                weight = grid.weights * scale[:, row, col] * phi[:, row] * phi[:, col] * unit
-                q_table[:, row, col] += unit * target[:, i] * derivative_factors(K)[:, i] * scale[:, row, col]
-                delta[:, i] = weight * (fitted[:, i] - target[:, i]) * derivative_factors(K)[:, i]
-            omega = 2.0 * np.pi * f
-            modal_q = np.einsum("i,ir,irc,ic->", grid.weights, phi, q_table, phi)
-            stiffness = model.modal_stiffness[m]
-            damping = abs(omega * model.modal_damping[m] - modal_q.imag)
-            change = -delta.sum(axis=0)  # dZ = -phi^T dQ phi
-            effect[u, m] = 0.5 * (np.abs(change.real) / stiffness + np.abs(change.imag) / damping)
+    # Every (speed, mode) with a frequency at once: P pairs, n_w nodes, 18 derivatives.
+    u, m = np.nonzero(np.isfinite(fit_range.frequency_Hz))
+    speed, f = fit_range.speeds_m_s[u], fit_range.frequency_Hz[u, m]
+    node_v = speed[:, None] * factor[None] / (f[:, None] * deck.B)  # (P, n_w)
+    target, fitted, relative_nodes = (values.reshape(*node_v.shape, -1) for values in _departure(
+        fit.derivatives, deck.derivatives, node_v.ravel(), fit.alpha, fit.scale))
+    nearest = np.argmin(np.abs(node_v - v_star[u, m][:, None]), axis=1)
+    relative[u, m] = relative_nodes[np.arange(u.size), nearest]
+    rows, cols, unit = (np.array(values) for values in zip(*(
+        (row, col, 1.0 if part == "real" else 1j) for row, col, part in (DERIVATIVE_ENTRIES[name]
+                                                                        for name in POLIMI_NAMES))))
+    scale = dynamic_scale((speed[:, None] * factor[None])[:, :, None, None], deck.B, deck.air_density)
+    phi = np.moveaxis(grid.shapes[:, :, m], 2, 0)  # (P, n_w, 3)
+    # Per derivative, its term of the modal impedance phi^T Q phi per unit value, node by node (P, n_w, 18).
+    weight = (grid.weights[None, :, None] * scale[:, :, rows, cols] * phi[:, :, rows] * phi[:, :, cols] * unit *
+              derivative_factors(2.0 * np.pi / node_v.ravel()).reshape(*node_v.shape, -1))
+    modal_q = np.sum(weight * target, axis=(1, 2))
+    damping = np.abs(2.0 * np.pi * f * model.modal_damping[m] - modal_q.imag)
+    change = -np.sum(weight * (fitted - target), axis=1)  # dZ = -phi^T dQ phi, (P, 18)
+    effect[u, m] = 0.5 * (np.abs(change.real) / model.modal_stiffness[m][:, None] +
+                          np.abs(change.imag) / damping[:, None])
     return ModalDeparture(fit_range, relative, effect)
 
 
