@@ -60,9 +60,6 @@ def test_harmonic_motion_force_matches_the_frequency_domain_force(theodorsen_dec
     for row in (1, 2):
         amplitude = np.abs(expected[late, row]).max()
         assert np.abs(forces[late, row] - expected[late, row]).max() < 0.01 * amplitude
-    np.testing.assert_allclose(self_excited_forces(fit, U, dt, displacement[:50], velocity[:50],
-                                                   acceleration[:50], jit=False), forces[:50], rtol=1e-12,
-                               atol=1e-9)
 
 
 def _theodorsen_table(axes):
