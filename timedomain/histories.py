@@ -175,6 +175,62 @@ def lines_to_histories(amplitude, n_period, n_samples=None, *, workers=None) -> 
     return np.ascontiguousarray(histories[:n_samples])
 
 
+@dataclass(frozen=True)
+class LineSamples:
+    """The first ``n_samples`` samples of a period from ``n_lines`` lines, ``x_p = Re sum_k a_k exp(2 pi i k p / P)``
+    (k = 1..K), by whichever of two exact transforms costs less, prepared once for the sizes and applied to any
+    number of columns: the inverse real FFT of the whole period (:func:`lines_to_histories`), or, where the lines
+    and the samples are few against the period (a cut-off below the Nyquist frequency, a record shorter than the
+    period), the chirp z-transform (Bluestein 1970; Rabiner, Schafer & Rader 1969):
+
+        x_p = Re[ exp(2 pi i p / P) w_p  sum_j (a_(j+1) w_j) conj(w_(p - j)) ],     w_m = exp(i pi m^2 / P),
+
+    one convolution of length ``L >= K + n_samples - 1`` by two FFTs of L instead of one of P. The chirps' phases
+    are reduced modulo 2 pi in integers (``m^2 mod 2P``), so they keep their digits for any period.
+
+    Build with :meth:`of`; ``chirp`` is None where the whole-period transform is used.
+    """
+
+    n_lines: int
+    n_period: int
+    n_samples: int
+    chirp: tuple | None = None  # (pre (K,), kernel FFT (L,), post (n_samples,)) of the chirp z-transform
+
+    @classmethod
+    def of(cls, n_lines, n_period, n_samples) -> "LineSamples":
+        if not (0 < n_samples <= n_period and 0 <= 2 * n_lines <= n_period):
+            raise ValueError(f"n_lines = {n_lines}, n_period = {n_period}, n_samples = {n_samples}: expected "
+                             "2 n_lines <= n_period and 0 < n_samples <= n_period")
+        length = scipy.fft.next_fast_len(n_lines + n_samples - 1)
+        # complex FFTs of L (two per column) against a real one of P (about a complex one of P / 2)
+        if n_lines == 0 or 2 * length * np.log2(length) >= 0.5 * n_period * np.log2(n_period):
+            return cls(int(n_lines), int(n_period), int(n_samples))
+
+        def chirp(m):
+            return np.exp(1j * np.pi / n_period * ((m.astype(np.int64) ** 2) % (2 * n_period)))
+
+        kernel = np.zeros(length, dtype=complex)
+        kernel[:n_samples] = np.conj(chirp(np.arange(n_samples)))
+        kernel[length - n_lines + 1:] = np.conj(chirp(np.arange(-(n_lines - 1), 0)))
+        p = np.arange(n_samples)
+        post = np.exp(2j * np.pi / n_period * p) * chirp(p)
+        return cls(int(n_lines), int(n_period), int(n_samples),
+                   (chirp(np.arange(n_lines)), scipy.fft.fft(kernel), post))
+
+    def __call__(self, amplitude) -> np.ndarray:
+        """(n_samples, n) samples of the lines ``amplitude`` (K, n)."""
+        amplitude = np.asarray(amplitude)
+        if amplitude.ndim != 2 or amplitude.shape[0] != self.n_lines:
+            raise ValueError(f"amplitude: expected shape ({self.n_lines}, n), got {amplitude.shape}")
+        if self.chirp is None:
+            return lines_to_histories(amplitude, self.n_period, self.n_samples)
+        pre, kernel, post = self.chirp
+        spectrum = scipy.fft.fft(amplitude * pre[:, np.newaxis], n=kernel.size, axis=0)
+        spectrum *= kernel[:, np.newaxis]
+        convolved = scipy.fft.ifft(spectrum, axis=0, overwrite_x=True)[:self.n_samples]
+        return np.ascontiguousarray((convolved * post[:, np.newaxis]).real)
+
+
 def interval_histories(lines, n_period, n_samples, *, workers=None) -> np.ndarray:
     """The FFT form of Deodatis: ``x_j(t_p) = Re sum_k a[k, j] exp(2 pi i k p / P)`` for lines given per interval.
 

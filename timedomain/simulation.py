@@ -36,6 +36,7 @@ from buffet.structure._lazy import lazy_module
 from buffet.structure.dofs import DOFS
 from buffet.timedomain.aeroelastic import AeroelasticSystem, aeroelastic_system
 from buffet.timedomain.histories import (
+    LineSamples,
     TimeGrid,
     WindHistories,
     band_limited_std,
@@ -73,8 +74,9 @@ class Simulation:
     """Everything of a simulation that does not depend on the seed (built by :func:`prepare_simulation`): besides
     the inputs, the rheological fit and the discrete system, the lines ``line_frequency`` (K,) [Hz] the seeds draw,
     the load groups of :func:`timedomain.loads.load_groups` (projections and ``A_m`` at those lines) and the
-    band-limited target std of each process (:func:`timedomain.histories.band_limited_std`); on the nonlinear path
-    the :class:`QuasiSteadyPlan` (static equilibrium, spin-up)."""
+    band-limited target std of each process (:func:`timedomain.histories.band_limited_std`); on the linear path the
+    transform of the modal force lines to the record's samples (:class:`timedomain.histories.LineSamples`), on the
+    nonlinear path the :class:`QuasiSteadyPlan` (static equilibrium, spin-up)."""
 
     model: object
     grid: object
@@ -96,6 +98,7 @@ class Simulation:
     loads: tuple
     band_target_std: np.ndarray
     quasi_steady: "QuasiSteadyPlan | None" = None
+    force_samples: LineSamples | None = None
 
     @property
     def fit(self) -> RheologicalFit | None:
@@ -484,9 +487,12 @@ def prepare_simulation(model, grid, deck, turbulence, U, *, duration, dt, cutoff
     line_frequency = np.arange(1, int(np.floor(sampling.cutoff_Hz * sampling.period * (1 + 1e-12))) + 1) \
         / sampling.period
     loads = () if nonlinear else load_groups(deck, grid, speed, node_alpha, line_frequency, LOAD_MATRIX_BYTES)
+    # the record and the sample after it, which the first-order hold of the last step needs
+    force_samples = None if nonlinear else LineSamples.of(line_frequency.size, sampling.n_period,
+                                                          min(sampling.n_samples + 1, sampling.n_period))
     return Simulation(model, grid, deck, field_, U, sampling, keys, output_matrix, bool(self_excited and not nonlinear),
                       bool(nonlinear), node_alpha, system, discrete, closure, arm, tuple(notes), line_frequency,
-                      loads, band_limited_std(field_, sampling.cutoff_Hz), plan)
+                      loads, band_limited_std(field_, sampling.cutoff_Hz), plan, force_samples)
 
 
 def seed_bytes(n_processes, n_lines, n_period, n_samples, n_modes, n_states, n_outputs, *, spin_up=None) -> dict:
@@ -644,7 +650,10 @@ def modal_force_lines(simulation: Simulation, frequency, amplitude) -> np.ndarra
 def _run_linear(simulation, frequency, force_lines, timings):
     grid_t = simulation.time_grid
     start = _time.perf_counter()
-    forces = lines_to_histories(force_lines, grid_t.n_period, min(grid_t.n_samples + 1, grid_t.n_period))
+    # given lines may stop below the simulation's cut-off: the lines they lack are zero
+    padded = np.zeros((simulation.force_samples.n_lines, force_lines.shape[1]), dtype=complex)
+    padded[:force_lines.shape[0]] = force_lines
+    forces = simulation.force_samples(padded)
     if forces.shape[0] == grid_t.n_samples:
         # The record is the whole period: the sample past it is the first, by periodicity.
         forces = np.vstack([forces, forces[:1]])

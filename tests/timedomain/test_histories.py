@@ -15,7 +15,7 @@ from buffet.wind.amplitudes import default_period, line_amplitudes
 from buffet.wind.field import Turbulence, WindField
 
 import buffet.timedomain.histories as histories_module
-from buffet.timedomain.histories import (generate_wind, generation_memory, interval_histories, lines_to_histories,
+from buffet.timedomain.histories import (LineSamples, generate_wind, generation_memory, interval_histories, lines_to_histories,
                                          time_grid)
 
 U = 30.0
@@ -39,6 +39,22 @@ def direct_sum(amplitude, n_period, n_samples):
     k = np.arange(1, amplitude.shape[0] + 1)
     p = np.arange(n_samples)
     return np.real(np.exp(2j * np.pi * np.outer(p, k) / n_period) @ amplitude)
+
+
+@pytest.mark.parametrize("n_lines, n_period, n_samples, chirp", [
+    (40, 20000, 300, True),      # a low cut-off and a short record: the chirp z-transform
+    (1, 50000, 1, True),         # one line, one sample
+    (333, 100003, 997, True),    # a prime period, lengths that are no fast FFT sizes
+    (16, 32, 32, False),         # the Nyquist line and the whole period: the inverse real FFT
+    (900, 2000, 1500, False),
+])
+def test_line_samples_equal_the_direct_cosine_sum(n_lines, n_period, n_samples, chirp):
+    rng = np.random.default_rng(3)
+    amplitude = rng.normal(size=(n_lines, 4)) + 1j * rng.normal(size=(n_lines, 4))
+    transform = LineSamples.of(n_lines, n_period, n_samples)
+    assert (transform.chirp is not None) == chirp
+    expected = direct_sum(amplitude, n_period, n_samples)
+    np.testing.assert_allclose(transform(amplitude), expected, rtol=0, atol=1e-13 * np.abs(amplitude).sum(axis=0).max())
 
 
 def test_histories_equal_the_direct_cosine_sum_including_a_nyquist_line():
