@@ -125,16 +125,33 @@ def grouped_buffeting_lines(deck, field, groups, rows, frequency, amplitude, n_m
     """
     amplitude = np.asarray(amplitude)
     out = np.zeros((amplitude.shape[0], n_modes), dtype=complex)
-    components = [(c, name) for c, name in enumerate(BUFFETING_COMPONENTS) if name in field.turbulence.components]
     for group in groups:
-        matrices = group.buffeting[rows] if group.buffeting is not None else \
-            buffeting_matrices(deck, [group.mean_speed], frequency, group.alpha)[:, 0]
-        for c, name in components:
+        matrices = _group_buffeting(deck, group, rows, frequency)
+        for c, name in _buffeting_components(field):
             first = field.process_index(name, 0)
             columns = amplitude[:, first:first + field.n_points][:, group.nodes]
             along = (columns.real @ group.projection) + 1j * (columns.imag @ group.projection)
-            out += np.einsum("kr,krm->km", matrices[:, :, c], along.reshape(amplitude.shape[0], len(DOFS), n_modes))
+            _add_modal_forces(out, matrices[:, :, c], along)
     return out
+
+
+def _buffeting_components(field):
+    """``(column of A_m, name)`` of the turbulence components of ``field`` that load the deck."""
+    return [(c, name) for c, name in enumerate(BUFFETING_COMPONENTS) if name in field.turbulence.components]
+
+
+def _group_buffeting(deck, group, rows, frequency):
+    """A group's ``A_m`` at the lines ``rows`` of those it was built on, or evaluated at ``frequency`` when it does
+    not store them, (K_chunk, 3, 2) complex."""
+    if group.buffeting is not None:
+        return group.buffeting[rows]
+    return buffeting_matrices(deck, [group.mean_speed], frequency, group.alpha)[:, 0]
+
+
+def _add_modal_forces(out, matrices, along):
+    """``out += sum_r A_m[:, r] along[:, r, :]``: one component's ``A_m`` column (K, 3) and the node sums of its lines
+    (K, 3 n_m), into the modal forces ``out`` (K, n_m)."""
+    out += np.einsum("kr,krm->km", matrices, along.reshape(out.shape[0], len(DOFS), out.shape[1]))
 
 
 def drawn_buffeting_lines(deck, field, groups, draw, n_modes):
@@ -160,12 +177,11 @@ def drawn_buffeting_lines(deck, field, groups, draw, n_modes):
     """
     K = draw.frequency.size
     width = len(DOFS) * n_modes
-    components = [(c, name) for c, name in enumerate(BUFFETING_COMPONENTS) if name in field.turbulence.components]
+    components = _buffeting_components(field)
     # the node sums of every (group, component) with processes in a block at once: a column of the block's
     # projection holds the group's projection on the rows of the block's processes of that component at its nodes
     pairs = [(g, c, name) for g in range(len(groups)) for c, name in components]
-    matrices = [group.buffeting if group.buffeting is not None else
-                buffeting_matrices(deck, [group.mean_speed], draw.frequency, group.alpha)[:, 0] for group in groups]
+    matrices = [_group_buffeting(deck, group, slice(None), draw.frequency) for group in groups]
     out = np.zeros((K, n_modes), dtype=complex)
     variance = np.empty(field.n_processes)
     fallbacks, evaluated = [], []
@@ -186,6 +202,5 @@ def drawn_buffeting_lines(deck, field, groups, draw, n_modes):
         evaluated.append(f)
         for column, i in enumerate(used):
             g, c, _ = pairs[i]
-            out += np.einsum("kr,krm->km", matrices[g][:, :, c],
-                             lines[:, column * width:(column + 1) * width].reshape(K, len(DOFS), n_modes))
+            _add_modal_forces(out, matrices[g][:, :, c], lines[:, column * width:(column + 1) * width])
     return out, variance, fallbacks, evaluated

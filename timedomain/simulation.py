@@ -650,10 +650,9 @@ def modal_force_lines(simulation: Simulation, frequency, amplitude) -> np.ndarra
 def _run_linear(simulation, frequency, force_lines, timings):
     grid_t = simulation.time_grid
     start = _time.perf_counter()
+    missing = simulation.force_samples.n_lines - force_lines.shape[0]
     # given lines may stop below the simulation's cut-off: the lines they lack are zero
-    padded = np.zeros((simulation.force_samples.n_lines, force_lines.shape[1]), dtype=complex)
-    padded[:force_lines.shape[0]] = force_lines
-    forces = simulation.force_samples(padded)
+    forces = simulation.force_samples(np.pad(force_lines, ((0, missing), (0, 0))) if missing else force_lines)
     if forces.shape[0] == grid_t.n_samples:
         # The record is the whole period: the sample past it is the first, by periodicity.
         forces = np.vstack([forces, forces[:1]])
