@@ -515,18 +515,20 @@ def seed_bytes(n_processes, n_lines, n_period, n_samples, n_modes, n_states, n_o
 
 
 def run_simulation(simulation: Simulation, seed, *, keep_wind=False, jit=True) -> TimeDomainResult:
-    """One realisation of a prepared simulation: the lines of :func:`wind.amplitudes.line_amplitudes` for ``seed``
-    on the simulation's period and cut-off, then :func:`run_lines`.
+    """One realisation of a prepared simulation: the response to the lines of :func:`wind.amplitudes.line_amplitudes`
+    for ``seed`` on the simulation's period and cut-off, as :func:`run_lines` gives it (to rounding). On the linear
+    path without the wind kept, the modal force lines come from the draw's factor and phases
+    (:func:`timedomain.loads.drawn_buffeting_lines`), the lines themselves are never formed.
 
     Parameters
     ----------
     simulation : Simulation
     seed : int
-        Seed of :func:`wind.amplitudes.line_amplitudes`.
+        Seed of :func:`wind.amplitudes.draw_lines`.
     keep_wind : bool
         Return the turbulence histories at the wind nodes too.
     jit : bool
-        Compiled kernels (True) or their pure-Python originals (False; for tests).
+        Compiled kernels of the nonlinear path (True) or their pure-Python originals (False; for tests).
     """
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
