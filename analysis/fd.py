@@ -29,7 +29,7 @@ from buffet.freqdomain import (
     static_equilibrium as _static_equilibrium,
 )
 from buffet.freqdomain.static import StaticEquilibrium, node_speeds
-from buffet.wind.amplitudes import LineAmplitudes, default_period, draw_lines
+from buffet.wind.amplitudes import LineAmplitudes, default_period, draw_lines, interval_frequencies
 from buffet.wind.field import Turbulence, WindField
 
 # The stability sweep of a run: in-wind modes at this many speeds from 0 to STABILITY_SPAN times the highest of the
@@ -258,8 +258,7 @@ class LineSpectrum:
     def interval_frequency_Hz(self) -> np.ndarray:
         """(N,) [Hz] mean frequency of the lines of each complete outer interval."""
         n = self.lines_per_interval
-        intervals = self.frequency_Hz.size // n
-        return self.frequency_Hz[: intervals * n].reshape(intervals, n).mean(axis=1)
+        return interval_frequencies(self.frequency_Hz, n)[: self.frequency_Hz.size // n]
 
     @property
     def interval_psd(self) -> np.ndarray:
@@ -298,7 +297,7 @@ def td_line_spectrum(config: Configuration, U: float) -> LineSpectrum:
                          "differ; the lines' spectrum needs one interval width")
     n_b = sizes.pop()
     f = grid.frequency
-    interval_mean = (np.arange(f.size) // n_b * n_b + 0.5 * (n_b + 1)) / grid.period
+    interval_mean = np.repeat(interval_frequencies(f, n_b), n_b)[:f.size]  # the TD's factor's frequency per line
     state = mean_state(config, U)
     variance = np.zeros((len(grid.blocks), f.size, len(config.outputs)))
     for b, processes in enumerate(grid.blocks):

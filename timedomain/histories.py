@@ -39,7 +39,7 @@ import scipy.fft
 
 from buffet.structure._lazy import lazy_module
 from buffet.wind.amplitudes import (DEFAULT_INDEXING, DEFAULT_MAX_BYTES, LINE_ROUNDING, default_period, draw_lines,
-                                    indexing_settings, warn_semi_definite_blocks)
+                                    indexing_settings, interval_frequencies, warn_semi_definite_blocks)
 from buffet.wind.field import WindField
 
 h5py = lazy_module("h5py")  # loaded at the first read or write, not by every command importing this
@@ -621,7 +621,7 @@ def generate_wind(field: WindField, duration, dt, cutoff_Hz, seed, *, period=Non
                               transform, chunk - chunk % plan.smallest_chunk, keep, threads)
                 del transform, chain_rows
                 fallbacks.append(np.zeros(plan.n_intervals, dtype=bool))
-                evaluated.append(draw.frequency[0] * (np.arange(plan.n_intervals) * n_b + 0.5 * (n_b + 1)))
+                evaluated.append(interval_frequencies(draw.frequency, n_b))
                 continue
             keep_factor = plan.factor_bytes_per_row * n_b + plan.smallest_chunk * plan.bytes_per_process <= room
             if keep_factor:

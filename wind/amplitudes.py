@@ -176,6 +176,22 @@ def indexing_settings(indexing, factor_at=None, column_order=None):
     return factor_at, _check_column_order(DEFAULT_COLUMN_ORDER if column_order is None else column_order, factor_at)
 
 
+def interval_frequencies(frequency, n_b) -> np.ndarray:
+    """Mean frequency of the lines of each outer interval of ``n_b`` lines, ``f_l = (l n_b + (n_b + 1) / 2) / T0``
+    [Hz], (N,) with ``N = ceil(K / n_b)``: where ``factor_at="interval"`` evaluates a block's factor (a partial last
+    interval keeps the frequency of a complete one).
+
+    Parameters
+    ----------
+    frequency : (K,) array [Hz]
+        The lines ``k / T0``, k = 1..K.
+    n_b : int
+        Processes of the block: lines per interval.
+    """
+    intervals = -(-np.size(frequency) // n_b)
+    return frequency[0] * (np.arange(intervals) * n_b + 0.5 * (n_b + 1))
+
+
 def _check_factor_at(factor_at):
     if factor_at not in FACTOR_AT:
         raise ValueError(f"factor_at must be one of {FACTOR_AT}; got {factor_at!r}")
@@ -435,7 +451,7 @@ class LineDraw:
         n_b = len(self.blocks[block])
         K = self.frequency.size
         intervals = -(-K // n_b)
-        evaluated = self.frequency[0] * (np.arange(intervals) * n_b + 0.5 * (n_b + 1))
+        evaluated = interval_frequencies(self.frequency, n_b)
         columns = None if self.columns is None else self.columns[block]
 
         def rows():
@@ -522,7 +538,7 @@ class LineDraw:
             G = np.matmul(W.transpose(0, 2, 1), projection)  # (N, n_b, q): (W^T projection)[l, m]
             variance = self.interval_width[block] * (np.abs(W) ** 2).sum(axis=(0, 2))
         else:
-            evaluated = self.frequency[0] * (np.arange(intervals) * n_b + 0.5 * (n_b + 1))
+            evaluated = interval_frequencies(self.frequency, n_b)
             fallback = np.zeros(intervals, dtype=bool)
             columns = None if self.columns is None else self.columns[block]
             G = np.empty((intervals, n_b, q))
@@ -857,7 +873,7 @@ def _chain_block_factor(rows_of, n_b, n_rows, frequency, factor_at, chunk):
                              frequency, factor_at, chunk)
     K = frequency.size
     intervals = -(-K // n_b)
-    evaluated = frequency[0] * (np.arange(intervals) * n_b + 0.5 * (n_b + 1))
+    evaluated = interval_frequencies(frequency, n_b)
     W = np.empty((intervals, n_rows, n_b))
     for start in range(0, intervals, chunk):
         part = slice(start, min(start + chunk, intervals))
@@ -877,7 +893,7 @@ def _block_factor(factor, n_b, n_rows, frequency, factor_at, chunk, columns=None
     if factor_at == "line":
         evaluated = frequency
     else:
-        evaluated = frequency[0] * (np.arange(intervals) * n_b + 0.5 * (n_b + 1))
+        evaluated = interval_frequencies(frequency, n_b)
     W = None
     fallback = np.zeros(evaluated.size, dtype=bool)
     for start in range(0, evaluated.size, chunk):

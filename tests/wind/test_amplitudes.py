@@ -9,7 +9,8 @@ import pytest
 from scipy import signal
 
 from buffet.wind import LineAmplitudes, SemiDefiniteWarning, Turbulence, WindField, factorise, line_amplitudes
-from buffet.wind.amplitudes import DEFAULT_MAX_BYTES, _block_factor, default_period, dense_factor, draw_lines
+from buffet.wind.amplitudes import (DEFAULT_MAX_BYTES, _block_factor, default_period, dense_factor, draw_lines,
+                                    interval_frequencies)
 from wind_fields import deck_points, uw_turbulence
 
 
@@ -226,3 +227,13 @@ def test_projected_lines_are_the_lines_times_the_projection(request, fixture, co
                                        atol=1e-14 * np.abs(lines @ projection).max())
             np.testing.assert_allclose(variance, 0.5 * (np.abs(lines) ** 2).sum(axis=0), rtol=1e-13)
             assert evaluated.size == fallback.size
+
+
+def test_interval_frequencies_are_the_means_of_their_lines():
+    # Complete intervals: the mean of their n_b lines k / T0; a partial last one (K = 23 = 4 x 5 + 3) the frequency
+    # of a complete interval in its place.
+    frequency = np.arange(1, 24) / 50.0
+    means = interval_frequencies(frequency, 5)
+    assert means.shape == (5,)
+    np.testing.assert_allclose(means[:4], frequency[:20].reshape(4, 5).mean(axis=1), rtol=1e-15)
+    np.testing.assert_allclose(means[4], np.arange(21, 26).mean() / 50.0, rtol=1e-15)
